@@ -1,0 +1,64 @@
+"""Low-level controllers shared by the simulation and the baseline policies.
+
+:class:`IncrementalPID` is the paper's wheel-velocity loop, eqs. (37)-(39) with the spec's
+corrected coefficients (``purl2-paper.md`` section 7).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["IncrementalPID"]
+
+
+class IncrementalPID:
+    """Incremental (velocity-form) PID, eqs. (38)-(39), for one or many channels at once.
+
+    ``m(k) = m(k-1) + nu0 e(k) + nu1 e(k-1) + nu2 e(k-2)`` with
+    ``nu0 = Kp + KI + KD``, ``nu1 = -Kp - 2 KD``, ``nu2 = KD`` (eq. 39, the paper's printed
+    ``2 KD`` corrected), where ``KI = Ki Ts`` and ``KD = Kd / Ts`` are the discrete gains of the
+    continuous ``Kp, Ki, Kd`` of eq. (37). The output is clamped to ``[-limit, limit]``; the
+    incremental form then needs no separate anti-windup.
+
+    Parameters
+    ----------
+    kp, ki, kd
+        Continuous-time gains of eq. (37) (``Kp = K``, ``Ki = K / Ti``, ``Kd = K Td``).
+    sample_time
+        Sample period ``Ts`` (s).
+    limit
+        Output clamp (scalar or one value per channel); ``inf`` for none.
+    channels
+        Number of independent loops evaluated together.
+    """
+
+    def __init__(
+        self,
+        kp: float,
+        ki: float,
+        kd: float,
+        sample_time: float,
+        limit: float | np.ndarray = np.inf,
+        channels: int = 1,
+    ) -> None:
+        if sample_time <= 0 or not np.isfinite(sample_time):
+            raise ValueError(f"sample_time must be positive and finite, got {sample_time}")
+        k_i, k_d = ki * sample_time, kd / sample_time
+        self.nu = np.array([kp + k_i + k_d, -kp - 2 * k_d, k_d])  # eq. (39)
+        self.limit = np.broadcast_to(np.asarray(limit, float), (channels,)).copy()
+        self.channels = channels
+        self.reset()
+
+    def reset(self) -> None:
+        """Zero the output and the error history."""
+        self.output = np.zeros(self.channels)
+        self._e1 = np.zeros(self.channels)
+        self._e2 = np.zeros(self.channels)
+
+    def __call__(self, error: np.ndarray | float) -> np.ndarray:
+        """Advance one sample with the current error ``e(k)``; return the clamped output ``m(k)``."""
+        e = np.broadcast_to(np.asarray(error, float), (self.channels,))
+        delta = self.nu[0] * e + self.nu[1] * self._e1 + self.nu[2] * self._e2  # eq. (39)
+        self.output = np.clip(self.output + delta, -self.limit, self.limit)
+        self._e2, self._e1 = self._e1, e.copy()
+        return self.output.copy()

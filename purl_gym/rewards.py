@@ -1,0 +1,174 @@
+"""Pluggable reward terms.
+
+An environment's reward is a weighted sum of :class:`RewardTerm` objects. Each term has two
+halves:
+
+* :meth:`RewardTerm.measure` runs inside ``step`` on the current :class:`RobotState` and
+  returns the raw quantities the term needs (stored in ``info`` under their keys);
+* :meth:`RewardTerm.reward` maps ``(achieved_goal, desired_goal, info, evaluation)`` to a
+  reward and is vectorised, so ``compute_reward`` can relabel goals in batches as
+  stable-baselines3's ``HerReplayBuffer`` does. ``evaluation`` is the task's single
+  ``evaluate()`` result (``success``, ``distance``, ...), the one place success is decided.
+
+Terms are configured through the environments' ``reward_terms`` keyword: a sequence of
+term objects, or of ``(name, weight)`` pairs resolved through :data:`REWARD_TERMS`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar
+
+import numpy as np
+
+from purl_gym.robots.state import RobotState
+
+__all__ = [
+    "REWARD_TERMS",
+    "ActionCost",
+    "Collision",
+    "GoalDistance",
+    "RewardTerm",
+    "Success",
+    "info_values",
+    "make_reward_terms",
+    "register_reward_term",
+]
+
+Info = Mapping[str, Any] | Sequence[Mapping[str, Any]] | np.ndarray
+
+
+def info_values(info: Info, key: str) -> np.ndarray:
+    """Read ``key`` from one ``info`` dict or from a batch (list / object array) of them.
+
+    Raises
+    ------
+    KeyError
+        If ``key`` is missing, with a message naming the term that needs it.
+    """
+    try:
+        if isinstance(info, Mapping):
+            return np.asarray(info[key], dtype=float)
+        return np.asarray([i[key] for i in np.ravel(np.asarray(info, dtype=object))], dtype=float)
+    except KeyError:
+        raise KeyError(f"info has no {key!r}: the reward term that reads it was not measured "
+                       "in step(); pass the same reward_terms to the env that produced info") from None
+
+
+class RewardTerm:
+    """Base class of reward terms. Subclasses set :attr:`name` and implement :meth:`reward`.
+
+    Parameters
+    ----------
+    weight
+        Factor applied to :meth:`reward` in the environment's sum.
+    """
+
+    name: ClassVar[str] = "term"
+    keys: ClassVar[tuple[str, ...]] = ()
+    """``info`` keys this term's :meth:`measure` writes (and its :meth:`reward` reads)."""
+
+    def __init__(self, weight: float = 1.0) -> None:
+        if not np.isfinite(weight):
+            raise ValueError(f"reward-term weight must be finite, got {weight}")
+        self.weight = float(weight)
+
+    def measure(self, state: RobotState, info: Mapping[str, Any]) -> dict[str, float]:
+        """Raw quantities this term needs beyond the goals, computed from the current state.
+
+        ``info`` holds what the environment has measured so far this step (action cost,
+        collision flag, ...). The default measures nothing.
+        """
+        return {}
+
+    def reward(
+        self,
+        achieved_goal: np.ndarray,
+        desired_goal: np.ndarray,
+        info: Info,
+        evaluation: Mapping[str, np.ndarray],
+    ) -> np.ndarray:
+        """Unweighted reward, one value per goal pair (shape ``achieved_goal.shape[:-1]``)."""
+        raise NotImplementedError
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(weight={self.weight})"
+
+
+class GoalDistance(RewardTerm):
+    """``-d``: the negative distance to the goal, from the task's ``evaluate()``."""
+
+    name = "goal_distance"
+
+    def reward(self, achieved_goal, desired_goal, info, evaluation):
+        return -np.asarray(evaluation["distance"], dtype=float)
+
+
+class Success(RewardTerm):
+    """Sparse ``-1 + success``: 0 when the task's ``evaluate()`` reports success, else -1."""
+
+    name = "success"
+
+    def reward(self, achieved_goal, desired_goal, info, evaluation):
+        return np.asarray(evaluation["success"], dtype=float) - 1.0
+
+
+class ActionCost(RewardTerm):
+    """``-||a||^2 / dim(a)``: the mean squared normalised action of the step."""
+
+    name = "action_cost"
+    keys = ("action_cost",)
+
+    def reward(self, achieved_goal, desired_goal, info, evaluation):
+        return -info_values(info, "action_cost")
+
+
+class Collision(RewardTerm):
+    """``-1`` in every step where the robot touches something other than the floor or object."""
+
+    name = "collision"
+    keys = ("collision",)
+
+    def reward(self, achieved_goal, desired_goal, info, evaluation):
+        return -info_values(info, "collision")
+
+
+REWARD_TERMS: dict[str, type[RewardTerm]] = {}
+
+
+def register_reward_term(cls: type[RewardTerm]) -> type[RewardTerm]:
+    """Make a term class available by its :attr:`~RewardTerm.name` (usable as a decorator)."""
+    REWARD_TERMS[cls.name] = cls
+    return cls
+
+
+for _cls in (GoalDistance, Success, ActionCost, Collision):
+    register_reward_term(_cls)
+
+
+def make_reward_terms(spec: Sequence[RewardTerm | tuple[str, float]]) -> list[RewardTerm]:
+    """Resolve a ``reward_terms`` argument into term objects.
+
+    Raises
+    ------
+    ValueError
+        On an unknown term name or a malformed entry.
+    """
+    # Measure-based terms register themselves on import.
+    import purl_gym.metrics.reward_terms  # noqa: F401
+
+    terms: list[RewardTerm] = []
+    for entry in spec:
+        if isinstance(entry, RewardTerm):
+            terms.append(entry)
+            continue
+        if not (isinstance(entry, tuple | list) and len(entry) == 2 and isinstance(entry[0], str)):
+            raise ValueError(f"reward term must be a RewardTerm or a (name, weight) pair, got {entry!r}")
+        name, weight = entry
+        if name not in REWARD_TERMS:
+            known = ", ".join(sorted(REWARD_TERMS))
+            raise ValueError(f"unknown reward term {name!r}; expected one of {known}")
+        terms.append(REWARD_TERMS[name](weight))
+    if not terms:
+        raise ValueError("reward_terms must name at least one term")
+    return terms

@@ -1,0 +1,1 @@
+"""Tasks: goals, success evaluation and observations of the task-specific objects."""
