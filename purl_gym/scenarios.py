@@ -1,0 +1,160 @@
+"""The papers' scenarios as data (spec ``purl2-paper.md`` section 8, best reading).
+
+A :class:`Scenario` fixes the start state and the goal of one of the PURL-II paper's
+simulations (Figs. 10-12) or experiments (exp1, exp2), and records what the paper reports so
+that reproductions can print ours beside theirs. Environments accept them through
+``reset(options={"scenario": name})``.
+
+Angles are stored in radians; the ``reported`` dictionaries keep the paper's printed values
+(degrees where the paper prints degrees) under self-describing keys.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["SCENARIOS", "Scenario", "get_scenario"]
+
+
+def _deg(*values: float) -> tuple[float, ...]:
+    return tuple(math.radians(v) for v in values)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One scenario of the PURL-II paper.
+
+    Attributes
+    ----------
+    name
+        ``fig10``, ``fig11``, ``fig12``, ``exp1`` or ``exp2``.
+    geometry
+        Robot parameter set the paper used: ``paper-sim`` (Figs. 10-12) or ``purl2``.
+    task
+        ``reach`` (bring the tool point to ``goal``) or ``carry`` (carry the held object to
+        ``goal`` and release it there).
+    platform_start
+        ``(x, y, z, theta)`` at the start; ``z = None`` where the paper does not print it
+        (then the lift height is chosen so the tool point has ``ee_start_height``).
+    arm_start
+        ``q1..q5`` at the start (q4 = q5 = 0 where the paper plans with three joints).
+    goal
+        The desired point of action ``(x, y, z)`` in the world frame.
+    ee_start_height
+        Tool-point height at the start, for scenarios that give it instead of the lift height.
+    planned_joints
+        Number of arm joints the paper's planner uses (3: q1..q3, the wrist centre).
+    reported
+        The paper's printed results.
+    notes
+        What is uncertain about this reading.
+    """
+
+    name: str
+    geometry: str
+    task: str
+    platform_start: tuple[float, float, float | None, float]
+    arm_start: tuple[float, float, float, float, float]
+    goal: tuple[float, float, float]
+    ee_start_height: float | None = None
+    planned_joints: int = 3
+    reported: dict[str, object] = field(default_factory=dict)
+    notes: str = ""
+
+    @property
+    def goal_array(self) -> np.ndarray:
+        """The goal as a float array of shape (3,)."""
+        return np.asarray(self.goal, dtype=float)
+
+
+SCENARIOS: dict[str, Scenario] = {
+    s.name: s
+    for s in (
+        Scenario(
+            name="fig10",
+            geometry="paper-sim",
+            task="reach",
+            # The start configuration is not printed and cannot be recovered (spec section 9).
+            # W = I optimality plus the printed start point imply this start, used here:
+            platform_start=(1.968, 0.563, 1.3, 0.0),
+            arm_start=(0.0, *_deg(96.19, -77.57), 0.0, 0.0),
+            goal=(0.0, 0.0, 1.3),
+            reported={"arm_deg": (36.22, 79.28), "platform_xy": (-1.54, 0.09),
+                      "start_point_of_action": (0.866, 1.666)},
+            notes="Planar 2-link case in the paper (link-2 angle q1 - q2); here the planar "
+                  "motion in the shoulder plane of the 3-D arm at waist angle 0. The start is "
+                  "the one implied by optimality, not a printed value.",
+        ),
+        Scenario(
+            name="fig11",
+            geometry="paper-sim",
+            task="reach",
+            platform_start=(-1.0, -1.0, 1.3, math.radians(60.0)),
+            arm_start=(*_deg(18.0, 60.0, 90.0), 0.0, 0.0),
+            goal=(1.0, 0.5, 0.7),
+            reported={"platform": (0.04, -0.50, 1.14, 44.1), "arm_deg": (1.99, 25.57, 86.63)},
+            notes="The authors' weights are not printed; the reported optimum is stationary "
+                  "for some positive diagonal W_m (spec section 4.8).",
+        ),
+        Scenario(
+            name="fig12",
+            geometry="paper-sim",
+            task="reach",
+            # Start not printed. theta - q1 = -118.64 deg (mod 360) is required by the
+            # optimality identity (spec 4.7); the arm start keeps the Fig. 11 posture.
+            platform_start=(1.0, 1.0, 1.0, math.radians(18.0 - 118.64)),
+            arm_start=(*_deg(18.0, 60.0, 90.0), 0.0, 0.0),
+            goal=(-1.0, -1.0, 1.3),
+            reported={"platform": (0.27, -0.56, 0.70, -139.79), "arm_deg": (-21.15, 66.64, 85.48)},
+            notes="Caption prints goal (-1, -1, -1.3): sign typo. The start state is not printed; "
+                  "the one used here satisfies the optimality identity's constraint.",
+        ),
+        Scenario(
+            name="exp1",
+            geometry="purl2",
+            task="carry",
+            platform_start=(0.0, 0.0, None, 0.0),
+            arm_start=(*_deg(18.0, 60.0, 90.0), 0.0, 0.0),
+            goal=(1.0, 1.5, 0.5),
+            ee_start_height=1.30,
+            planned_joints=5,
+            reported={"W": (10.0, 10.0, 2.66), "heading_deg": 88.16,
+                      "arm_final_deg": (-6.45, 9.87, 34.92), "wheels_m": (1.2, 1.9),
+                      "final_point_of_action": (1.2, 1.5, 0.8), "final_error_m": (0.2, 0.0, 0.3),
+                      "start_point_of_action": (0.02, 0.04, 1.30)},
+            notes="The printed start point (0.02, 0.04, 1.30) is inconsistent with the arm "
+                  "joints; only its height fixes the lift (spec section 2.6).",
+        ),
+        Scenario(
+            name="exp2",
+            geometry="purl2",
+            task="carry",
+            platform_start=(0.0, 0.0, None, 0.0),
+            arm_start=(*_deg(18.0, 60.0, 90.0), 0.0, 0.0),
+            goal=(3.0, 3.0, 0.5),
+            ee_start_height=1.30,
+            planned_joints=5,
+            reported={"reached": (2.72, 2.85, 0.43), "error_m": 0.33, "start": (0.0, 0.0, 0.5)},
+            notes="The paper's 'initial position (0, 0, 0.5)' does not say whether it is the "
+                  "platform or the point of action; the experiment-1 start is used.",
+        ),
+    )
+}
+
+
+def get_scenario(name: str) -> Scenario:
+    """Return the scenario called ``name``.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not a known scenario.
+    """
+    try:
+        return SCENARIOS[name]
+    except (KeyError, TypeError):
+        known = ", ".join(repr(k) for k in SCENARIOS)
+        raise ValueError(f"unknown scenario {name!r}; expected one of {known}") from None
