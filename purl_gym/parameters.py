@@ -71,6 +71,8 @@ class RobotParameters:
     """Wheel angular-speed limit (rad/s)."""
     wheel_effort_limit: float
     """Wheel torque limit (N m)."""
+    wheel_spin_inertia: float
+    """Inertia about the wheel axle, motor rotor reflected through the gearbox included (kg m^2)."""
     platform_size: tuple[float, float, float]
     """Chassis box (length, width, height) (m)."""
     caster_offset: float
@@ -149,6 +151,7 @@ PURL2 = RobotParameters(
     half_track=0.225,
     wheel_rate_limit=12.0,
     wheel_effort_limit=20.0,
+    wheel_spin_inertia=0.02,
     platform_size=(0.60, 0.40, 0.30),
     caster_offset=0.22,
     platform_mass=40.0,

@@ -1,0 +1,280 @@
+"""PURL-II in PyBullet: loading, resetting, low-level control and state read-out.
+
+The robot takes one physical command per control step (:meth:`Purl2Robot.apply_command`)
+and turns it into joint-motor settings for the physics sub-steps:
+
+* platform, ``base_model="kinematic"``: the virtual planar joints of the ``planar`` URDF
+  follow the unicycle model exactly at every control step (ideal rolling, no slip; the
+  wheels only spin for show and do not touch the floor);
+* platform, ``base_model="wheels"``: the floating chassis moves on its two driven wheels
+  through real contact and friction. Wheel speeds are tracked either by the paper's
+  incremental PID on motor torque (``wheel_control="pid"``, eqs. 38-39, run at every physics
+  sub-step) or by PyBullet's velocity motors (``wheel_control="motor"``);
+* lift and arm: speed commands are integrated into position targets, clipped to the joint
+  limits, and tracked by PyBullet's position motors;
+* gripper: a finger-opening target tracked by force-limited position motors, so closing on
+  an object squeezes it with at most ``finger_force``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+
+import numpy as np
+import pybullet as pb
+
+from purl_gym import kinematics
+from purl_gym.control import IncrementalPID
+from purl_gym.parameters import RobotParameters, get_parameters
+from purl_gym.robots.state import RobotState
+from purl_gym.robots.urdf import build_urdf, urdf_path
+from purl_gym.sim import Simulation
+
+__all__ = ["BASE_MODELS", "WHEEL_CONTROLS", "Purl2Robot"]
+
+BASE_MODELS = ("kinematic", "wheels")
+WHEEL_CONTROLS = ("pid", "motor")
+
+# Continuous PID gains of eq. (37) for the wheel-velocity loop (torque per rad/s of error).
+WHEEL_PID_GAINS = {"kp": 2.0, "ki": 20.0, "kd": 0.0}
+
+
+class Purl2Robot:
+    """PURL-II loaded into a :class:`~purl_gym.sim.Simulation`.
+
+    Parameters
+    ----------
+    sim
+        The simulation to load into.
+    params
+        Parameter set (name or :class:`~purl_gym.parameters.RobotParameters`). A modified set
+        (e.g. a randomised wheel radius) is written to a temporary URDF.
+    base_model
+        ``"kinematic"`` or ``"wheels"`` (see the module docstring).
+    wheel_control
+        ``"pid"`` or ``"motor"``; only used with ``base_model="wheels"``.
+    control_dt
+        Duration of one control step (s), ``sim.timestep * sim.substeps``.
+    """
+
+    def __init__(self, sim: Simulation, params: RobotParameters | str = "purl2",
+                 base_model: str = "kinematic", wheel_control: str = "pid",
+                 physical_params: RobotParameters | None = None) -> None:
+        if base_model not in BASE_MODELS:
+            raise ValueError(f"base_model must be one of {BASE_MODELS}, got {base_model!r}")
+        if wheel_control not in WHEEL_CONTROLS:
+            raise ValueError(f"wheel_control must be one of {WHEEL_CONTROLS}, got {wheel_control!r}")
+        self.sim = sim
+        self.params = get_parameters(params)
+        # The simulated body may differ from the nominal parameters the controllers use.
+        self.physical_params = physical_params or self.params
+        self.base_model, self.wheel_control = base_model, wheel_control
+        self.control_dt = sim.timestep * sim.substeps
+        self._cid = sim.client
+        base = "planar" if base_model == "kinematic" else "floating"
+        fixed = base_model == "kinematic"
+        try:
+            self.body = sim.load_urdf(str(urdf_path(self.physical_params, base)), fixed)
+        except ValueError:  # a modified parameter set has no shipped URDF: write one
+            with tempfile.TemporaryDirectory() as tmp:
+                path = os.path.join(tmp, "purl2.urdf")
+                with open(path, "w") as f:
+                    f.write(build_urdf(self.physical_params, base))
+                self.body = sim.load_urdf(path, fixed)
+        self.joints: dict[str, int] = {}
+        self.links: dict[str, int] = {}
+        for j in range(pb.getNumJoints(self.body, physicsClientId=self._cid)):
+            info = pb.getJointInfo(self.body, j, physicsClientId=self._cid)
+            self.joints[info[1].decode()] = j
+            self.links[info[12].decode()] = j
+        self.links["chassis"] = self.joints["base_yaw"] if base_model == "kinematic" else -1
+        self._arm = [self.joints[f"joint{i}"] for i in range(1, 6)]
+        self._wheels = [self.joints["wheel_right_joint"], self.joints["wheel_left_joint"]]
+        self._fingers = [self.joints["finger_a_joint"], self.joints["finger_b_joint"]]
+        self._lift = self.joints["lift"]
+        self._planar = [self.joints[n] for n in ("base_x", "base_y", "base_yaw")] \
+            if base_model == "kinematic" else []
+        self._tool = self.links["tool"]
+        # State read in one call: lift, arm, fingers, wheels (+ planar base joints).
+        self._read = [self._lift, *self._arm, *self._fingers, *self._wheels, *self._planar]
+        self._position_joints = [self._lift, *self._arm, *self._fingers]
+        p = self.params
+        self._forces = [p.lift_effort_limit, *p.arm_effort_limit, p.finger_force, p.finger_force]
+        self._configure_dynamics()
+        # PyBullet places a floating base by its centre of mass, not by its link frame.
+        self._com_offset = np.array(pb.getDynamicsInfo(self.body, -1, physicsClientId=self._cid)[3])
+        self.wheel_pid = IncrementalPID(**WHEEL_PID_GAINS, sample_time=sim.timestep,
+                                        limit=p.wheel_effort_limit, channels=2)
+        self._command = np.zeros(8)
+        self._wheel_target = np.zeros(2)
+
+    # ------------------------------------------------------------------ set-up
+    def _configure_dynamics(self) -> None:
+        cid, body = self._cid, self.body
+        for j in self.joints.values():
+            pb.changeDynamics(body, j, linearDamping=0.0, angularDamping=0.0, physicsClientId=cid)
+        if self.base_model == "kinematic":
+            # The planar joints carry the platform: nothing of it touches the floor.
+            for name in ("chassis", "wheel_right", "wheel_left", "caster_front", "caster_rear"):
+                pb.setCollisionFilterPair(body, self.sim.plane, self.links[name], -1, 0,
+                                          physicsClientId=cid)
+        else:
+            # Torque control needs the default velocity motors switched off.
+            pb.setJointMotorControlArray(body, self._wheels, pb.VELOCITY_CONTROL,
+                                         forces=[0.0, 0.0], physicsClientId=cid)
+
+    # ------------------------------------------------------------------ reset
+    def reset(self, platform_pose: np.ndarray, arm_position: np.ndarray,
+              gripper_opening: float) -> None:
+        """Place the robot at rest at ``platform_pose = (x, y, z, theta)`` with arm ``q1..q5``."""
+        x, y, z, theta = (float(v) for v in platform_pose)
+        cid, body = self._cid, self.body
+        if self.base_model == "kinematic":
+            for j, v in zip(self._planar, (x, y, theta)):
+                pb.resetJointState(body, j, v, 0.0, physicsClientId=cid)
+        else:
+            orn = pb.getQuaternionFromEuler((0, 0, theta))
+            com = kinematics.rotation_z(theta) @ self._com_offset + (x, y, 0.0)
+            pb.resetBasePositionAndOrientation(body, com, orn, physicsClientId=cid)
+            pb.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0), physicsClientId=cid)
+        for j in self._wheels:
+            pb.resetJointState(body, j, 0.0, 0.0, physicsClientId=cid)
+        half = gripper_opening / 2
+        targets = [z, *np.asarray(arm_position, float), half, half]
+        for j, v in zip(self._position_joints, targets):
+            pb.resetJointState(body, j, v, 0.0, physicsClientId=cid)
+        self._targets = np.array(targets, dtype=float)
+        self._unicycle = np.array([x, y, theta])
+        self._command = np.zeros(8)
+        self._wheel_target = np.zeros(2)
+        self.wheel_pid.reset()
+        self._set_position_motors(np.zeros(len(targets)))
+        if self.base_model == "kinematic":
+            pb.setJointMotorControlArray(body, self._planar + self._wheels, pb.VELOCITY_CONTROL,
+                                         targetVelocities=[0.0] * 5,
+                                         forces=[1e5, 1e5, 1e5, 1.0, 1.0], physicsClientId=cid)
+
+    # ------------------------------------------------------------------ control
+    def _set_position_motors(self, velocities: np.ndarray) -> None:
+        pb.setJointMotorControlArray(
+            self.body, self._position_joints, pb.POSITION_CONTROL,
+            targetPositions=self._targets.tolist(), targetVelocities=list(velocities),
+            forces=self._forces, positionGains=[0.3] * len(self._forces),
+            velocityGains=[1.0] * len(self._forces), physicsClientId=self._cid)
+
+    def apply_command(self, nu: float, omega: float, lift_rate: float, arm_rates: np.ndarray,
+                      gripper_opening: float) -> None:
+        """Set the motors for the next control step.
+
+        Parameters
+        ----------
+        nu, omega
+            Platform forward speed (m/s) and yaw rate (rad/s). With ``base_model="wheels"``
+            they are turned into wheel-rate targets with eq. (27) and the nominal parameters.
+        lift_rate, arm_rates
+            Lift speed (m/s) and arm joint speeds (rad/s); integrated into position targets
+            that stay within the joint limits.
+        gripper_opening
+            Target distance between the fingers (m), in ``[0, 2 * finger_travel]``.
+        """
+        p, dt = self.params, self.control_dt
+        lo, hi = p.arm_limits
+        lower = np.r_[p.lift_range[0], lo, 0.0, 0.0]
+        upper = np.r_[p.lift_range[1], hi, p.finger_travel, p.finger_travel]
+        old = self._targets.copy()
+        self._targets[:6] += dt * np.r_[lift_rate, arm_rates]
+        self._targets[6:] = gripper_opening / 2
+        self._targets = np.clip(self._targets, lower, upper)
+        rates = (self._targets - old) / dt
+        rates[6:] = 0.0
+        self._set_position_motors(rates)
+        self._command = np.r_[nu, omega, rates[0], rates[1:6]]
+        if self.base_model == "kinematic":
+            self._drive_unicycle(nu, omega)
+        else:
+            self._wheel_target = np.array(kinematics.twist_to_wheel_rates(nu, omega, p))
+            if self.wheel_control == "motor":
+                pb.setJointMotorControlArray(
+                    self.body, self._wheels, pb.VELOCITY_CONTROL,
+                    targetVelocities=self._wheel_target.tolist(),
+                    forces=[p.wheel_effort_limit] * 2, physicsClientId=self._cid)
+
+    def _drive_unicycle(self, nu: float, omega: float) -> None:
+        """Advance the reference unicycle exactly (an arc) and steer the planar joints onto it."""
+        x, y, th = self._unicycle
+        dt = self.control_dt
+        half = omega * dt / 2
+        chord = nu * dt * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
+        self._unicycle = np.array([x + chord * math.cos(th + half),
+                                   y + chord * math.sin(th + half), th + omega * dt])
+        actual = np.array([s[0] for s in pb.getJointStates(
+            self.body, self._planar, physicsClientId=self._cid)])
+        velocity = (self._unicycle - actual) / dt  # lands on the reference at the step's end
+        wheels = kinematics.twist_to_wheel_rates(nu, omega, self.params)
+        pb.setJointMotorControlArray(
+            self.body, self._planar + self._wheels, pb.VELOCITY_CONTROL,
+            targetVelocities=[*velocity, float(wheels[0]), float(wheels[1])],
+            forces=[1e5, 1e5, 1e5, 1.0, 1.0], physicsClientId=self._cid)
+
+    def step(self) -> None:
+        """Run one control step of physics (all sub-steps)."""
+        if self.base_model == "wheels" and self.wheel_control == "pid":
+            sim, cid = self.sim, self._cid
+            for _ in range(sim.substeps):
+                rates = np.array([s[1] for s in pb.getJointStates(self.body, self._wheels,
+                                                                  physicsClientId=cid)])
+                torque = self.wheel_pid(self._wheel_target - rates)  # eqs. (38)-(39)
+                pb.setJointMotorControlArray(self.body, self._wheels, pb.TORQUE_CONTROL,
+                                             forces=torque.tolist(), physicsClientId=cid)
+                pb.stepSimulation(physicsClientId=cid)
+        else:
+            self.sim.step()
+
+    # ------------------------------------------------------------------ read-out
+    def state(self) -> RobotState:
+        """Read the current :class:`~purl_gym.robots.state.RobotState`."""
+        cid, body = self._cid, self.body
+        js = pb.getJointStates(body, self._read, physicsClientId=cid)
+        q = np.array([s[0] for s in js])
+        dq = np.array([s[1] for s in js])
+        if self.base_model == "kinematic":
+            x, y, theta = q[10:13]
+            xd, yd, thetad = dq[10:13]
+            base_z, base_zd = 0.0, 0.0
+        else:
+            com, orn = pb.getBasePositionAndOrientation(body, physicsClientId=cid)
+            lin, ang = pb.getBaseVelocity(body, physicsClientId=cid)
+            rot = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
+            x, y, base_z = np.asarray(com) - rot @ self._com_offset
+            theta = math.atan2(rot[1, 0], rot[0, 0])
+            # Velocity of the link-frame origin: v_com - omega x (R offset).
+            xd, yd, base_zd = np.asarray(lin) - np.cross(ang, rot @ self._com_offset)
+            thetad = ang[2]
+        nu = math.cos(theta) * xd + math.sin(theta) * yd  # eq. (4): J_p^+ = J_p^T
+        link = pb.getLinkState(body, self._tool, computeLinkVelocity=1,
+                               computeForwardKinematics=1, physicsClientId=cid)
+        return RobotState(
+            platform_pose=np.array([x, y, base_z + q[0], theta]),
+            platform_velocity=np.array([nu, base_zd + dq[0], thetad]),
+            wheel_rates=dq[8:10].copy(),
+            arm_position=q[1:6].copy(),
+            arm_velocity=dq[1:6].copy(),
+            gripper_opening=float(q[6] + q[7]),
+            ee_position=np.array(link[4]),
+            ee_velocity=np.array(link[6]),
+            command=self._command.copy(),
+            params=self.params,
+        )
+
+    def contact_bodies(self) -> set[int]:
+        """Bodies other than the robot itself that touch it."""
+        return {c[2] for c in pb.getContactPoints(bodyA=self.body, physicsClientId=self._cid)
+                if c[2] != self.body}
+
+    def finger_contacts(self, body: int) -> tuple[bool, bool]:
+        """Whether each finger touches ``body``."""
+        return tuple(bool(pb.getContactPoints(self.body, body, linkIndexA=f,
+                                              physicsClientId=self._cid))
+                     for f in self._fingers)

@@ -1,0 +1,188 @@
+"""A thin wrapper around one PyBullet physics client: lifecycle, scene objects, rendering.
+
+Every call carries this client's id, so many simulations can live in one process.
+``close()`` disconnects the client and is idempotent; the object also disconnects when it is
+garbage-collected.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Sequence
+
+import numpy as np
+import pybullet as pb
+
+__all__ = ["Camera", "Simulation"]
+
+
+class Camera:
+    """Camera placement for ``rgb_array`` frames.
+
+    Parameters
+    ----------
+    distance, yaw, pitch
+        Orbit distance (m) and angles (degrees) around the target, PyBullet's convention.
+    target
+        Point the camera looks at.
+    follow
+        If true, the target follows the robot's platform (set by the environment each frame).
+    width, height
+        Frame size in pixels.
+    """
+
+    def __init__(
+        self,
+        distance: float = 3.2,
+        yaw: float = 45.0,
+        pitch: float = -30.0,
+        target: Sequence[float] = (0.5, 0.5, 0.5),
+        follow: bool = False,
+        width: int = 480,
+        height: int = 360,
+        fov: float = 50.0,
+    ) -> None:
+        if width <= 0 or height <= 0:
+            raise ValueError(f"frame size must be positive, got {width}x{height}")
+        self.distance, self.yaw, self.pitch, self.fov = distance, yaw, pitch, fov
+        self.target = np.asarray(target, dtype=float)
+        if self.target.shape != (3,):
+            raise ValueError(f"camera target must have 3 entries, got {self.target.shape}")
+        self.follow, self.width, self.height = follow, width, height
+
+
+class Simulation:
+    """One PyBullet client with gravity, a fixed time step and a ground plane.
+
+    Parameters
+    ----------
+    render_mode
+        ``None`` or ``"rgb_array"`` connect in ``DIRECT`` mode (headless, TinyRenderer);
+        ``"human"`` opens PyBullet's GUI and needs a display.
+    timestep
+        Physics step (s).
+    substeps
+        Physics steps per :meth:`step`.
+
+    Raises
+    ------
+    RuntimeError
+        For ``render_mode="human"`` when no display is available.
+    """
+
+    def __init__(self, render_mode: str | None = None, timestep: float = 1 / 250,
+                 substeps: int = 10) -> None:
+        if render_mode not in (None, "rgb_array", "human"):
+            raise ValueError(f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
+        if timestep <= 0 or substeps < 1:
+            raise ValueError(f"timestep must be > 0 and substeps >= 1, got {timestep}, {substeps}")
+        if render_mode == "human" and sys.platform.startswith("linux") and \
+                not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            raise RuntimeError(
+                "render_mode='human' opens PyBullet's GUI, which needs a display, and none is set "
+                "(DISPLAY is empty). Use render_mode='rgb_array' for headless frames, or run under "
+                "a display (for example xvfb-run)."
+            )
+        self.render_mode = render_mode
+        self.timestep, self.substeps = timestep, substeps
+        self.client = pb.connect(pb.GUI if render_mode == "human" else pb.DIRECT)
+        if self.client < 0:
+            raise RuntimeError("could not connect to a PyBullet physics server")
+        if render_mode == "human":
+            pb.configureDebugVisualizer(pb.COV_ENABLE_GUI, 0, physicsClientId=self.client)
+        pb.setGravity(0, 0, -9.81, physicsClientId=self.client)
+        pb.setTimeStep(timestep, physicsClientId=self.client)
+        pb.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=self.client)
+        self.plane = self.create_box((20.0, 20.0, 0.1), (0, 0, -0.05), mass=0.0,
+                                     color=(0.86, 0.86, 0.82, 1.0))
+
+    # ------------------------------------------------------------------ lifecycle
+    @property
+    def connected(self) -> bool:
+        """Whether the client is still connected."""
+        return self.client >= 0 and pb.isConnected(physicsClientId=self.client)
+
+    def close(self) -> None:
+        """Disconnect the client (safe to call more than once)."""
+        if self.client >= 0:
+            if pb.isConnected(physicsClientId=self.client):
+                pb.disconnect(physicsClientId=self.client)
+            self.client = -1
+
+    def __del__(self) -> None:
+        try:
+            self.close()
+        except Exception:  # interpreter shutdown: pybullet may already be gone
+            pass
+
+    def step(self) -> None:
+        """Advance the physics by ``substeps`` time steps."""
+        for _ in range(self.substeps):
+            pb.stepSimulation(physicsClientId=self.client)
+
+    def save_state(self) -> int:
+        """Snapshot the whole world in memory (positions, velocities, contacts)."""
+        return pb.saveState(physicsClientId=self.client)
+
+    def restore_state(self, state_id: int) -> None:
+        """Restore a snapshot from :meth:`save_state`."""
+        pb.restoreState(stateId=state_id, physicsClientId=self.client)
+
+    # ------------------------------------------------------------------ scene objects
+    def load_urdf(self, path: str, fixed_base: bool = False,
+                  position: Sequence[float] = (0, 0, 0)) -> int:
+        """Load a URDF and return its body id."""
+        flags = pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MAINTAIN_LINK_ORDER
+        return pb.loadURDF(path, basePosition=position, useFixedBase=fixed_base, flags=flags,
+                           physicsClientId=self.client)
+
+    def create_box(self, size: Sequence[float], position: Sequence[float], mass: float = 0.0,
+                   color: Sequence[float] = (0.6, 0.6, 0.6, 1.0), collision: bool = True,
+                   lateral_friction: float | None = None) -> int:
+        """Create a box body (``mass=0``: static). ``collision=False`` makes a visual-only marker."""
+        half = [s / 2 for s in size]
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=self.client) \
+            if collision else -1
+        vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=color,
+                                   physicsClientId=self.client)
+        body = pb.createMultiBody(mass, col, vis, position, physicsClientId=self.client)
+        if lateral_friction is not None:
+            pb.changeDynamics(body, -1, lateralFriction=lateral_friction,
+                              physicsClientId=self.client)
+        return body
+
+    def create_sphere_marker(self, radius: float, position: Sequence[float],
+                             color: Sequence[float] = (0.1, 0.8, 0.1, 0.5)) -> int:
+        """Create a visual-only sphere (a goal marker)."""
+        vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=radius, rgbaColor=color,
+                                   physicsClientId=self.client)
+        return pb.createMultiBody(0.0, -1, vis, position, physicsClientId=self.client)
+
+    def set_pose(self, body: int, position: Sequence[float],
+                 orientation: Sequence[float] = (0, 0, 0, 1)) -> None:
+        """Teleport a body and zero its velocity."""
+        pb.resetBasePositionAndOrientation(body, position, orientation, physicsClientId=self.client)
+        pb.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
+
+    def body_state(self, body: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Position, quaternion (x, y, z, w), linear and angular velocity of a body."""
+        pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        lin, ang = pb.getBaseVelocity(body, physicsClientId=self.client)
+        return np.array(pos), np.array(orn), np.array(lin), np.array(ang)
+
+    # ------------------------------------------------------------------ rendering
+    def render(self, camera: Camera) -> np.ndarray:
+        """Render an RGB frame ``(height, width, 3)`` uint8 with TinyRenderer."""
+        view = pb.computeViewMatrixFromYawPitchRoll(
+            cameraTargetPosition=camera.target.tolist(), distance=camera.distance,
+            yaw=camera.yaw, pitch=camera.pitch, roll=0, upAxisIndex=2,
+            physicsClientId=self.client)
+        proj = pb.computeProjectionMatrixFOV(fov=camera.fov, aspect=camera.width / camera.height,
+                                             nearVal=0.05, farVal=50.0,
+                                             physicsClientId=self.client)
+        renderer = pb.ER_BULLET_HARDWARE_OPENGL if self.render_mode == "human" \
+            else pb.ER_TINY_RENDERER
+        _, _, rgba, _, _ = pb.getCameraImage(camera.width, camera.height, view, proj,
+                                             renderer=renderer, physicsClientId=self.client)
+        return np.asarray(rgba, dtype=np.uint8).reshape(camera.height, camera.width, 4)[..., :3]
