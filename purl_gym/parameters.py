@@ -102,7 +102,7 @@ class RobotParameters:
             raise ValueError("wheel_radius and half_track must be positive")
         if not self.lift_range[0] < self.lift_range[1]:
             raise ValueError(f"lift_range must be (low, high) with low < high, got {self.lift_range}")
-        if any(lo >= hi for lo, hi in zip(self.arm_lower, self.arm_upper)):
+        if any(lo >= hi for lo, hi in zip(self.arm_lower, self.arm_upper, strict=True)):
             raise ValueError("every arm_lower limit must be below its arm_upper limit")
 
     # ------------------------------------------------------------------ derived values

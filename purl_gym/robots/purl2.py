@@ -132,7 +132,7 @@ class Purl2Robot:
         x, y, z, theta = (float(v) for v in platform_pose)
         cid, body = self._cid, self.body
         if self.base_model == "kinematic":
-            for j, v in zip(self._planar, (x, y, theta)):
+            for j, v in zip(self._planar, (x, y, theta), strict=True):
                 pb.resetJointState(body, j, v, 0.0, physicsClientId=cid)
         else:
             orn = pb.getQuaternionFromEuler((0, 0, theta))
@@ -143,7 +143,7 @@ class Purl2Robot:
             pb.resetJointState(body, j, 0.0, 0.0, physicsClientId=cid)
         half = gripper_opening / 2
         targets = [z, *np.asarray(arm_position, float), half, half]
-        for j, v in zip(self._position_joints, targets):
+        for j, v in zip(self._position_joints, targets, strict=True):
             pb.resetJointState(body, j, v, 0.0, physicsClientId=cid)
         self._targets = np.array(targets, dtype=float)
         self._unicycle = np.array([x, y, theta])
