@@ -72,7 +72,8 @@ def _rpy(rot: np.ndarray) -> tuple[float, float, float]:
 
 
 def _fmt(*values: float) -> str:
-    return " ".join(f"{0.0 if abs(v) < 1e-15 else v:.9g}" for v in values)
+    # Shortest round-trip repr: the URDF carries the parameters to full double precision.
+    return " ".join(repr(0.0 if abs(v) < 1e-15 else float(v)) for v in values)
 
 
 def _origin(xyz: tuple[float, float, float] = (0, 0, 0), rpy: tuple[float, float, float] = (0, 0, 0)
@@ -94,8 +95,8 @@ def _inertial(mass: float, diag: tuple[float, float, float],
               xyz: tuple[float, float, float] = (0, 0, 0)) -> str:
     """Inertial block; ``diag`` holds the principal moments about the link axes."""
     ixx, iyy, izz = (max(v, 1e-6) for v in diag)
-    return (f"<inertial>{_origin(xyz)}<mass value=\"{mass:.9g}\"/>"
-            f'<inertia ixx="{ixx:.9g}" ixy="0" ixz="0" iyy="{iyy:.9g}" iyz="0" izz="{izz:.9g}"/>'
+    return (f"<inertial>{_origin(xyz)}<mass value=\"{_fmt(mass)}\"/>"
+            f'<inertia ixx="{_fmt(ixx)}" ixy="0" ixz="0" iyy="{_fmt(iyy)}" iyz="0" izz="{_fmt(izz)}"/>'
             "</inertial>")
 
 
@@ -111,7 +112,7 @@ def _box(sx: float, sy: float, sz: float) -> str:
 
 
 def _cylinder(radius: float, length: float) -> str:
-    return f'<cylinder radius="{radius:.9g}" length="{length:.9g}"/>'
+    return f'<cylinder radius="{_fmt(radius)}" length="{_fmt(length)}"/>'
 
 
 def _link(name: str, body: str = "", contact: str = "") -> str:
@@ -127,7 +128,8 @@ def _joint(name: str, kind: str, parent: str, child: str, xyz=(0, 0, 0), rpy=(0,
         out += f'<axis xyz="{_fmt(*axis)}"/>'
     if limit is not None:
         lo, hi, effort, velocity = limit
-        out += f'<limit lower="{lo:.9g}" upper="{hi:.9g}" effort="{effort:.9g}" velocity="{velocity:.9g}"/>'
+        out += (f'<limit lower="{_fmt(lo)}" upper="{_fmt(hi)}" effort="{_fmt(effort)}" '
+                f'velocity="{_fmt(velocity)}"/>')
     if kind != "fixed":
         out += '<dynamics damping="0.0" friction="0.0"/>'
     return out + "</joint>\n"
@@ -169,8 +171,8 @@ def _platform(p: RobotParameters) -> str:
                       limit=(0, 0, p.wheel_effort_limit, p.wheel_rate_limit))
     for name, x in (("caster_front", p.caster_offset), ("caster_rear", -p.caster_offset)):
         body = (_inertial(0.2, _box_inertia(0.2, caster_r, caster_r, caster_r))
-                + _shape("visual", f'<sphere radius="{caster_r:.9g}"/>', color=_COLORS["caster"])
-                + _shape("collision", f'<sphere radius="{caster_r:.9g}"/>'))
+                + _shape("visual", f'<sphere radius="{_fmt(caster_r)}"/>', color=_COLORS["caster"])
+                + _shape("collision", f'<sphere radius="{_fmt(caster_r)}"/>'))
         contact = "<contact><lateral_friction value=\"0.0\"/><rolling_friction value=\"0.0\"/>" \
                   "<spinning_friction value=\"0.0\"/></contact>"
         out += _link(name, body, contact)
@@ -208,7 +210,7 @@ def _arm(p: RobotParameters) -> str:
                     + _shape("visual", geom, (a[i] / 2, 0, 0), (0, math.pi / 2, 0), _COLORS["arm"])
                     + _shape("collision", geom, (a[i] / 2 + rad, 0, 0), (0, math.pi / 2, 0)))
         else:  # wrist links: a small joint housing
-            geom = f'<sphere radius="{rad:.9g}"/>'
+            geom = f'<sphere radius="{_fmt(rad)}"/>'
             body = (_inertial(mass, (0.4 * mass * rad**2,) * 3)
                     + _shape("visual", geom, color=_COLORS["arm"]))
         out += _link(f"link{i + 1}", body)
