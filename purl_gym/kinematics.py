@@ -62,36 +62,35 @@ def as_array(value: object, size: int | None, name: str) -> np.ndarray:
     return arr
 
 
-def _stack_columns(*cols: np.ndarray) -> np.ndarray:
-    """Stack vectors of shape (..., k) as the columns of (..., k, n)."""
-    return np.stack(cols, axis=-1)
+def _matrix(shape: tuple[int, ...], rows: int, cols: int,
+            entries: dict[tuple[int, int], np.ndarray | float]) -> np.ndarray:
+    """A ``(*shape, rows, cols)`` array of zeros with the given entries filled in.
+
+    Slice assignment into one preallocated array keeps single-configuration calls cheap;
+    ``np.stack`` of many small arrays costs microseconds each.
+    """
+    out = np.zeros((*shape, rows, cols))
+    for (i, j), value in entries.items():
+        out[..., i, j] = value
+    return out
 
 
 def rotation_z(theta: np.ndarray | float) -> np.ndarray:
     """Rotation matrix about +z, shape ``(..., 3, 3)``."""
     theta = np.asarray(theta, dtype=float)
     c, s = np.cos(theta), np.sin(theta)
-    zero, one = np.zeros_like(c), np.ones_like(c)
-    return np.stack(
-        [np.stack([c, -s, zero], -1), np.stack([s, c, zero], -1), np.stack([zero, zero, one], -1)],
-        axis=-2,
-    )
+    return _matrix(theta.shape, 3, 3, {(0, 0): c, (0, 1): -s, (1, 0): s, (1, 1): c, (2, 2): 1.0})
 
 
 # --------------------------------------------------------------------------- platform
 def platform_jacobian(theta: np.ndarray | float) -> np.ndarray:
-    """Pose-rate Jacobian ``J_p`` of eq. (2): ``(xdot, ydot, zdot, thetadot) = J_p (nu, nu_z, omega)``.
+    """Pose-rate Jacobian ``J_p`` of eq. (2), ``(xdot, ydot, zdot, thetadot) = J_p (nu, nu_z, omega)``.
 
     Returns shape ``(..., 4, 3)``.
     """
     theta = as_array(theta, None, "theta")
-    c, s = np.cos(theta), np.sin(theta)
-    zero, one = np.zeros_like(c), np.ones_like(c)
-    return _stack_columns(
-        np.stack([c, s, zero, zero], -1),
-        np.stack([zero, zero, one, zero], -1),
-        np.stack([zero, zero, zero, one], -1),
-    )
+    return _matrix(theta.shape, 4, 3, {(0, 0): np.cos(theta), (1, 0): np.sin(theta),
+                                       (2, 1): 1.0, (3, 2): 1.0})
 
 
 def platform_jacobian_pinv(theta: np.ndarray | float) -> np.ndarray:
@@ -110,29 +109,19 @@ def wheel_jacobian(theta: np.ndarray | float, params: ParamsLike = "purl2") -> n
     p = get_parameters(params)
     theta = as_array(theta, None, "theta")
     r, l = p.wheel_radius, p.half_track
-    c, s = np.cos(theta), np.sin(theta)
-    zero, one = np.zeros_like(c), np.ones_like(c)
-    k = np.full_like(c, r / (2 * l))
-    return _stack_columns(
-        np.stack([r / 2 * c, r / 2 * s, zero, k], -1),
-        np.stack([r / 2 * c, r / 2 * s, zero, -k], -1),
-        np.stack([zero, zero, one, zero], -1),
-    )
+    c, s, k = r / 2 * np.cos(theta), r / 2 * np.sin(theta), r / (2 * l)
+    return _matrix(theta.shape, 4, 3, {(0, 0): c, (0, 1): c, (1, 0): s, (1, 1): s, (2, 2): 1.0,
+                                       (3, 0): k, (3, 1): -k})
 
 
 def wheel_jacobian_pinv(theta: np.ndarray | float, params: ParamsLike = "purl2") -> np.ndarray:
-    """Closed-form Moore-Penrose pseudo-inverse of the wheel Jacobian (10), shape ``(..., 3, 4)``."""
+    """Closed-form Moore-Penrose pseudo-inverse of the wheel Jacobian (10); shape ``(..., 3, 4)``."""
     p = get_parameters(params)
     theta = as_array(theta, None, "theta")
     r, l = p.wheel_radius, p.half_track
     c, s = np.cos(theta) / r, np.sin(theta) / r
-    zero, one = np.zeros_like(c), np.ones_like(c)
-    k = np.full_like(c, l / r)
-    return np.stack(
-        [np.stack([c, s, zero, k], -1), np.stack([c, s, zero, -k], -1),
-         np.stack([zero, zero, one, zero], -1)],
-        axis=-2,
-    )
+    return _matrix(theta.shape, 3, 4, {(0, 0): c, (0, 1): s, (0, 3): l / r, (1, 0): c,
+                                       (1, 1): s, (1, 3): -l / r, (2, 2): 1.0})
 
 
 def wheel_rates_to_twist(
@@ -174,26 +163,27 @@ def _arm_terms(q: np.ndarray, p: RobotParameters) -> dict[str, np.ndarray]:
     }
 
 
+def _arm_position(t: dict[str, np.ndarray], p: RobotParameters) -> np.ndarray:
+    out = np.empty((*np.shape(t["rho"]), 3))
+    out[..., 0] = t["rho"] * t["c1"]
+    out[..., 1] = t["rho"] * t["s1"]
+    out[..., 2] = p.d1 + t["h2"]
+    return out
+
+
 def arm_position(q_t: np.ndarray, params: ParamsLike = "purl2") -> np.ndarray:
     """Tool-point position in the platform frame {1}, eq. (12) corrected; shape ``(..., 3)``."""
     p = get_parameters(params)
-    t = _arm_terms(as_array(q_t, 5, "q_t"), p)
-    return np.stack([t["rho"] * t["c1"], t["rho"] * t["s1"], p.d1 + t["h2"]], axis=-1)
+    return _arm_position(_arm_terms(as_array(q_t, 5, "q_t"), p), p)
 
 
-def _arm_axes(t: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Approach u, lateral l and the vector w of the spec's rotation (12)."""
-    c1, s1, cpsi, spsi = t["c1"], t["s1"], t["cpsi"], t["spsi"]
-    u = np.stack([c1 * cpsi, s1 * cpsi, spsi], -1)
-    lat = np.stack([s1, -c1, np.zeros_like(c1)], -1)
-    w = np.stack([-c1 * spsi, -s1 * spsi, cpsi], -1)
-    return u, lat, w
+
 
 
 def arm_forward_kinematics(
     q_t: np.ndarray, params: ParamsLike = "purl2"
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Tool-frame pose in {1}: position ``(..., 3)`` and rotation ``(..., 3, 3)``, eq. (12) corrected.
+    """Tool-frame pose in {1}: position ``(..., 3)`` and rotation ``(..., 3, 3)``; eq. (12) corrected.
 
     The rotation's columns are ``(s5 w - c5 l, c5 w + s5 l, u)`` with the approach axis
     ``u = (c1 cos psi, s1 cos psi, sin psi)``, the lateral axis ``l = (s1, -c1, 0)`` and
@@ -201,33 +191,37 @@ def arm_forward_kinematics(
     """
     p = get_parameters(params)
     t = _arm_terms(as_array(q_t, 5, "q_t"), p)
-    u, lat, w = _arm_axes(t)
-    c5, s5 = t["c5"][..., None], t["s5"][..., None]
-    rot = _stack_columns(s5 * w - c5 * lat, c5 * w + s5 * lat, u)
-    pos = np.stack([t["rho"] * t["c1"], t["rho"] * t["s1"], p.d1 + t["h2"]], axis=-1)
-    return pos, rot
+    c1, s1, c5, s5, cpsi, spsi = (t[k] for k in ("c1", "s1", "c5", "s5", "cpsi", "spsi"))
+    w = (-c1 * spsi, -s1 * spsi, cpsi)
+    lat = (s1, -c1, 0.0)
+    u = (c1 * cpsi, s1 * cpsi, spsi)
+    rot = np.empty((*np.shape(c1), 3, 3))
+    for i in range(3):
+        rot[..., i, 0] = s5 * w[i] - c5 * lat[i]
+        rot[..., i, 1] = c5 * w[i] + s5 * lat[i]
+        rot[..., i, 2] = u[i]
+    return _arm_position(t, p), rot
 
 
 def arm_jacobian(q_t: np.ndarray, params: ParamsLike = "purl2") -> np.ndarray:
     """Geometric Jacobian of the tool point in {1}, eq. (14) corrected; shape ``(..., 6, 5)``.
 
-    Rows are ``(v; omega)``, columns ``q1..q5`` (spec section 2.4).
+    Rows are ``(v; omega)``, columns ``q1..q5`` (spec section 2.4)::
+
+        v:  (-rho s1, rho c1, 0)  (-h2 c1, -h2 s1, rho)  (h3 c1, h3 s1, -r3)  (h4 c1, h4 s1, -r4)  0
+        w:  e_z                   l                      -l                   -l                   u
     """
     p = get_parameters(params)
     t = _arm_terms(as_array(q_t, 5, "q_t"), p)
-    u, lat, _ = _arm_axes(t)
-    c1, s1 = t["c1"], t["s1"]
-    zero = np.zeros_like(c1)
-    ez = np.stack([zero, zero, np.ones_like(c1)], -1)
-    v = [
-        np.stack([-t["rho"] * s1, t["rho"] * c1, zero], -1),
-        np.stack([-t["h2"] * c1, -t["h2"] * s1, t["rho"]], -1),
-        np.stack([t["h3"] * c1, t["h3"] * s1, -t["r3"]], -1),
-        np.stack([t["h4"] * c1, t["h4"] * s1, -t["r4"]], -1),
-        np.zeros_like(u),
-    ]
-    w = [ez, lat, -lat, -lat, u]
-    return np.concatenate([_stack_columns(*v), _stack_columns(*w)], axis=-2)
+    c1, s1, rho = t["c1"], t["s1"], t["rho"]
+    return _matrix(np.shape(c1), 6, 5, {
+        (0, 0): -rho * s1, (1, 0): rho * c1, (5, 0): 1.0,
+        (0, 1): -t["h2"] * c1, (1, 1): -t["h2"] * s1, (2, 1): rho,
+        (0, 2): t["h3"] * c1, (1, 2): t["h3"] * s1, (2, 2): -t["r3"],
+        (0, 3): t["h4"] * c1, (1, 3): t["h4"] * s1, (2, 3): -t["r4"],
+        (3, 1): s1, (4, 1): -c1, (3, 2): -s1, (4, 2): c1, (3, 3): -s1, (4, 3): c1,
+        (3, 4): c1 * t["cpsi"], (4, 4): s1 * t["cpsi"], (5, 4): t["spsi"],
+    })
 
 
 def arm_inverse_kinematics(
@@ -287,22 +281,23 @@ def arm_inverse_kinematics(
 def ee_pose(
     q_m: np.ndarray, q_t: np.ndarray, params: ParamsLike = "purl2"
 ) -> tuple[np.ndarray, np.ndarray]:
-    """World pose of the tool frame: ``p = X_m + Rz(theta) f(q_t)``, eq. (16); ``R = Rz(theta) R_t``."""
+    """World pose of the tool frame, eq. (16): ``p = X_m + Rz(theta) f(q_t)``, ``R = Rz(theta) R_t``."""
     q_m = as_array(q_m, 4, "q_m")
     pos_t, rot_t = arm_forward_kinematics(q_t, params)
     rz = rotation_z(q_m[..., 3])
-    pos = q_m[..., :3] + np.einsum("...ij,...j->...i", rz, pos_t)
-    return pos, rz @ rot_t
+    return q_m[..., :3] + (rz @ pos_t[..., None])[..., 0], rz @ rot_t
 
 
 def ee_position(q_m: np.ndarray, q_t: np.ndarray, params: ParamsLike = "purl2") -> np.ndarray:
     """World position of the tool point, eq. (16); shape ``(..., 3)``."""
     q_m = as_array(q_m, 4, "q_m")
-    theta = q_m[..., 3]
     f = arm_position(q_t, params)
-    c, s = np.cos(theta), np.sin(theta)
-    return q_m[..., :3] + np.stack([c * f[..., 0] - s * f[..., 1], s * f[..., 0] + c * f[..., 1],
-                                    f[..., 2]], axis=-1)
+    c, s = np.cos(q_m[..., 3]), np.sin(q_m[..., 3])
+    out = np.empty((*np.broadcast_shapes(q_m.shape, (*f.shape[:-1], 4))[:-1], 3))
+    out[..., 0] = q_m[..., 0] + c * f[..., 0] - s * f[..., 1]
+    out[..., 1] = q_m[..., 1] + s * f[..., 0] + c * f[..., 1]
+    out[..., 2] = q_m[..., 2] + f[..., 2]
+    return out
 
 
 def whole_body_jacobian(
@@ -318,7 +313,7 @@ def whole_body_jacobian(
     q_m = as_array(q_m, 4, "q_m")
     q_t = as_array(q_t, 5, "q_t")
     rz = rotation_z(q_m[..., 3])
-    rf = np.einsum("...ij,...j->...i", rz, arm_position(q_t, params))
+    rf = (rz @ arm_position(q_t, params)[..., None])[..., 0]
     j_arm = arm_jacobian(q_t, params)
     batch = np.broadcast_shapes(q_m.shape[:-1], q_t.shape[:-1])
     jac = np.zeros((*batch, 6, 9))
