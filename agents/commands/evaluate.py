@@ -1,0 +1,68 @@
+"""``purl-gym evaluate``: success rate and episode metrics of one policy in one env."""
+
+from __future__ import annotations
+
+import argparse
+
+DESCRIPTION = """Run a policy for N seeded episodes (episode i is reset with seed S + i, the same
+starts and goals for every policy) and print its success rate with a 95 % Wilson interval
+and the benchmark's episode metrics: success once / at the end, final error, steps to
+success, platform path length, the paper's joint displacement cost, an energy proxy and
+the compute time per action.
+
+Examples:
+  purl-gym evaluate --policy planner --env PurlReach-v0 --episodes 100 --seed 0
+  purl-gym evaluate --model runs/reach/model.zip --env PurlReach-v0 --episodes 50 --json"""
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    who = parser.add_mutually_exclusive_group(required=True)
+    who.add_argument("--policy", choices=("planner", "random"),
+                     help="a built-in policy: the paper's planner scheme, or random actions")
+    who.add_argument("--model", metavar="PATH",
+                     help="a model saved by purl-gym train (its config.yml names the algorithm), "
+                          "or ALGO:PATH for any SB3 .zip")
+    parser.add_argument("--env", required=True, metavar="ID", help="environment id (purl-gym list)")
+    parser.add_argument("--episodes", type=int, default=100, help="number of episodes (default 100)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (default 0)")
+    parser.add_argument("--base-model", choices=("wheels", "kinematic"),
+                        help="override the env's base_model")
+    parser.add_argument("--control-type", choices=("joints", "twist"),
+                        help="override the env's control_type")
+
+
+def policy_spec(args: argparse.Namespace) -> str:
+    """The :func:`agents.policies.load_policy` spec of the command line's policy."""
+    if args.policy:
+        return args.policy
+    return args.model if ":" in args.model.split("/")[0] and not args.model.startswith("/") \
+        else f"model:{args.model}"
+
+
+def run(args: argparse.Namespace) -> dict:
+    import gymnasium as gym
+
+    import purl_gym
+    from agents.policies import load_policy
+    from agents.rollout import run_episodes, summarize
+
+    if args.env not in purl_gym.ENV_IDS:
+        raise ValueError(f"unknown environment id {args.env!r}; expected one of {purl_gym.ENV_IDS}")
+    env_kwargs = {k: v for k, v in (("base_model", args.base_model),
+                                    ("control_type", args.control_type)) if v}
+    env = gym.make(args.env, **env_kwargs)
+    try:
+        policy = load_policy(policy_spec(args), env, seed=args.seed)
+    finally:
+        env.close()
+    records = run_episodes(policy, args.env, args.episodes, args.seed, env_kwargs)
+    summary = summarize(records)
+    lo, hi = summary["success_ci95"]
+    print(f"{args.env}  policy={policy_spec(args)}  episodes={args.episodes}  seed={args.seed}")
+    print(f"  success rate        {summary['success_rate']:.3f}  (95% CI {lo:.3f}-{hi:.3f})")
+    for key in ("success_once_rate", "final_distance", "steps_to_success", "path_length",
+                "joint_displacement_cost", "energy", "compute_time_per_action_ms"):
+        value = summary[key]
+        print(f"  {key:<20}{'-' if value is None else f'{value:.4g}'}")
+    return {"env": args.env, "policy": policy_spec(args), "seed": args.seed, **env_kwargs,
+            **summary, "per_episode": [r.as_dict() for r in records]}

@@ -1,0 +1,106 @@
+# SAC hyperparameters for purl-gym, rl-baselines3-zoo format (one section per env id).
+# Versioned with the package; `purl-gym train` records the exact values used in config.yml.
+
+PurlReach-v0:
+  policy: 'MultiInputPolicy'
+  n_timesteps: !!float 5e4
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.95
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  tau: 0.05
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  env_kwargs: {base_model: kinematic}
+
+PurlReachDense-v0:
+  policy: 'MultiInputPolicy'
+  n_timesteps: !!float 5e4
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.95
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  tau: 0.05
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  env_kwargs: {base_model: kinematic}
+
+PurlCarry-v0:
+  policy: 'MultiInputPolicy'
+  n_timesteps: !!float 2e5
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.95
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  tau: 0.05
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  env_kwargs: {base_model: kinematic}
+
+PurlCarryDense-v0:
+  policy: 'MultiInputPolicy'
+  n_timesteps: !!float 2e5
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.95
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  tau: 0.05
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  env_kwargs: {base_model: kinematic}
+
+PurlPickAndPlace-v0:
+  policy: 'MultiInputPolicy'
+  n_timesteps: !!float 3e5
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.95
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  tau: 0.05
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  env_kwargs: {base_model: kinematic}
+
+PurlPickAndPlaceDense-v0:
+  policy: 'MultiInputPolicy'
+  n_timesteps: !!float 3e5
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.95
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  tau: 0.05
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  env_kwargs: {base_model: kinematic}
+
+PurlNavigate-v0:
+  policy: 'MultiInputPolicy'
+  n_timesteps: !!float 5e4
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.95
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  tau: 0.05
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  env_kwargs: {base_model: kinematic}
+
+PurlNavigateDense-v0:
+  policy: 'MultiInputPolicy'
+  n_timesteps: !!float 5e4
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.95
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  tau: 0.05
+  policy_kwargs: "dict(net_arch=[256, 256])"
+  env_kwargs: {base_model: kinematic}

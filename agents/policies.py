@@ -1,0 +1,98 @@
+"""Policies behind one calling convention, stable-baselines3's ``predict``.
+
+Every policy, trained or not, is called as::
+
+    action, state = policy.predict(observation, state=None, episode_start=None,
+                                   deterministic=True)
+
+so evaluation and the benchmark run the paper's planner and the learners through the same
+loop. :func:`load_policy` builds one from a short spec string:
+
+``random``
+    uniform random actions (seeded);
+``planner``
+    the PURL-II paper's two-phase scheme (:mod:`agents.planner_policy`);
+``sac:PATH``, ``td3:PATH``, ``ddpg:PATH``, ``ppo:PATH``
+    a saved SB3 model; ``model:PATH`` reads the algorithm from the ``config.yml`` that
+    :func:`agents.train.train` wrote beside it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+__all__ = ["POLICY_KINDS", "RandomPolicy", "load_policy"]
+
+POLICY_KINDS = ("random", "planner", "sac", "td3", "ddpg", "ppo", "model")
+
+
+class RandomPolicy:
+    """Uniform random actions from the action space, seeded for reproducible benchmarks."""
+
+    def __init__(self, action_space: gym.spaces.Box, seed: int | None = None) -> None:
+        self.action_space = action_space
+        self.rng = np.random.default_rng(seed)
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, None]:
+        low, high = self.action_space.low, self.action_space.high
+        return self.rng.uniform(low, high).astype(self.action_space.dtype), None
+
+
+def _sb3_model(algo: str, path: Path):
+    import stable_baselines3 as sb3
+
+    if not path.is_file():
+        raise FileNotFoundError(f"no saved model at {path}")
+    return getattr(sb3, algo.upper()).load(str(path), device="cpu")
+
+
+def load_policy(spec: str, env: gym.Env | str, seed: int | None = None):
+    """Build a policy from ``spec`` (see the module docstring) for ``env``.
+
+    Parameters
+    ----------
+    env
+        The environment (or its id) the policy will act in; model-based policies read the
+        robot parameters and action scaling from its unwrapped instance.
+
+    Raises
+    ------
+    ValueError
+        On an unknown policy kind or a malformed spec.
+    """
+    kind, _, arg = spec.partition(":")
+    if kind not in POLICY_KINDS:
+        raise ValueError(f"unknown policy {spec!r}; expected one of random, planner, "
+                         "sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH, model:PATH")
+    needs_path = kind not in ("random", "planner")
+    if needs_path != bool(arg):
+        raise ValueError(f"policy {kind!r} " + ("needs a path: {kind}:PATH" if needs_path
+                                                else "takes no path"))
+    if needs_path:
+        path = Path(arg)
+        if kind == "model":
+            import yaml
+
+            config = path.parent / "config.yml"
+            if not config.is_file():
+                raise FileNotFoundError(f"model:{path} needs the config.yml written beside it "
+                                        "by purl-gym train; name the algorithm instead, "
+                                        "e.g. sac:PATH")
+            kind = yaml.safe_load(config.read_text())["algo"]
+        return _sb3_model(kind, path)
+    made = gym.make(env) if isinstance(env, str) else None
+    try:
+        target = made or env
+        if kind == "random":
+            return RandomPolicy(target.action_space, seed)
+        from agents.planner_policy import PlannerPolicy
+
+        return PlannerPolicy(target.unwrapped)
+    finally:
+        if made is not None:
+            made.close()

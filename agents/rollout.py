@@ -1,0 +1,138 @@
+"""Seeded episodes and the per-episode metrics every evaluation and benchmark reports.
+
+Episode ``i`` of a run with seed ``S`` is reset with ``seed=S + i``, so every policy meets the
+same starts and goals. The metrics come from the environments' ``info`` (see
+``docs/environments.md``), so a trained agent and the planner are scored identically.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+__all__ = ["EpisodeRecord", "run_episode", "run_episodes", "summarize"]
+
+
+@dataclass
+class EpisodeRecord:
+    """Metrics of one episode.
+
+    Attributes
+    ----------
+    success
+        ``is_success`` at the last step (success at the end).
+    success_once
+        Whether ``is_success`` was true at any step.
+    steps_to_success
+        First step with ``is_success`` (``None`` if never).
+    final_distance
+        ``info["distance"]`` at the end (m; for Navigate the task's pose error).
+    path_length
+        Platform path length (m), ``info["platform_path_length"]``.
+    joint_displacement_cost
+        The paper's ``sum Delta q^T Delta q`` since reset, ``info["joint_displacement_cost"]``.
+    energy
+        Energy proxy: ``sum_k ||a_k||^2 dt`` over the normalised actions (s).
+    compute_time_per_action
+        Mean wall time of one ``predict`` call (s).
+    """
+
+    episode: int
+    seed: int
+    success: bool
+    success_once: bool
+    steps: int
+    steps_to_success: int | None
+    final_distance: float
+    path_length: float
+    joint_displacement_cost: float
+    energy: float
+    compute_time_per_action: float
+    episode_return: float
+    physics_failure: bool
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def run_episode(policy: Any, env: gym.Env, seed: int, episode: int = 0,
+                options: dict[str, Any] | None = None) -> EpisodeRecord:
+    """Run one episode of ``policy`` in ``env`` from ``reset(seed=seed, options=options)``."""
+    obs, info = env.reset(seed=seed, options=options)
+    dt = float(getattr(env.unwrapped, "control_dt", 0.04))
+    state, start = None, True
+    success_once, first_success = False, None
+    energy = ret = think = 0.0
+    steps = 0
+    while True:
+        tic = time.perf_counter()
+        action, state = policy.predict(obs, state=state, episode_start=np.array([start]),
+                                       deterministic=True)
+        think += time.perf_counter() - tic
+        start = False
+        action = np.asarray(action, dtype=np.float32).reshape(env.action_space.shape)
+        obs, reward, terminated, truncated, info = env.step(action)
+        steps += 1
+        ret += float(reward)
+        energy += float(np.sum(np.clip(action, -1, 1) ** 2)) * dt
+        if info.get("is_success") and not success_once:
+            success_once, first_success = True, steps
+        if terminated or truncated:
+            break
+    return EpisodeRecord(
+        episode=episode, seed=seed, success=bool(info.get("is_success", False)),
+        success_once=success_once, steps=steps, steps_to_success=first_success,
+        final_distance=float(info["distance"]), path_length=float(info["platform_path_length"]),
+        joint_displacement_cost=float(info["joint_displacement_cost"]), energy=energy,
+        compute_time_per_action=think / steps, episode_return=ret,
+        physics_failure=bool(info.get("physics_failure", False)),
+    )
+
+
+def run_episodes(policy: Any, env_id: str | Callable[[], gym.Env], episodes: int, seed: int,
+                 env_kwargs: dict[str, Any] | None = None, progress: bool = True,
+                 options: dict[str, Any] | None = None) -> list[EpisodeRecord]:
+    """Run ``episodes`` seeded episodes (seeds ``seed, seed + 1, ...``) in a fresh env."""
+    from tqdm.auto import tqdm
+
+    if episodes < 1:
+        raise ValueError(f"episodes must be positive, got {episodes}")
+    env = gym.make(env_id, **(env_kwargs or {})) if isinstance(env_id, str) else env_id()
+    try:
+        return [run_episode(policy, env, seed + i, i, options)
+                for i in tqdm(range(episodes), desc="episodes", disable=not progress,
+                              leave=False)]
+    finally:
+        env.close()
+
+
+def summarize(records: list[EpisodeRecord]) -> dict[str, float]:
+    """Success rate with a 95 % Wilson interval, and the means of the episode metrics."""
+    n = len(records)
+    if n == 0:
+        raise ValueError("no episodes to summarise")
+    k = sum(r.success for r in records)
+    z = 1.959963984540054
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    reached = [r.steps_to_success for r in records if r.steps_to_success is not None]
+    return {
+        "episodes": n,
+        "success_rate": p,
+        "success_ci95": [max(0.0, centre - half), min(1.0, centre + half)],
+        "success_once_rate": float(np.mean([r.success_once for r in records])),
+        "final_distance": float(np.mean([r.final_distance for r in records])),
+        "steps_to_success": float(np.mean(reached)) if reached else None,
+        "path_length": float(np.mean([r.path_length for r in records])),
+        "joint_displacement_cost": float(np.mean([r.joint_displacement_cost for r in records])),
+        "energy": float(np.mean([r.energy for r in records])),
+        "compute_time_per_action_ms": 1e3 * float(np.mean([r.compute_time_per_action
+                                                           for r in records])),
+        "physics_failures": int(sum(r.physics_failure for r in records)),
+    }

@@ -1,0 +1,246 @@
+"""Training stable-baselines3 agents on the purl-gym environments.
+
+Hyperparameters live in versioned YAML files, ``agents/hyperparams/<algo>.yml``, one section
+per environment id, in rl-baselines3-zoo's format (``policy_kwargs`` and
+``replay_buffer_kwargs`` as ``"dict(...)"`` strings, ``n_timesteps``, ``n_envs``,
+``env_kwargs``), so the zoo can load them too. :func:`train` runs one configuration and
+writes, under its output directory::
+
+    config.yml          the exact configuration used (hyperparameters, seeds, versions)
+    model.zip           the final SB3 model
+    checkpoints/        periodic checkpoints
+    eval/               evaluations.npz (rewards, lengths, successes) and best_model.zip
+    tb/                 TensorBoard logs
+    result.json         final success rate, timesteps, wall time
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["ALGORITHMS", "TrainResult", "load_hyperparams", "parse_zoo_value", "train"]
+
+ALGORITHMS = ("sac", "td3", "ddpg", "ppo")
+OFF_POLICY = ("sac", "td3", "ddpg")
+# Keys whose values the zoo writes as Python expressions.
+_EXPRESSION_KEYS = ("policy_kwargs", "replay_buffer_kwargs", "action_noise_kwargs")
+
+
+@dataclass
+class TrainResult:
+    """Outcome of one training run."""
+
+    env_id: str
+    algo: str
+    seed: int
+    timesteps: int
+    wall_time_s: float
+    success_rate: float
+    eval_episodes: int
+    model_path: str
+
+
+def parse_zoo_value(text: str) -> Any:
+    """Evaluate a zoo-style ``"dict(net_arch=[256, 256], ...)"`` string.
+
+    Only literals, ``dict``, lists and tuples are allowed (no names, no calls other than
+    ``dict``), so a hyperparameter file cannot run code.
+
+    Raises
+    ------
+    ValueError
+        On anything else.
+    """
+    import ast
+
+    tree = ast.parse(text, mode="eval")
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call):
+            if not (isinstance(node.func, ast.Name) and node.func.id == "dict") or node.args:
+                raise ValueError(f"only dict(key=value, ...) calls are allowed, got {text!r}")
+        elif isinstance(node, ast.Name) and node.id not in ("dict", "True", "False", "None"):
+            raise ValueError(f"names are not allowed in hyperparameters: {node.id!r} in {text!r}")
+    return eval(compile(tree, "<hyperparams>", "eval"), {"__builtins__": {}, "dict": dict})
+
+
+def load_hyperparams(env_id: str, algo: str, path: str | Path | None = None) -> dict[str, Any]:
+    """Read the hyperparameters of ``algo`` for ``env_id``.
+
+    Parameters
+    ----------
+    path
+        A zoo-format YAML file; default ``agents/hyperparams/<algo>.yml`` shipped with the
+        package.
+
+    Raises
+    ------
+    ValueError
+        If the algorithm is unknown or the file has no section for ``env_id``.
+    """
+    import yaml
+
+    if algo not in ALGORITHMS:
+        raise ValueError(f"unknown algorithm {algo!r}; expected one of {ALGORITHMS}")
+    text = Path(path).read_text() if path else \
+        resources.files("agents").joinpath(f"hyperparams/{algo}.yml").read_text()
+    table = yaml.safe_load(text) or {}
+    if env_id not in table:
+        raise ValueError(f"no {algo} hyperparameters for {env_id!r}; sections: {sorted(table)}")
+    params = dict(table[env_id])
+    for key in _EXPRESSION_KEYS:
+        if isinstance(params.get(key), str):
+            params[key] = parse_zoo_value(params[key])
+    return params
+
+
+def _progress_callback(total: int):
+    from stable_baselines3.common.callbacks import BaseCallback
+    from tqdm.auto import tqdm
+
+    class TqdmCallback(BaseCallback):
+        """A tqdm bar over environment steps."""
+
+        def _on_training_start(self) -> None:
+            self.bar = tqdm(total=total, unit="step", desc="training", dynamic_ncols=True)
+
+        def _on_step(self) -> bool:
+            self.bar.update(self.training_env.num_envs)
+            return True
+
+        def _on_training_end(self) -> None:
+            self.bar.close()
+
+    return TqdmCallback()
+
+
+def train(
+    env_id: str,
+    algo: str,
+    out_dir: str | Path,
+    timesteps: int | None = None,
+    seed: int = 0,
+    her: bool | None = None,
+    n_envs: int | None = None,
+    torch_threads: int = 1,
+    eval_freq: int = 5_000,
+    eval_episodes: int = 20,
+    checkpoint_freq: int = 25_000,
+    hyperparams: dict[str, Any] | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+    progress: bool = True,
+    vec_env: str = "dummy",
+) -> TrainResult:
+    """Train one SB3 agent and save everything under ``out_dir``.
+
+    Parameters
+    ----------
+    env_id
+        A purl-gym id (``purl_gym.ENV_IDS``).
+    algo
+        ``sac``, ``td3``, ``ddpg`` or ``ppo``.
+    timesteps
+        Training budget; default the file's ``n_timesteps``.
+    her
+        Use ``HerReplayBuffer`` (off-policy algorithms on goal environments). ``None`` takes
+        the file's choice.
+    n_envs
+        Parallel environments (default the file's ``n_envs``, else 1).
+    torch_threads
+        Torch intra-op threads; 1 by default, since two threads on a two-core machine made
+        SAC many times slower whenever anything else ran.
+    vec_env
+        ``"dummy"`` (in-process) or ``"subproc"`` (one process per environment).
+    """
+    import stable_baselines3 as sb3
+    import torch
+    import yaml
+    from stable_baselines3 import HerReplayBuffer
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    import purl_gym
+
+    if env_id not in purl_gym.ENV_IDS:
+        raise ValueError(f"unknown environment id {env_id!r}; expected one of {purl_gym.ENV_IDS}")
+    if vec_env not in ("dummy", "subproc"):
+        raise ValueError(f"vec_env must be 'dummy' or 'subproc', got {vec_env!r}")
+    torch.set_num_threads(torch_threads)
+    params = dict(hyperparams) if hyperparams is not None else load_hyperparams(env_id, algo)
+    params.pop("normalize", None)
+    budget = int(timesteps if timesteps is not None else params.pop("n_timesteps", 100_000))
+    params.pop("n_timesteps", None)
+    n_envs = int(n_envs if n_envs is not None else params.pop("n_envs", 1))
+    params.pop("n_envs", None)
+    kwargs = {**params.pop("env_kwargs", {}), **(env_kwargs or {})}
+    if budget < 1 or n_envs < 1:
+        raise ValueError("timesteps and n_envs must be positive")
+    uses_her = params.get("replay_buffer_class") in ("HerReplayBuffer", HerReplayBuffer)
+    if her is not None:
+        if her and algo not in OFF_POLICY:
+            raise ValueError(f"--her needs an off-policy algorithm {OFF_POLICY}, got {algo!r}")
+        uses_her = her
+    if uses_her:
+        params["replay_buffer_class"] = HerReplayBuffer
+        params.setdefault("replay_buffer_kwargs", {"goal_selection_strategy": "future",
+                                                   "n_sampled_goal": 4})
+    else:
+        params.pop("replay_buffer_class", None)
+        params.pop("replay_buffer_kwargs", None)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    vec_cls = SubprocVecEnv if vec_env == "subproc" else DummyVecEnv
+    env = make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=kwargs, vec_env_cls=vec_cls)
+    eval_env = make_vec_env(env_id, n_envs=1, seed=seed + 10_000, env_kwargs=kwargs)
+    policy = params.pop("policy", "MultiInputPolicy")
+    model_cls = getattr(sb3, algo.upper())
+    model = model_cls(policy, env, seed=seed, verbose=0, tensorboard_log=str(out / "tb"), **params)
+    saved = {"env_id": env_id, "algo": algo, "seed": seed, "timesteps": budget, "n_envs": n_envs,
+             "her": uses_her, "env_kwargs": kwargs, "torch_threads": torch_threads,
+             "hyperparams": {k: (v.__name__ if isinstance(v, type) else v)
+                             for k, v in params.items()},
+             "policy": policy, "versions": {"purl-gym": purl_gym.__version__,
+                                            "stable-baselines3": sb3.__version__,
+                                            "torch": torch.__version__}}
+    (out / "config.yml").write_text(yaml.safe_dump(saved, sort_keys=False))
+    callbacks = [
+        EvalCallback(eval_env, n_eval_episodes=eval_episodes,
+                     eval_freq=max(eval_freq // n_envs, 1), log_path=str(out / "eval"),
+                     best_model_save_path=str(out / "eval"), deterministic=True, verbose=0),
+        CheckpointCallback(save_freq=max(checkpoint_freq // n_envs, 1),
+                           save_path=str(out / "checkpoints"), name_prefix=algo),
+    ]
+    if progress:
+        callbacks.append(_progress_callback(budget))
+    start = time.perf_counter()
+    try:
+        model.learn(total_timesteps=budget, callback=CallbackList(callbacks),
+                    tb_log_name=f"{algo}_{seed}")
+        wall = time.perf_counter() - start
+        model.save(out / "model.zip")
+    finally:
+        env.close()
+        eval_env.close()
+    success = evaluate_model(out / "model.zip", env_id, eval_episodes, seed + 20_000, kwargs)
+    result = TrainResult(env_id, algo, seed, budget, wall, success, eval_episodes,
+                         str(out / "model.zip"))
+    (out / "result.json").write_text(json.dumps(asdict(result), indent=2))
+    return result
+
+
+def evaluate_model(model_path: str | Path, env_id: str, episodes: int, seed: int,
+                   env_kwargs: dict[str, Any] | None = None) -> float:
+    """Success rate of a saved SB3 model over ``episodes`` seeded episodes (deterministic)."""
+    from agents.policies import load_policy
+    from agents.rollout import run_episodes
+
+    policy = load_policy(f"model:{model_path}", env_id)
+    records = run_episodes(policy, env_id, episodes, seed, env_kwargs=env_kwargs, progress=False)
+    return float(np.mean([r.success for r in records]))
