@@ -25,7 +25,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-__all__ = ["POLICY_KINDS", "RandomPolicy", "load_policy"]
+__all__ = ["POLICY_KINDS", "RandomPolicy", "load_policy", "parse_policy_spec"]
 
 POLICY_KINDS = ("random", "planner", "sac", "td3", "ddpg", "ppo", "model")
 
@@ -46,9 +46,31 @@ class RandomPolicy:
 def _sb3_model(algo: str, path: Path):
     import stable_baselines3 as sb3
 
-    if not path.is_file():
-        raise FileNotFoundError(f"no saved model at {path}")
     return getattr(sb3, algo.upper()).load(str(path), device="cpu")
+
+
+def parse_policy_spec(spec: str) -> tuple[str, Path | None]:
+    """Split a policy spec into its kind and model path, checking both.
+
+    Raises
+    ------
+    ValueError
+        On an unknown kind, a missing or superfluous path.
+    FileNotFoundError
+        If a model path does not exist.
+    """
+    kind, _, arg = spec.partition(":")
+    if kind not in POLICY_KINDS:
+        raise ValueError(f"unknown policy {spec!r}; expected one of random, planner, "
+                         "sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH, model:PATH")
+    needs_path = kind not in ("random", "planner")
+    if needs_path and not arg:
+        raise ValueError(f"policy {kind!r} needs a path: {kind}:PATH")
+    if not needs_path and arg:
+        raise ValueError(f"policy {kind!r} takes no path, got {spec!r}")
+    if needs_path and not Path(arg).is_file():
+        raise FileNotFoundError(f"no saved model at {arg} (policy {spec!r})")
+    return kind, Path(arg) if needs_path else None
 
 
 def load_policy(spec: str, env: gym.Env | str, seed: int | None = None):
@@ -65,16 +87,8 @@ def load_policy(spec: str, env: gym.Env | str, seed: int | None = None):
     ValueError
         On an unknown policy kind or a malformed spec.
     """
-    kind, _, arg = spec.partition(":")
-    if kind not in POLICY_KINDS:
-        raise ValueError(f"unknown policy {spec!r}; expected one of random, planner, "
-                         "sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH, model:PATH")
-    needs_path = kind not in ("random", "planner")
-    if needs_path != bool(arg):
-        raise ValueError(f"policy {kind!r} " + ("needs a path: {kind}:PATH" if needs_path
-                                                else "takes no path"))
-    if needs_path:
-        path = Path(arg)
+    kind, path = parse_policy_spec(spec)
+    if path is not None:
         if kind == "model":
             import yaml
 

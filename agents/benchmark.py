@@ -1,0 +1,214 @@
+"""Planners against learners on identical seeded episodes.
+
+Every (environment, base model, policy) cell runs the same episodes: episode ``i`` is reset
+with ``seed + i``. Episodes are spread over worker processes (``backend="process"``) or Ray
+tasks (``backend="ray"``, optionally on a cluster at ``address``). Each worker builds its own
+environment and policy from the spec strings, so nothing unpicklable crosses processes.
+:func:`write_outputs` writes the JSON, CSV, Markdown and PNG outputs.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import multiprocessing
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.rollout import EpisodeRecord, summarize
+
+__all__ = ["BACKENDS", "Cell", "run_benchmark", "write_outputs"]
+
+BACKENDS = ("process", "ray")
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One (environment, base model, policy) combination of the benchmark."""
+
+    env_id: str
+    base_model: str
+    policy: str
+
+
+def _run_chunk(cell: Cell, seeds: Sequence[int], first_episode: int) -> list[dict[str, Any]]:
+    """Worker: run the episodes with these seeds for one cell (a top-level, picklable call)."""
+    import os
+
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    import gymnasium as gym
+    import torch
+
+    torch.set_num_threads(1)
+    import purl_gym  # noqa: F401  (registers the ids in a fresh worker)
+    from agents.policies import load_policy
+    from agents.rollout import run_episode
+
+    env = gym.make(cell.env_id, base_model=cell.base_model)
+    try:
+        policy = load_policy(cell.policy, env, seed=seeds[0] if seeds else 0)
+        return [run_episode(policy, env, seed, first_episode + k).as_dict()
+                for k, seed in enumerate(seeds)]
+    finally:
+        env.close()
+
+
+def _chunks(episodes: int, seed: int, workers: int) -> list[tuple[list[int], int]]:
+    size = max(1, -(-episodes // max(workers, 1)))
+    return [(list(range(seed + i, seed + min(i + size, episodes))), i)
+            for i in range(0, episodes, size)]
+
+
+def run_benchmark(
+    env_ids: Sequence[str],
+    policies: Sequence[str],
+    episodes: int,
+    seed: int = 0,
+    base_models: Sequence[str] = ("kinematic", "wheels"),
+    workers: int = 1,
+    backend: str = "process",
+    address: str | None = None,
+    progress: bool = True,
+) -> dict[Cell, list[EpisodeRecord]]:
+    """Run every cell on the same seeded episodes and return the per-episode records.
+
+    Raises
+    ------
+    ValueError
+        On unknown ids, backends or base models, or a non-positive episode count.
+    """
+    import purl_gym
+
+    unknown = [e for e in env_ids if e not in purl_gym.ENV_IDS]
+    if unknown:
+        raise ValueError(f"unknown environment ids {unknown}; expected some of {purl_gym.ENV_IDS}")
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    bad = [b for b in base_models if b not in ("kinematic", "wheels")]
+    if bad:
+        raise ValueError(f"unknown base models {bad}; expected 'kinematic' and/or 'wheels'")
+    if episodes < 1 or workers < 1:
+        raise ValueError("episodes and workers must be positive")
+    from agents.policies import parse_policy_spec
+
+    for spec in policies:  # fail fast on malformed specs, before any worker starts
+        parse_policy_spec(spec)
+    cells = [Cell(e, b, p) for e in env_ids for b in base_models for p in policies]
+    jobs = [(cell, seeds, first) for cell in cells for seeds, first in
+            _chunks(episodes, seed, workers)]
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=len(cells) * episodes, desc="benchmark episodes",
+               unit="ep", disable=not progress)
+    results: dict[Cell, list[dict[str, Any]]] = {cell: [] for cell in cells}
+    if backend == "ray":
+        import ray
+
+        ray.init(address=address, ignore_reinit_error=True, log_to_driver=False,
+                 include_dashboard=False)
+        remote = ray.remote(num_cpus=1)(_run_chunk)
+        pending = {remote.remote(*job): job[0] for job in jobs}
+        while pending:
+            done, _ = ray.wait(list(pending), num_returns=1)
+            cell = pending.pop(done[0])
+            rows = ray.get(done[0])
+            results[cell].extend(rows)
+            bar.update(len(rows))
+    elif workers == 1:
+        for job in jobs:
+            rows = _run_chunk(*job)
+            results[job[0]].extend(rows)
+            bar.update(len(rows))
+    else:
+        # Spawned workers: a forked PyBullet client would be shared with the parent.
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            futures = {pool.submit(_run_chunk, *job): job[0] for job in jobs}
+            for future in as_completed(futures):
+                rows = future.result()
+                results[futures[future]].extend(rows)
+                bar.update(len(rows))
+    bar.close()
+    return {cell: [EpisodeRecord(**row) for row in sorted(rows, key=lambda r: r["episode"])]
+            for cell, rows in results.items()}
+
+
+def _markdown(summaries: list[dict[str, Any]]) -> str:
+    head = ("| env | base | policy | success (95% CI) | success once | final error (m) | "
+            "steps to success | path (m) | joint disp. | energy | ms/action |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|\n")
+    rows = []
+    for s in summaries:
+        lo, hi = s["success_ci95"]
+        steps = "-" if s["steps_to_success"] is None else f"{s['steps_to_success']:.1f}"
+        rows.append(f"| {s['env']} | {s['base_model']} | {s['policy']} | "
+                    f"{s['success_rate']:.2f} ({lo:.2f}-{hi:.2f}) | {s['success_once_rate']:.2f} | "
+                    f"{s['final_distance']:.3f} | {steps} | {s['path_length']:.2f} | "
+                    f"{s['joint_displacement_cost']:.3g} | {s['energy']:.3g} | "
+                    f"{s['compute_time_per_action_ms']:.2f} |")
+    return head + "\n".join(rows) + "\n"
+
+
+def _plots(results: dict[Cell, list[EpisodeRecord]], summaries: list[dict[str, Any]],
+           out: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = [f"{c.env_id}\n{c.base_model}\n{c.policy}" for c in results]
+    paths = []
+    fig, ax = plt.subplots(figsize=(max(6, 1.1 * len(labels)), 4))
+    rates = [s["success_rate"] for s in summaries]
+    err = np.array([[s["success_rate"] - s["success_ci95"][0], s["success_ci95"][1] -
+                     s["success_rate"]] for s in summaries]).T
+    ax.bar(range(len(labels)), rates, yerr=err, capsize=4, color="tab:blue")
+    ax.set_xticks(range(len(labels)), labels, fontsize=7)
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel("success rate (95 % Wilson CI)")
+    ax.set_title("Success at the end of the episode")
+    fig.tight_layout()
+    paths.append(out / "success_rates.png")
+    fig.savefig(paths[-1], dpi=110)
+    plt.close(fig)
+    for key, label in (("path_length", "platform path length (m)"),
+                       ("joint_displacement_cost", "joint displacement cost (sum dq^T dq)")):
+        fig, ax = plt.subplots(figsize=(max(6, 1.1 * len(labels)), 4))
+        ax.boxplot([[getattr(r, key) for r in records] for records in results.values()])
+        ax.set_xticks(range(1, len(labels) + 1), labels, fontsize=7)
+        ax.set_ylabel(label)
+        ax.set_title(f"Distribution of the {label.split(' (')[0]} over episodes")
+        fig.tight_layout()
+        paths.append(out / f"{key}.png")
+        fig.savefig(paths[-1], dpi=110)
+        plt.close(fig)
+    return paths
+
+
+def write_outputs(results: dict[Cell, list[EpisodeRecord]], out_dir: str | Path,
+                  meta: dict[str, Any]) -> dict[str, Any]:
+    """Write ``benchmark.json``, ``episodes.csv``, ``benchmark.md`` and PNG plots."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    summaries = [{"env": c.env_id, "base_model": c.base_model, "policy": c.policy,
+                  **summarize(records)} for c, records in results.items()]
+    with open(out / "episodes.csv", "w", newline="") as f:
+        fields = ["env", "base_model", "policy", *EpisodeRecord.__dataclass_fields__]
+        writer = csv.DictWriter(f, fieldnames=fields)
+        writer.writeheader()
+        for c, records in results.items():
+            for r in records:
+                writer.writerow({"env": c.env_id, "base_model": c.base_model, "policy": c.policy,
+                                 **r.as_dict()})
+    (out / "benchmark.md").write_text(_markdown(summaries))
+    plots = _plots(results, summaries, out)
+    report = {**meta, "results": summaries,
+              "files": [str(out / n) for n in ("benchmark.json", "episodes.csv", "benchmark.md")]
+              + [str(p) for p in plots]}
+    (out / "benchmark.json").write_text(json.dumps(report, indent=2))
+    return report

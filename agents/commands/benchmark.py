@@ -1,0 +1,58 @@
+"""``purl-gym benchmark``: planners against learners on identical seeded episodes."""
+
+from __future__ import annotations
+
+import argparse
+
+DESCRIPTION = """Run each policy on the same seeded episodes (episode i is reset with seed S + i:
+the same starts and goals for every policy), for every environment and base model, and
+report per cell: success rate with a 95 % Wilson interval, success once and at the end,
+final error, steps to success, platform path length, the paper's joint displacement cost,
+an energy proxy and the compute time per action.
+
+Writes under --out: benchmark.json, episodes.csv (one row per episode), benchmark.md (the
+table) and PNG plots (success rates; distributions of path length and joint displacement).
+
+Policies: planner, random, and trained models as sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH or
+model:PATH (a model written by purl-gym train).
+
+Example:
+  purl-gym benchmark --envs PurlReach-v0,PurlNavigate-v0 --policies planner,random \\
+      --episodes 20 --seed 0 --out runs/bench --workers 2"""
+
+
+def _csv(text: str) -> list[str]:
+    items = [t.strip() for t in text.split(",") if t.strip()]
+    if not items:
+        raise argparse.ArgumentTypeError("expected a comma-separated list")
+    return items
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--envs", type=_csv, required=True, metavar="ID,ID",
+                        help="environment ids, comma-separated")
+    parser.add_argument("--policies", type=_csv, required=True, metavar="SPEC,SPEC",
+                        help="policy specs, comma-separated (see above)")
+    parser.add_argument("--episodes", type=int, default=20, help="episodes per cell (default 20)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
+    parser.add_argument("--base-models", type=_csv, default=["kinematic", "wheels"],
+                        metavar="B,B", help="kinematic and/or wheels (default both)")
+    parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="parallel worker processes (or Ray tasks in flight)")
+    parser.add_argument("--backend", choices=("process", "ray"), default="process",
+                        help="local processes, or Ray tasks (pip install 'purl-gym[ray]')")
+    parser.add_argument("--address", help="Ray cluster address (default: start a local Ray)")
+
+
+def run(args: argparse.Namespace) -> dict:
+    from agents.benchmark import run_benchmark, write_outputs
+
+    results = run_benchmark(args.envs, args.policies, args.episodes, args.seed,
+                            args.base_models, args.workers, args.backend, args.address)
+    meta = {"envs": args.envs, "policies": args.policies, "episodes": args.episodes,
+            "seed": args.seed, "base_models": args.base_models, "backend": args.backend}
+    report = write_outputs(results, args.out, meta)
+    print(open(report["files"][2]).read(), end="")
+    print("wrote " + ", ".join(report["files"]))
+    return report
