@@ -1,0 +1,912 @@
+"""Optimal-configuration planner of the PURL-II paper, eqs. (19)-(25) and (29)-(30).
+
+Spec ``purl2-paper.md`` section 4. The decision vector is ``z = (theta_m,f, q_t,f)``
+(platform heading and the planned arm joints, eq. 19); the platform's final position follows
+from the goal by the reconstruction (25), ``X_m,f = X_t,d - R(theta_m,f) f(q_t,f)``, so the
+point of action always ends on the goal (constraint 21). The cost is (29) with the heading
+row::
+
+    L(z) = dm^T W_m dm + (q_t,f - q_ref)^T W_t (q_t,f - q_ref) [+ mu s^2]
+    dm   = (X_m,f(z) - X_m,i, theta_m,f - theta_m,i)
+
+with ``W_m = diag(w_x, w_y, w_z, w_theta)``, ``W_t`` diagonal, ``q_ref`` the initial posture
+(minimal movement, eqs. 20/22/29) or a desired task posture (the paper's TOMM variant) and the
+optional lift-range penalty ``mu s^2`` of spec section 4.6 (``s`` = how far the reconstructed
+lift height lies outside the lift range, ``mu = 1e3``). Joint limits are a box on the planned
+joints, enforced by projection.
+
+Three solvers minimise the same cost from the same start ``z0 = (theta_m,i, q_t,i)``:
+
+``gradient``
+    The paper's method (24): ``z <- P(z - eta grad L)`` with the analytic gradient (23), fixed
+    step ``eta = 1 / lambda_max(H_GN(z0))``, the spec's Armijo guard (halve ``eta`` for one
+    step if the cost would not decrease enough) and the stop rule ``||grad L|| < tol``
+    (projected gradient when a joint limit is active).
+``fast``
+    Projected Newton on the exact Hessian of the same cost, shifted to positive definite where
+    it is not, with Armijo backtracking; same stop rule.
+``scipy``
+    :func:`scipy.optimize.minimize` (L-BFGS-B with the joint limits as bounds) on the same cost
+    and analytic gradient, the reference.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from purl_gym.kinematics import arm_jacobian, arm_position, as_array, ee_position
+from purl_gym.metrics.mobility import mobility_weights
+from purl_gym.parameters import RobotParameters, get_parameters
+
+__all__ = [
+    "LIFT_PENALTY",
+    "SOLVERS",
+    "WEIGHT_PRESETS",
+    "MobilityWeighting",
+    "PlanProblem",
+    "PlanResult",
+    "arm_height_range",
+    "plan",
+    "reconstruct_platform",
+    "solve",
+]
+
+SOLVERS = ("gradient", "fast", "scipy")
+WEIGHT_PRESETS = {
+    "identity": (1.0, 1.0, 1.0, 1.0),  # eq. (20): W_m = I
+    "position-only": (1.0, 1.0, 1.0, 0.0),  # eq. (22) literal: no heading row
+}
+"""Named explicit weight sets ``(w_x, w_y, w_z, w_theta)``; ``"mobility"`` selects eq. (30)."""
+LIFT_PENALTY = 1e3
+"""``mu`` of the lift-range penalty ``mu s^2`` (spec section 4.6)."""
+ARMIJO_SIGMA = 1e-4
+"""Sufficient-decrease constant of the Armijo guard (spec section 4.5)."""
+_ROUNDING = 4 * np.finfo(float).eps
+LIFT_TOLERANCE = 1e-2
+"""Lift-range violation (m) above which a solve is reported as not converged."""
+_MAX_ITER = {"gradient": 50_000, "fast": 500, "scipy": 5_000}
+
+ParamsLike = RobotParameters | str
+
+
+@dataclass(frozen=True)
+class MobilityWeighting:
+    """Options of the mobility-derived weights ``W_m`` of eq. (30), spec reading (section 4.3).
+
+    Attributes
+    ----------
+    distance
+        ``"distance"``: ``e`` is the platform-goal distance floored at ``eps`` (the default);
+        ``"epsilon"``: ``e = eps``.
+    omega
+        Yaw rate at which the mobility (28) is evaluated (rad/s); 0 gives ``nu_hat = 1``.
+    k1
+        Gain of ``w_z = k1 / ((z_d - z_EE)^2 + eps_z)``.
+    eps, eps_z
+        Regularisers of the ``w_x, w_y`` and ``w_z`` denominators.
+    """
+
+    distance: str = "distance"
+    omega: float = 0.0
+    k1: float = 1.0
+    eps: float = 0.1
+    eps_z: float = 1e-2
+
+    def weights(
+        self, platform_pose: np.ndarray, goal: np.ndarray, ee_height: float, params: ParamsLike
+    ) -> np.ndarray:
+        """``(w_x, w_y, w_z, w_theta)`` of eq. (30) at the given planning state."""
+        return mobility_weights(platform_pose, goal, ee_height, self.omega, params, self.k1,
+                                self.eps, self.eps_z, self.distance)
+
+
+WeightsLike = str | Sequence[float] | np.ndarray | MobilityWeighting
+
+
+def reconstruct_platform(
+    theta: float, q_t: np.ndarray, goal: np.ndarray, params: ParamsLike = "purl2"
+) -> np.ndarray:
+    """Platform pose ``(x, y, z, theta)`` that puts the point of action on ``goal``, eq. (25).
+
+    ``X_m,f = X_t,d - R(theta) f(q_t)``; batched over leading dimensions of ``theta``/``q_t``.
+    """
+    theta = as_array(theta, None, "theta")
+    f = arm_position(q_t, params)
+    goal = as_array(goal, 3, "goal")
+    c, s = np.cos(theta), np.sin(theta)
+    x = goal[..., 0] - (c * f[..., 0] - s * f[..., 1])  # (25)
+    y = goal[..., 1] - (s * f[..., 0] + c * f[..., 1])
+    z = goal[..., 2] - f[..., 2]
+    return np.stack(np.broadcast_arrays(x, y, z, theta), axis=-1)
+
+
+@functools.lru_cache(maxsize=256)
+def _height_range(params: RobotParameters, fixed: tuple[float | None, ...],
+                  limits: bool) -> tuple[float, float]:
+    from scipy.optimize import minimize
+
+    lower, upper = params.arm_limits if limits else (np.full(5, -np.pi), np.full(5, np.pi))
+    free = [i for i in (1, 2, 3) if fixed[i] is None]  # q2..q4 move the height
+    base = np.array([0.0 if v is None else v for v in fixed])
+    if not free:
+        h = float(arm_position(base, params)[2])
+        return h, h
+    axes = np.meshgrid(*[np.linspace(lower[i], upper[i], 37) for i in free], indexing="ij")
+    grid = np.broadcast_to(base, (*axes[0].shape, 5)).copy()
+    for i, ax in zip(free, axes, strict=True):
+        grid[..., i] = ax
+    heights = arm_position(grid, params)[..., 2].ravel()
+    points = grid.reshape(-1, 5)
+    bounds = [(lower[i], upper[i]) for i in free]
+
+    def extreme(sign: float) -> float:
+        def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
+            q = base.copy()
+            q[free] = x
+            return sign * float(arm_position(q, params)[2]), sign * arm_jacobian(q, params)[2, free]
+
+        start = points[np.argmin(sign * heights), free]
+        res = minimize(fun, start, jac=True, method="L-BFGS-B", bounds=bounds)
+        return sign * min(float(res.fun), float(np.min(sign * heights)))
+
+    return extreme(1.0), extreme(-1.0)
+
+
+def arm_height_range(
+    params: ParamsLike = "purl2",
+    fixed_arm: Sequence[float | None] = (None,) * 5,
+    joint_limits: bool = True,
+) -> tuple[float, float]:
+    """Lowest and highest tool-point height of the arm above the platform frame {1} (m).
+
+    Parameters
+    ----------
+    params
+        Parameter set.
+    fixed_arm
+        Five entries; a number holds that joint fixed (rad), ``None`` lets it move.
+    joint_limits
+        Respect ``params.arm_lower``/``arm_upper`` (otherwise every joint turns freely).
+    """
+    p = get_parameters(params)
+    if len(fixed_arm) != 5:
+        raise ValueError(f"fixed_arm must have 5 entries, got {len(fixed_arm)}")
+    fixed = tuple(None if v is None else float(v) for v in fixed_arm)
+    return _height_range(p, fixed, bool(joint_limits))
+
+
+class PlanProblem:
+    """One instance of the optimal-configuration problem (29), ready for a solver.
+
+    Parameters
+    ----------
+    platform_start
+        Initial platform pose ``q_m,i = (x, y, z, theta)`` (m, rad).
+    arm_start
+        Initial arm configuration ``q_t,i = (q1..q5)`` (rad).
+    goal
+        Desired point of action ``X_t,d = (x, y, z)`` in the world frame (m).
+    params
+        Robot parameter set (name or :class:`~purl_gym.parameters.RobotParameters`).
+    planned_joints
+        ``n_t``: the planner moves ``q1..q_{n_t}``; the others stay at ``arm_start``. The paper's
+        simulations plan 3 (the wrist centre), its experiments all 5.
+    weights
+        ``"mobility"`` (eq. 30 at the start state, default options), a
+        :class:`MobilityWeighting`, ``"identity"`` (eq. 20), ``"position-only"`` (eq. 22
+        literal) or an explicit ``(w_x, w_y, w_z, w_theta)``.
+    arm_weights
+        Diagonal of ``W_t`` (scalar or ``n_t`` values); default 1 (the paper's ``W_t = I``).
+    reference_arm
+        ``None``: ``q_ref = q_t,i`` (minimal movement, eq. 29 as printed). Otherwise the desired
+        task posture ``q_t,d`` of the TOMM variant (5 values, or ``n_t``).
+    lift_limits
+        Add the lift-range penalty of spec section 4.6 (range ``params.lift_range``).
+    joint_limits
+        Keep the planned joints inside ``params.arm_lower``/``arm_upper`` by projection.
+
+    Raises
+    ------
+    ValueError
+        On malformed or non-finite input, negative weights, a start outside the joint limits, or
+        a goal height that no lift height and arm posture can reach.
+    """
+
+    def __init__(
+        self,
+        platform_start: Sequence[float] | np.ndarray,
+        arm_start: Sequence[float] | np.ndarray,
+        goal: Sequence[float] | np.ndarray,
+        params: ParamsLike = "purl2",
+        *,
+        planned_joints: int = 5,
+        weights: WeightsLike = "mobility",
+        arm_weights: float | Sequence[float] | np.ndarray | None = None,
+        reference_arm: Sequence[float] | np.ndarray | None = None,
+        lift_limits: bool = True,
+        joint_limits: bool = True,
+    ) -> None:
+        self.params = p = get_parameters(params)
+        self.platform_start = _vector(platform_start, 4, "platform_start")
+        self.arm_start = _vector(arm_start, 5, "arm_start")
+        self.goal = _vector(goal, 3, "goal")
+        if not isinstance(planned_joints, (int, np.integer)) or not 1 <= planned_joints <= 5:
+            raise ValueError(f"planned_joints must be an integer in 1..5, got {planned_joints!r}")
+        self.n = n = int(planned_joints)
+        self.weights_m = self._mobile_weights(weights)
+        self.weights_t = self._arm_weights(arm_weights)
+        if reference_arm is None:
+            self.q_ref = self.arm_start[:n].copy()
+        else:
+            ref = as_array(reference_arm, None, "reference_arm")
+            if ref.shape not in ((5,), (n,)):
+                raise ValueError(f"reference_arm must have 5 or {n} (planned) entries, "
+                                 f"got shape {ref.shape}")
+            self.q_ref = ref[:n].copy()
+        self.tomm = reference_arm is not None
+        self.lift_range = p.lift_range if lift_limits else None
+        lower, upper = p.arm_limits
+        self.lower = np.concatenate([[-np.inf], lower[:n] if joint_limits else np.full(n, -np.inf)])
+        self.upper = np.concatenate([[np.inf], upper[:n] if joint_limits else np.full(n, np.inf)])
+        q0 = self.arm_start[:n]
+        if np.any(q0 < self.lower[1:] - 1e-9) or np.any(q0 > self.upper[1:] + 1e-9):
+            raise ValueError(
+                f"arm_start {np.degrees(q0).round(3).tolist()} deg lies outside the joint limits "
+                f"[{np.degrees(self.lower[1:]).round(1).tolist()}, "
+                f"{np.degrees(self.upper[1:]).round(1).tolist()}] deg of {p.name!r}"
+            )
+        self.z0 = np.concatenate([[self.platform_start[3]], q0])
+        self._check_reachable(joint_limits)
+        # The arm chain of spec 2.3 for the solvers' inner loop. Each link (a2, a3, d5) of
+        # non-zero length has the elevation phi = phi0 + sum(c * q_k) over the planned joints
+        # q2..q4 (k = joint number - 2, the index into the "shape" vector q2..q_nt); unplanned
+        # joints are folded into phi0.
+        elevations = ((p.a2, {0: 1.0}), (p.a3, {0: 1.0, 1: -1.0}),
+                      (p.d5, {0: 1.0, 1: -1.0, 2: -1.0}))
+        self._links = tuple(
+            (length,
+             sum(c * self.arm_start[k + 1] for k, c in coef.items() if k + 2 > n),
+             tuple((k, c) for k, c in coef.items() if k + 2 <= n))
+            for length, coef in elevations if length > 0
+        )
+        self._coupled = tuple(sorted({k for _, _, terms in self._links for k, _ in terms}))
+        """Shape joints (q2.. as indices 0..) that move the point of action."""
+        self._d1 = p.d1
+        self._target = tuple(float(v) for v in self.goal - self.platform_start[:3])
+        self._wp = tuple(float(w) for w in self.weights_m[:3])
+        self._goal_z = float(self.goal[2])
+        self._lift = None if self.lift_range is None else tuple(map(float, self.lift_range))
+        self._ref = (float(self.platform_start[3]), *map(float, self.q_ref))
+        self._diag = (float(self.weights_m[3]), *map(float, self.weights_t))
+
+    # ------------------------------------------------------------------ set-up
+    def _mobile_weights(self, weights: WeightsLike) -> np.ndarray:
+        if isinstance(weights, str):
+            if weights == "mobility":
+                weights = MobilityWeighting()
+            elif weights in WEIGHT_PRESETS:
+                return np.array(WEIGHT_PRESETS[weights])
+            else:
+                known = ", ".join(repr(k) for k in ("mobility", *WEIGHT_PRESETS))
+                raise ValueError(f"unknown weights {weights!r}; expected one of {known} or "
+                                 "(w_x, w_y, w_z, w_theta)")
+        if isinstance(weights, MobilityWeighting):
+            ee_height = float(ee_position(self.platform_start, self.arm_start, self.params)[2])
+            return weights.weights(self.platform_start, self.goal, ee_height, self.params)
+        w = _vector(weights, 4, "weights")
+        if np.any(w < 0) or np.any(w[:3] == 0):
+            raise ValueError(f"weights (w_x, w_y, w_z, w_theta) must be >= 0 with positive "
+                             f"w_x, w_y, w_z, got {w.tolist()}")
+        return w
+
+    def _arm_weights(self, arm_weights: float | Sequence[float] | np.ndarray | None) -> np.ndarray:
+        if arm_weights is None:
+            return np.ones(self.n)
+        w = as_array(arm_weights, None, "arm_weights")
+        if w.ndim == 0:
+            w = np.full(self.n, float(w))
+        if w.shape != (self.n,) or np.any(w <= 0):
+            raise ValueError(f"arm_weights (diagonal of W_t) must be a positive scalar or "
+                             f"{self.n} positive values, got {w.tolist()}")
+        return w
+
+    def _check_reachable(self, joint_limits: bool) -> None:
+        if self.lift_range is None:
+            return
+        fixed = [None if i < self.n else float(v) for i, v in enumerate(self.arm_start)]
+        h_lo, h_hi = arm_height_range(self.params, fixed, joint_limits)
+        lo, hi = self.lift_range[0] + h_lo, self.lift_range[1] + h_hi
+        if not lo - 1e-9 <= self.goal[2] <= hi + 1e-9:
+            raise ValueError(
+                f"goal height {self.goal[2]:.4f} m cannot be reached: lift range "
+                f"[{self.lift_range[0]:.3f}, {self.lift_range[1]:.3f}] m plus arm heights "
+                f"[{h_lo:.3f}, {h_hi:.3f}] m cover [{lo:.3f}, {hi:.3f}] m"
+            )
+
+    # ------------------------------------------------------------------ evaluation
+    def arm(self, z: np.ndarray) -> np.ndarray:
+        """Full arm configuration ``(..., 5)`` of decision vectors ``z`` of shape ``(..., 1+n_t)``."""
+        z = np.asarray(z, float)
+        q = np.broadcast_to(self.arm_start, (*z.shape[:-1], 5)).copy()
+        q[..., : self.n] = z[..., 1:]
+        return q
+
+    def platform(self, z: np.ndarray) -> np.ndarray:
+        """Reconstructed platform pose ``(..., 4)`` of eq. (25)."""
+        z = np.asarray(z, float)
+        return reconstruct_platform(z[..., 0], self.arm(z), self.goal, self.params)
+
+    def lift_excess(self, z: np.ndarray) -> np.ndarray:
+        """Signed distance ``s`` of the reconstructed lift height outside the lift range (m)."""
+        if self.lift_range is None:
+            return np.zeros(np.shape(z)[:-1])
+        lift = self.goal[2] - arm_position(self.arm(z), self.params)[..., 2]
+        return lift - np.clip(lift, *self.lift_range)
+
+    def cost(self, z: np.ndarray) -> np.ndarray | float:
+        """Cost (29) (+ lift penalty); batched over leading dimensions of ``z``."""
+        z = np.asarray(z, float)
+        dm = self.platform(z)
+        dm = dm - self.platform_start  # (x, y, z, theta) rows of the mobile term
+        dq = z[..., 1:] - self.q_ref
+        cost = (dm**2 @ self.weights_m + dq**2 @ self.weights_t
+                + LIFT_PENALTY * self.lift_excess(z) ** 2)
+        return float(cost) if cost.ndim == 0 else cost
+
+    def _position(self, beta: float, shape: Sequence[float], hessian: bool) -> tuple:
+        """Position term of (29) and the lift penalty as a function of ``(beta, q2..q_nt)``.
+
+        The heading and the waist act about the same axis (spec 4.7): with ``beta = theta + q1``
+        the point of action is ``P = R(theta) f(q) = (rho cos beta, rho sin beta, h)``, where
+        ``(rho, h - d1) = sum_j L_j (cos phi_j, sin phi_j)`` are the arm's reach and height, so
+        ``F = (X_t,d - X_m,i - P)^T W_p (...) + mu s^2`` depends on ``beta`` and the shape joints
+        only. Scalar code for one point (the solvers' inner loop; :meth:`cost` is the batched form
+        built on :mod:`purl_gym.kinematics`).
+
+        Returns ``(F, dF, (dP_x, dP_y, dP_z), s, X_m,f - X_m,i, d2F or None)`` over the
+        variables ``(beta, q2..)``.
+        """
+        m = 1 + len(shape)
+        rho, h = 0.0, self._d1
+        rho_q, h_q = [0.0] * m, [0.0] * m  # d rho / d q_k, d h / d q_k at index k + 1
+        link_terms = []
+        for length, phi0, terms in self._links:
+            phi = phi0
+            for k, c in terms:
+                phi += c * shape[k]
+            lc, ls = length * math.cos(phi), length * math.sin(phi)
+            rho += lc
+            h += ls
+            for k, c in terms:
+                rho_q[k + 1] -= ls * c
+                h_q[k + 1] += lc * c
+            link_terms.append((lc, ls, terms))
+        cb, sb = math.cos(beta), math.sin(beta)
+        jx = [-rho * sb] + [r * cb for r in rho_q[1:]]  # d/d beta: e_z x P
+        jy = [rho * cb] + [r * sb for r in rho_q[1:]]
+        jz = h_q
+        tx, ty, tz = self._target
+        dx, dy, dz = tx - rho * cb, ty - rho * sb, tz - h  # X_m,f - X_m,i by (25)
+        wx, wy, wz = self._wp
+        ux, uy, uz = wx * dx, wy * dy, wz * dz
+        excess = 0.0
+        if self._lift is not None:
+            lift = self._goal_z - h
+            excess = min(lift - self._lift[0], 0.0) + max(lift - self._lift[1], 0.0)
+        value = ux * dx + uy * dy + uz * dz + LIFT_PENALTY * excess * excess
+        pen = 2.0 * LIFT_PENALTY * excess  # d(mu s^2) = -pen dh
+        grad = [-2.0 * (ux * jx[a] + uy * jy[a] + uz * jz[a]) - pen * jz[a] for a in range(m)]
+        if not hessian:
+            return value, grad, (jx, jy, jz), excess, (dx, dy, dz), None
+        along, across = ux * cb + uy * sb, -ux * sb + uy * cb
+        curv = [[0.0] * m for _ in range(m)]  # u . d^2 P / dv^2
+        second_h = [[0.0] * m for _ in range(m)]  # d^2 h / dv^2
+        curv[0][0] = -rho * along
+        for a in range(1, m):
+            curv[0][a] = curv[a][0] = rho_q[a] * across
+        for lc, ls, terms in link_terms:
+            for i, ci in terms:
+                for k, ck in terms:
+                    curv[i + 1][k + 1] -= (lc * along + ls * uz) * ci * ck
+                    second_h[i + 1][k + 1] -= ls * ci * ck
+        hess = [[0.0] * m for _ in range(m)]
+        for a in range(m):
+            for b in range(a, m):
+                entry = 2.0 * (wx * jx[a] * jx[b] + wy * jy[a] * jy[b] + wz * jz[a] * jz[b]
+                               - curv[a][b])
+                if excess != 0.0:  # d^2 (mu s^2) with ds = -dh
+                    entry += 2.0 * LIFT_PENALTY * jz[a] * jz[b] - pen * second_h[a][b]
+                hess[a][b] = hess[b][a] = entry
+        return value, grad, (jx, jy, jz), excess, (dx, dy, dz), hess
+
+    def _model(self, z: Sequence[float], hessian: bool) -> tuple:
+        """Cost (29), gradient (23) and optionally the exact Hessian over the full ``z``.
+
+        ``z = (theta, q1, q2..)`` maps to the position variables ``(beta, q2..)`` with
+        ``beta = theta + q1``; the heading and arm rows add ``w_theta (theta - theta_i)^2`` and
+        ``(q - q_ref)^T W_t (q - q_ref)``.
+        """
+        m = len(z)
+        out = self._position(z[0] + z[1], z[2:], hessian)
+        value, dpos = out[0], out[1]
+        ref, diag = self._ref, self._diag
+        grad = [dpos[0], dpos[0], *dpos[1:]]  # (23): -2 (SP, SP, R J_v)^T W_p dp + penalty
+        cost = value
+        for a in range(m):
+            dev = z[a] - ref[a]
+            cost += diag[a] * dev * dev
+            grad[a] += 2.0 * diag[a] * dev  # (23): 2 (w_theta dtheta, W_t dq)
+        if not hessian:
+            return cost, grad, out[2], out[3], out[4], None
+        index = [0, 0, *range(1, m - 1)]
+        hpos = out[5]
+        hess = [[hpos[index[a]][index[b]] for b in range(m)] for a in range(m)]
+        for a in range(m):
+            hess[a][a] += 2.0 * diag[a]
+        return cost, grad, out[2], out[3], out[4], hess
+
+    def cost_and_gradient(self, z: np.ndarray) -> tuple[float, np.ndarray]:
+        """Cost (29) and its analytic gradient (23) at one decision vector ``z``."""
+        cost, grad = self._model(np.asarray(z, float).tolist(), False)[:2]
+        return cost, np.array(grad)
+
+    def cost_gradient_hessian(self, z: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """Cost (29), gradient (23) and the exact Hessian at one decision vector ``z``."""
+        cost, grad, _, _, _, hess = self._model(np.asarray(z, float).tolist(), True)
+        return cost, np.array(grad), np.array(hess)
+
+    def gauss_newton_hessian(self, z: np.ndarray) -> np.ndarray:
+        """``H_GN = 2 (G^T W_m G + diag(0, W_t)) [+ 2 mu J_z^T J_z]`` at ``z`` (spec 4.5).
+
+        ``G = d(X_m,f, theta)/dz``; the penalty term is added where the lift penalty is active.
+        """
+        _, _, jac, excess, _, _ = self._model(np.asarray(z, float).tolist(), False)
+        jp = np.array(jac)[:, [0, 0, *range(1, self.n)]]  # columns (theta, q1, q2..)
+        hess = 2.0 * (jp.T * self.weights_m[:3]) @ jp + 2.0 * np.diag(self._diag)
+        if excess != 0.0:
+            hess += 2.0 * LIFT_PENALTY * np.outer(jp[2], jp[2])
+        return hess
+
+    # ------------------------------------------------------------------ constraints
+    def project(self, z: np.ndarray) -> np.ndarray:
+        """Clip the planned joints to their limits (the heading is unbounded)."""
+        return np.clip(z, self.lower, self.upper)
+
+    def projected_gradient(self, z: np.ndarray, grad: np.ndarray) -> np.ndarray:
+        """The gradient with the components that push into an active joint limit zeroed."""
+        blocked = ((z <= self.lower) & (grad > 0)) | ((z >= self.upper) & (grad < 0))
+        return np.where(blocked, 0.0, grad)
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """Planned final configuration and the solver's diagnostics.
+
+    Attributes
+    ----------
+    platform
+        Final platform pose ``(x, y, z, theta)`` from the reconstruction (25).
+    arm
+        Final arm configuration ``q1..q5`` (unplanned joints at their start values).
+    converged
+        ``True`` when the (projected) gradient norm fell below ``tol`` and the lift range is
+        respected to within :data:`LIFT_TOLERANCE`.
+    reason
+        Why the solve stopped.
+    iterations
+        Solver iterations.
+    cost
+        Final cost; ``cost_history`` holds the cost after every accepted iterate.
+    gradient_norm
+        Norm of the (projected) gradient at the result.
+    solver
+        ``gradient``, ``fast`` or ``scipy``.
+    weights_m, weights_t
+        Diagonals of ``W_m`` and ``W_t`` used.
+    step
+        ``eta`` of the gradient method (``None`` for the other solvers).
+    armijo_backtracks
+        Step halvings by the Armijo guard (gradient method).
+    evaluations
+        Cost evaluations.
+    lift_violation
+        Distance of the planned lift height outside the lift range (m; 0 inside).
+    trace
+        Decision vectors ``(theta, q1..q_nt)`` of every accepted iterate, shape ``(k, 1 + n_t)``.
+    goal
+        The goal ``X_t,d``.
+    params
+        The robot parameter set.
+    """
+
+    platform: np.ndarray
+    arm: np.ndarray
+    converged: bool
+    reason: str
+    iterations: int
+    cost: float
+    cost_history: np.ndarray
+    gradient_norm: float
+    solver: str
+    weights_m: np.ndarray
+    weights_t: np.ndarray
+    step: float | None
+    armijo_backtracks: int
+    evaluations: int
+    lift_violation: float
+    trace: np.ndarray
+    goal: np.ndarray
+    params: RobotParameters
+
+    @property
+    def ee_error(self) -> float:
+        """Distance of the planned point of action from the goal (m), by forward kinematics.
+
+        Zero up to rounding, since the platform is reconstructed by (25).
+        """
+        return float(np.linalg.norm(ee_position(self.platform, self.arm, self.params)
+                                    - self.goal))
+
+    @property
+    def monotone(self) -> bool:
+        """Whether the cost never increased from one accepted iterate to the next."""
+        return bool(np.all(np.diff(self.cost_history) <= 1e-15 * max(1.0, self.cost_history[0])))
+
+    def summary(self) -> dict[str, object]:
+        """JSON-friendly view; angles in degrees."""
+        return {
+            "platform": [*map(float, self.platform[:3]), math.degrees(self.platform[3])],
+            "arm": np.degrees(self.arm).tolist(),
+            "converged": self.converged,
+            "reason": self.reason,
+            "iterations": self.iterations,
+            "cost": self.cost,
+            "initial_cost": float(self.cost_history[0]),
+            "gradient_norm": self.gradient_norm,
+            "solver": self.solver,
+            "weights_m": self.weights_m.tolist(),
+            "weights_t": self.weights_t.tolist(),
+            "step": self.step,
+            "armijo_backtracks": self.armijo_backtracks,
+            "evaluations": self.evaluations,
+            "lift_violation": self.lift_violation,
+            "ee_error": self.ee_error,
+            "monotone": self.monotone,
+        }
+
+
+@dataclass
+class _Run:
+    z: np.ndarray
+    iterations: int
+    history: list[float]
+    trace: list[np.ndarray]
+    converged: bool
+    reason: str
+    evaluations: int
+    step: float | None = None
+    backtracks: int = 0
+    gradient_norm: float = math.nan
+
+
+def _solve_gradient(problem: PlanProblem, tol: float, max_iter: int, step: float | None) -> _Run:
+    """Gradient method (24) with the Armijo guard and joint-limit projection.
+
+    The fixed step is ``eta = 1 / lambda_max(H_GN)`` at ``z0``; it is re-evaluated only when the
+    lift penalty switches on or off, since its stiffness ``2 mu J_z^T J_z`` changes the largest
+    curvature by orders of magnitude.
+    """
+    z = problem.z0.copy()
+    if step is not None and not step > 0:
+        raise ValueError(f"step must be positive, got {step}")
+
+    def fixed_step(at: np.ndarray) -> float:
+        return step or 1.0 / float(np.linalg.eigvalsh(problem.gauss_newton_hessian(at))[-1])
+
+    eta = fixed_step(z)
+    penalised = bool(problem.lift_excess(z) != 0.0)
+    cost, grad = problem.cost_and_gradient(z)
+    run = _Run(z, 0, [cost], [z], False, "", 1, eta)
+    while True:
+        gnorm = float(np.linalg.norm(problem.projected_gradient(z, grad)))
+        if gnorm < tol:
+            run.converged, run.reason = True, f"||grad L|| = {gnorm:.2e} < {tol:g}"
+            break
+        if run.iterations >= max_iter:
+            run.reason = f"max_iter = {max_iter} reached with ||grad L|| = {gnorm:.2e}"
+            break
+        trial_eta = eta
+        while True:
+            trial = problem.project(z - trial_eta * grad)  # (24)
+            trial_cost, trial_grad = problem.cost_and_gradient(trial)
+            run.evaluations += 1
+            # Armijo guard; the slack admits changes below the rounding of the cost.
+            if trial_cost <= cost + ARMIJO_SIGMA * grad @ (trial - z) + _ROUNDING * abs(cost):
+                break
+            trial_eta *= 0.5
+            run.backtracks += 1
+            if trial_eta < eta * 2.0**-60:
+                run.reason = "Armijo guard found no decrease along the gradient"
+                break
+        if run.reason:
+            break
+        z, cost, grad = trial, trial_cost, trial_grad
+        run.iterations += 1
+        run.history.append(cost)
+        run.trace.append(z)
+        if bool(problem.lift_excess(z) != 0.0) != penalised:
+            penalised = not penalised
+            eta = fixed_step(z)
+    run.z, run.gradient_norm = z, gnorm
+    return run
+
+
+def _cholesky_solve(matrix: list[list[float]], rhs: list[float]) -> list[float] | None:
+    """Solve ``matrix x = rhs`` by Cholesky; ``None`` when ``matrix`` is not positive definite."""
+    size = len(rhs)
+    low = [[0.0] * size for _ in range(size)]
+    for i in range(size):
+        row_i = low[i]
+        for j in range(i + 1):
+            row_j = low[j]
+            acc = matrix[i][j]
+            for k in range(j):
+                acc -= row_i[k] * row_j[k]
+            if i == j:
+                if acc <= 0.0:
+                    return None
+                row_i[i] = math.sqrt(acc)
+            else:
+                row_i[j] = acc / row_j[j]
+    x = list(rhs)
+    for i in range(size):  # forward substitution, L y = rhs
+        for k in range(i):
+            x[i] -= low[i][k] * x[k]
+        x[i] /= low[i][i]
+    for i in reversed(range(size)):  # back substitution, L^T x = y
+        for k in range(i + 1, size):
+            x[i] -= low[k][i] * x[k]
+        x[i] /= low[i][i]
+    return x
+
+
+def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
+    """Projected Newton on the reduced variables ``(beta, coupled shape joints)``.
+
+    Two exact eliminations shrink the problem without changing its minimisers:
+
+    * the split of ``beta = theta + q1`` between the heading and the waist only enters the
+      quadratic ``w_theta (theta - theta_i)^2 + w_1 (q1 - q1_ref)^2``, minimised in closed form
+      (clipped to the waist limits); at the optimum ``w_theta dtheta = w_1 dq1`` (spec 4.7);
+    * shape joints that do not move the point of action (q5; q4 when ``d5 = 0``) sit at their
+      reference, clipped to their limits.
+
+    Each step solves ``(H_ff + tau I) d = -g_f`` with the exact Hessian on the variables not held
+    by an active limit (``tau = 0`` where ``H_ff`` is positive definite), then backtracks along
+    the projected arc until the Armijo condition holds. The stop rule is the same as for the
+    other solvers: the projected gradient of the full cost (29) below ``tol``.
+    """
+    n = problem.n
+    lower, upper = problem.lower.tolist(), problem.upper.tolist()
+    ref, diag = problem._ref, problem._diag
+    w_theta, w_1 = diag[0], diag[1]
+    coupled = problem._coupled
+    shape = [min(max(ref[k + 2], lower[k + 2]), upper[k + 2]) for k in range(n - 1)]
+    constant = sum(diag[k + 2] * (shape[k] - ref[k + 2]) ** 2
+                   for k in range(n - 1) if k not in coupled)
+
+    def split(beta: float) -> tuple[float, float, float, float, float]:
+        q1 = (w_theta * (beta - ref[0]) + w_1 * ref[1]) / (w_theta + w_1)
+        clipped = not lower[1] <= q1 <= upper[1]
+        q1 = min(max(q1, lower[1]), upper[1])
+        theta = beta - q1
+        value = w_theta * (theta - ref[0]) ** 2 + w_1 * (q1 - ref[1]) ** 2
+        curvature = 2.0 * w_theta if clipped else 2.0 * w_theta * w_1 / (w_theta + w_1)
+        return theta, q1, value, 2.0 * w_theta * (theta - ref[0]), curvature
+
+    def reduced(y: list[float]) -> tuple:
+        for i, k in enumerate(coupled):
+            shape[k] = y[i + 1]
+        value, dpos, _, _, _, hpos = problem._position(y[0], shape, True)
+        theta, q1, s_value, s_grad, s_curv = split(y[0])
+        cost = value + s_value + constant
+        grad = [dpos[0] + s_grad]
+        index = [0]
+        for i, k in enumerate(coupled):
+            dev = y[i + 1] - ref[k + 2]
+            cost += diag[k + 2] * dev * dev
+            grad.append(dpos[k + 1] + 2.0 * diag[k + 2] * dev)
+            index.append(k + 1)
+        hess = [[hpos[a][b] for b in index] for a in index]
+        hess[0][0] += s_curv
+        for i, k in enumerate(coupled):
+            hess[i + 1][i + 1] += 2.0 * diag[k + 2]
+        # full gradient of the waist row (the heading row equals grad[0])
+        g_q1 = dpos[0] + 2.0 * w_1 * (q1 - ref[1])
+        if (q1 <= lower[1] and g_q1 > 0.0) or (q1 >= upper[1] and g_q1 < 0.0):
+            g_q1 = 0.0
+        return cost, grad, hess, [theta, q1, *shape], g_q1
+
+    bounds = [(-math.inf, math.inf)] + [(lower[k + 2], upper[k + 2]) for k in coupled]
+    z_start = problem.z0.tolist()
+    y = [z_start[0] + z_start[1]] + [z_start[k + 2] for k in coupled]
+    cost, grad, hess, z, g_q1 = reduced(y)
+    run = _Run(problem.z0.copy(), 0, [problem._model(z_start, False)[0], cost],
+               [problem.z0.copy(), np.array(z)], False, "", 2)
+    m = len(y)
+    while True:
+        free = [a for a in range(m) if not ((y[a] <= bounds[a][0] and grad[a] > 0.0)
+                                            or (y[a] >= bounds[a][1] and grad[a] < 0.0))]
+        gnorm = math.sqrt(g_q1 * g_q1 + sum(grad[a] * grad[a] for a in free))
+        if gnorm < tol:
+            run.converged, run.reason = True, f"||grad L|| = {gnorm:.2e} < {tol:g}"
+            break
+        if run.iterations >= max_iter:
+            run.reason = f"max_iter = {max_iter} reached with ||grad L|| = {gnorm:.2e}"
+            break
+        run.iterations += 1
+        sub = [[hess[a][b] for b in free] for a in free]
+        neg_g = [-grad[a] for a in free]
+        shift, scale = 0.0, max(abs(sub[i][i]) for i in range(len(free)))
+        while (direction := _cholesky_solve(sub, neg_g)) is None:  # shift to positive definite
+            new_shift = max(4.0 * shift, 1e-3 * scale)
+            for i in range(len(free)):
+                sub[i][i] += new_shift - shift
+            shift = new_shift
+        t = 1.0
+        while True:
+            trial = list(y)
+            for i, a in enumerate(free):
+                trial[a] = min(max(y[a] + t * direction[i], bounds[a][0]), bounds[a][1])
+            trial_out = reduced(trial)
+            run.evaluations += 1
+            decrease = sum(grad[a] * (trial[a] - y[a]) for a in free)
+            if trial_out[0] <= cost + ARMIJO_SIGMA * decrease + _ROUNDING * abs(cost):
+                break
+            t *= 0.5
+            if t < 1e-12:
+                run.reason = "projected Newton found no decrease"
+                break
+        if run.reason:
+            break
+        y = trial
+        cost, grad, hess, z, g_q1 = trial_out
+        run.history.append(cost)
+        run.trace.append(np.array(z))
+    run.z = np.array(z)
+    run.gradient_norm = gnorm
+    return run
+
+
+def _solve_scipy(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
+    """:func:`scipy.optimize.minimize` (L-BFGS-B) on the same cost and gradient (23)."""
+    from scipy.optimize import minimize
+
+    trace = [problem.z0.copy()]
+    bounds = [(None if math.isinf(lo) else lo, None if math.isinf(hi) else hi)
+              for lo, hi in zip(problem.lower, problem.upper, strict=True)]
+    res = minimize(problem.cost_and_gradient, problem.z0, jac=True, method="L-BFGS-B",
+                   bounds=bounds, callback=lambda zk: trace.append(np.array(zk, float)),
+                   options={"maxiter": max_iter, "gtol": tol / 10, "ftol": 1e-16})
+    z = np.asarray(res.x, float)
+    _, grad = problem.cost_and_gradient(z)
+    gnorm = float(np.linalg.norm(problem.projected_gradient(z, grad)))
+    if not np.array_equal(trace[-1], z):
+        trace.append(z)
+    history = [float(c) for c in np.atleast_1d(problem.cost(np.array(trace)))]
+    converged = gnorm < tol
+    reason = (f"||grad L|| = {gnorm:.2e} < {tol:g}" if converged
+              else f"scipy stopped ({res.message}) with ||grad L|| = {gnorm:.2e}")
+    return _Run(z, int(res.nit), history, trace, converged, reason, int(res.nfev) + 1,
+                gradient_norm=gnorm)
+
+
+def solve(
+    problem: PlanProblem,
+    solver: str = "gradient",
+    *,
+    tol: float = 1e-6,
+    max_iter: int | None = None,
+    step: float | None = None,
+) -> PlanResult:
+    """Minimise the cost (29) of ``problem`` with one of :data:`SOLVERS`.
+
+    Parameters
+    ----------
+    problem
+        The problem.
+    solver
+        ``"gradient"`` (eq. 24), ``"fast"`` (projected Newton) or ``"scipy"``.
+    tol
+        Stop when the norm of the (projected) gradient falls below ``tol``.
+    max_iter
+        Iteration cap (default: 50000 gradient steps, 500 Newton steps, 5000 scipy iterations).
+    step
+        Step ``eta`` of the gradient method; default ``1 / lambda_max(H_GN(z0))``.
+
+    Returns
+    -------
+    PlanResult
+        ``converged`` is ``False`` with a ``reason`` when the cap was hit, the line search
+        failed or the planned lift height lies outside the lift range.
+    """
+    if solver not in SOLVERS:
+        raise ValueError(f"unknown solver {solver!r}; expected one of {', '.join(SOLVERS)}")
+    if not tol > 0:
+        raise ValueError(f"tol must be positive, got {tol}")
+    max_iter = _MAX_ITER[solver] if max_iter is None else int(max_iter)
+    if max_iter < 0:
+        raise ValueError(f"max_iter must be >= 0, got {max_iter}")
+    if solver == "gradient":
+        run = _solve_gradient(problem, tol, max_iter, step)
+    elif solver == "fast":
+        run = _solve_fast(problem, tol, max_iter)
+    else:
+        run = _solve_scipy(problem, tol, max_iter)
+    dp = problem._model(run.z.tolist(), False)[4]  # X_m,f - X_m,i, eq. (25)
+    platform = np.array([*(problem.platform_start[:3] + dp), run.z[0]])
+    converged, reason = run.converged, run.reason
+    violation = 0.0
+    if problem.lift_range is not None:
+        violation = float(abs(platform[2] - np.clip(platform[2], *problem.lift_range)))
+        if violation > LIFT_TOLERANCE:
+            converged = False
+            reason = (f"planned lift height {platform[2]:.4f} m lies {violation:.4f} m outside "
+                      f"the lift range {problem.lift_range}; {reason}")
+    return PlanResult(
+        platform=platform, arm=problem.arm(run.z), converged=converged, reason=reason,
+        iterations=run.iterations, cost=run.history[-1], cost_history=np.array(run.history),
+        gradient_norm=run.gradient_norm, solver=solver, weights_m=problem.weights_m,
+        weights_t=problem.weights_t, step=run.step, armijo_backtracks=run.backtracks,
+        evaluations=run.evaluations, lift_violation=violation, trace=np.array(run.trace),
+        goal=problem.goal, params=problem.params,
+    )
+
+
+def plan(
+    platform_start: Sequence[float] | np.ndarray,
+    arm_start: Sequence[float] | np.ndarray,
+    goal: Sequence[float] | np.ndarray,
+    params: ParamsLike = "purl2",
+    *,
+    planned_joints: int = 5,
+    weights: WeightsLike = "mobility",
+    arm_weights: float | Sequence[float] | np.ndarray | None = None,
+    reference_arm: Sequence[float] | np.ndarray | None = None,
+    solver: str = "gradient",
+    lift_limits: bool = True,
+    joint_limits: bool = True,
+    tol: float = 1e-6,
+    max_iter: int | None = None,
+    step: float | None = None,
+) -> PlanResult:
+    """Plan the optimal final configuration that puts the point of action on ``goal``.
+
+    Builds a :class:`PlanProblem` (see it for the parameters) and runs :func:`solve`. Angles in
+    radians, lengths in metres.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> res = plan((-1, -1, 1.3, np.radians(60)), np.radians((18, 60, 90, 0, 0)),
+    ...            (1, 0.5, 0.7), "paper-sim", planned_joints=3, weights="identity",
+    ...            lift_limits=False)
+    >>> res.converged, res.iterations
+    (True, 131)
+    """
+    problem = PlanProblem(platform_start, arm_start, goal, params, planned_joints=planned_joints,
+                          weights=weights, arm_weights=arm_weights, reference_arm=reference_arm,
+                          lift_limits=lift_limits, joint_limits=joint_limits)
+    return solve(problem, solver, tol=tol, max_iter=max_iter, step=step)
+
+
+def _vector(value: object, size: int, name: str) -> np.ndarray:
+    arr = as_array(value, size, name)
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must have shape ({size},), got shape {arr.shape}")
+    return arr.copy()
