@@ -1,0 +1,368 @@
+"""The PURL-II paper's two-phase scheme, reusable by policies and runnable in pure kinematics.
+
+Spec ``purl2-paper.md`` section 6, "Use in the scheme":
+
+1. **Approach.** The Lyapunov posture controller drives the platform toward the goal point
+   ``(x_d, y_d)`` with the goal heading set to the bearing of the goal from the start. The lift
+   and the arm hold their start values. The phase ends when the distance ``e`` falls below
+   ``handover_fraction`` times the arm's reach.
+2. **Plan.** At the hand-over state the mobility weights (30) are evaluated and the planner
+   (:mod:`agents.planner`) computes the optimal final configuration.
+3. **Converge.** The posture controller drives the platform to the planned pose
+   ``(x_m,f, y_m,f, theta_m,f)``; meanwhile the lift and the arm are interpolated from their
+   hand-over values to the plan by the progress ``s = 1 - sqrt(V / V_0)`` of the controller's
+   Lyapunov function (monotone, since ``V`` never increases).
+
+:class:`TwoPhaseScheme` is the controller (one :meth:`~TwoPhaseScheme.step` per control
+period, from the measured state to commands); :func:`run_scheme` closes the loop on the
+kinematic model (exact unicycle integration, rate-limited lift and arm).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from agents.planner import PlanProblem, PlanResult, WeightsLike, solve
+from agents.posture_controller import (
+    RECOMMENDED_GAINS,
+    PostureGains,
+    closed_loop_step,
+    lyapunov,
+    posture_control,
+    posture_errors,
+    saturate_twist,
+)
+from purl_gym.kinematics import as_array, ee_position
+from purl_gym.parameters import RobotParameters, get_parameters
+
+__all__ = ["PHASES", "SchemeCommand", "SchemeConfig", "SchemeRun", "TwoPhaseScheme", "run_scheme"]
+
+PHASES = ("approach", "converge", "done", "failed")
+
+
+@dataclass(frozen=True)
+class SchemeConfig:
+    """Settings of the two-phase scheme.
+
+    Attributes
+    ----------
+    gains
+        Posture-controller gains (35), both phases.
+    handover_fraction
+        Phase 1 ends when ``e < handover_fraction * arm_reach`` (spec: 0.8).
+    weights, reference_arm, planned_joints, lift_limits, solver
+        Passed to the planner (:class:`~agents.planner.PlanProblem`, :func:`~agents.planner.solve`).
+    saturate
+        Scale the twist to the wheel-rate limit (:func:`~agents.posture_controller.saturate_twist`).
+    v_tol
+        Phase 2 ends when the controller's ``V`` falls below ``v_tol``.
+    """
+
+    gains: PostureGains = RECOMMENDED_GAINS
+    handover_fraction: float = 0.8
+    weights: WeightsLike = "mobility"
+    reference_arm: tuple[float, ...] | None = None
+    planned_joints: int = 5
+    lift_limits: bool = True
+    solver: str = "fast"
+    saturate: bool = True
+    v_tol: float = 1e-12
+
+    def __post_init__(self) -> None:
+        if not 0 < self.handover_fraction:
+            raise ValueError(f"handover_fraction must be positive, got {self.handover_fraction}")
+        if not self.v_tol > 0:
+            raise ValueError(f"v_tol must be positive, got {self.v_tol}")
+
+
+@dataclass(frozen=True)
+class SchemeCommand:
+    """Commands of one control period.
+
+    Attributes
+    ----------
+    phase
+        One of :data:`PHASES` after this step.
+    nu, omega
+        Platform twist (m/s, rad/s), wheel-limited when the config says so.
+    lift
+        Lift-height reference (m).
+    arm
+        Arm joint references ``q1..q5`` (rad).
+    e, alpha, theta, V
+        Errors and Lyapunov function of the active posture goal.
+    """
+
+    phase: str
+    nu: float
+    omega: float
+    lift: float
+    arm: np.ndarray
+    e: float
+    alpha: float
+    theta: float
+    V: float
+
+
+class TwoPhaseScheme:
+    """The approach / plan / converge scheme as a state machine.
+
+    Parameters
+    ----------
+    goal
+        Desired point of action ``(x, y, z)`` (m).
+    params
+        Robot parameter set.
+    config
+        Settings; see :class:`SchemeConfig`.
+
+    Examples
+    --------
+    ::
+
+        scheme = TwoPhaseScheme(goal, "purl2")
+        scheme.reset(platform_pose, arm)
+        while scheme.phase not in ("done", "failed"):
+            cmd = scheme.step(platform_pose, arm)   # measured state in, commands out
+            ...apply cmd.nu, cmd.omega, cmd.lift, cmd.arm...
+    """
+
+    def __init__(self, goal: Sequence[float] | np.ndarray, params: RobotParameters | str = "purl2",
+                 config: SchemeConfig | None = None) -> None:
+        self.goal = as_array(goal, 3, "goal").copy()
+        if self.goal.shape != (3,):
+            raise ValueError(f"goal must have shape (3,), got {self.goal.shape}")
+        self.params = get_parameters(params)
+        self.config = config or SchemeConfig()
+        self.handover_distance = self.config.handover_fraction * self.params.arm_reach
+        self.phase = "approach"
+        self.plan_result: PlanResult | None = None
+        self.failure = ""
+
+    def reset(self, platform_pose: Sequence[float] | np.ndarray,
+              arm: Sequence[float] | np.ndarray) -> None:
+        """Start a new run from the measured platform pose ``(x, y, z, theta)`` and arm ``q1..q5``."""
+        pose = _state(platform_pose, arm)[0]
+        self.phase = "approach"
+        self.plan_result = None
+        self.failure = ""
+        self._start_arm = as_array(arm, 5, "arm").copy()
+        self._start_lift = float(pose[2])
+        bearing = math.atan2(self.goal[1] - pose[1], self.goal[0] - pose[0])
+        self.approach_goal = np.array([self.goal[0], self.goal[1], bearing])
+        self.handover: dict[str, np.ndarray] | None = None
+
+    def _plan(self, pose: np.ndarray, arm: np.ndarray) -> None:
+        cfg = self.config
+        problem = PlanProblem(pose, arm, self.goal, self.params, planned_joints=cfg.planned_joints,
+                              weights=cfg.weights, reference_arm=cfg.reference_arm,
+                              lift_limits=cfg.lift_limits)
+        self.plan_result = result = solve(problem, cfg.solver)
+        self.handover = {"platform": pose.copy(), "arm": arm.copy()}
+        if not result.converged:
+            self.phase, self.failure = "failed", f"planner did not converge: {result.reason}"
+            return
+        self.phase = "converge"
+        self.final_goal = result.platform[[0, 1, 3]]
+        self._v0 = None
+
+    @property
+    def posture_goal(self) -> np.ndarray:
+        """Goal pose ``(x, y, theta)`` of the posture controller in the current phase."""
+        return self.approach_goal if self.phase == "approach" else self.final_goal
+
+    def step(self, platform_pose: Sequence[float] | np.ndarray,
+             arm: Sequence[float] | np.ndarray) -> SchemeCommand:
+        """Commands for the measured state; advances the phase when its end condition holds."""
+        pose, arm = _state(platform_pose, arm)
+        cfg = self.config
+        if self.phase == "approach":
+            e, alpha, theta = (float(v) for v in posture_errors(pose, self.approach_goal))
+            if e < self.handover_distance:
+                self._plan(pose, arm)
+            else:
+                return self._command(e, alpha, theta, self._start_lift, self._start_arm)
+        if self.phase in ("failed", "done"):
+            lift, ref_arm = ((self.plan_result.platform[2], self.plan_result.arm)
+                             if self.phase == "done" else (pose[2], arm))
+            return SchemeCommand(self.phase, 0.0, 0.0, float(lift), np.array(ref_arm),
+                                 math.nan, math.nan, math.nan, math.nan)
+        e, alpha, theta = (float(v) for v in posture_errors(pose, self.final_goal))
+        v = float(lyapunov(e, alpha, theta, cfg.gains))
+        if self._v0 is None:
+            self._v0 = max(v, cfg.v_tol)
+        plan = self.plan_result
+        if v < cfg.v_tol:
+            self.phase = "done"
+            return SchemeCommand("done", 0.0, 0.0, float(plan.platform[2]), plan.arm.copy(),
+                                 e, alpha, theta, v)
+        s = min(max(1.0 - math.sqrt(v / self._v0), 0.0), 1.0)  # progress of phase 2
+        lift = (1 - s) * self.handover["platform"][2] + s * plan.platform[2]
+        ref_arm = (1 - s) * self.handover["arm"] + s * plan.arm
+        return self._command(e, alpha, theta, lift, ref_arm)
+
+    def _command(self, e: float, alpha: float, theta: float, lift: float,
+                 arm: np.ndarray) -> SchemeCommand:
+        gains = self.config.gains
+        nu, omega = posture_control(e, alpha, theta, gains)
+        if self.config.saturate:
+            nu, omega, _ = saturate_twist(nu, omega, self.params)
+        return SchemeCommand(self.phase, float(nu), float(omega), float(lift), np.array(arm),
+                             e, alpha, theta, float(lyapunov(e, alpha, theta, gains)))
+
+
+def _state(platform_pose: object, arm: object) -> tuple[np.ndarray, np.ndarray]:
+    pose = as_array(platform_pose, 4, "platform_pose")
+    q = as_array(arm, 5, "arm")
+    if pose.shape != (4,) or q.shape != (5,):
+        raise ValueError("platform_pose must have shape (4,) and arm shape (5,)")
+    return pose, q
+
+
+@dataclass(frozen=True)
+class SchemeRun:
+    """Closed-loop trajectory of :func:`run_scheme` in pure kinematics.
+
+    Attributes
+    ----------
+    time
+        Sample times (s), shape ``(k,)``.
+    platform, arm, ee
+        Platform pose ``(x, y, z, theta)``, arm ``q1..q5`` and tool-point position per sample.
+    phase
+        Index into :data:`PHASES` of the phase active at each sample.
+    e, alpha, theta, V
+        Errors and Lyapunov function of the active posture goal (``nan`` once done).
+    handover_time
+        End of phase 1 (s).
+    handover
+        ``{"platform": ..., "arm": ...}`` at the hand-over.
+    plan
+        The planner's result at the hand-over.
+    success
+        Whether the run ended in phase ``done`` with the lift and the arm on their plan.
+    reason
+        Why the run ended.
+    """
+
+    time: np.ndarray
+    platform: np.ndarray
+    arm: np.ndarray
+    ee: np.ndarray
+    phase: np.ndarray
+    e: np.ndarray
+    alpha: np.ndarray
+    theta: np.ndarray
+    V: np.ndarray
+    handover_time: float
+    handover: dict[str, np.ndarray]
+    plan: PlanResult
+    success: bool
+    reason: str
+    goal: np.ndarray
+
+    @property
+    def final_error(self) -> float:
+        """Distance of the final point of action from the goal (m)."""
+        return float(np.linalg.norm(self.ee[-1] - self.goal))
+
+    @property
+    def duration(self) -> float:
+        """Time of the last sample (s)."""
+        return float(self.time[-1])
+
+
+def run_scheme(
+    platform_start: Sequence[float] | np.ndarray,
+    arm_start: Sequence[float] | np.ndarray,
+    goal: Sequence[float] | np.ndarray,
+    params: RobotParameters | str = "purl2",
+    config: SchemeConfig | None = None,
+    dt: float = 0.01,
+    duration: float = 60.0,
+    handover_resolution: float = 1e-3,
+) -> SchemeRun:
+    """Run :class:`TwoPhaseScheme` on the kinematic PURL-II model.
+
+    Every period ``dt`` the scheme is stepped (phase changes, lift and arm references); over the
+    period the platform follows the continuous closed loop of the posture law toward the current
+    posture goal (:func:`~agents.posture_controller.closed_loop_step`), and the lift and the arm
+    move toward their references at most at ``lift_speed_limit`` and ``arm_velocity_limit``. The
+    step that crosses the hand-over distance is shortened to the first sample of a grid of
+    ``handover_resolution`` (default 1 ms, PURL-II's control period) past the crossing, so the
+    hand-over state does not depend on ``dt``. The run ends when the scheme is done and the lift
+    and arm have reached the plan, when it fails, or after ``duration``.
+
+    Raises
+    ------
+    ValueError
+        On malformed input or non-positive ``dt``, ``duration``, ``handover_resolution``.
+    RuntimeError
+        If the approach does not reach the hand-over distance within ``duration``.
+    """
+    if not (dt > 0 and duration > 0 and handover_resolution > 0):
+        raise ValueError(f"dt, duration and handover_resolution must be positive, got {dt}, "
+                         f"{duration}, {handover_resolution}")
+    p = get_parameters(params)
+    scheme = TwoPhaseScheme(goal, p, config)
+    cfg = scheme.config
+    limits = p if cfg.saturate else None
+    pose, arm = (v.copy() for v in _state(platform_start, arm_start))
+    scheme.reset(pose, arm)
+    rows: list[tuple] = []
+    handover_time, t = math.nan, 0.0
+    reason, success = f"time limit {duration:g} s reached", False
+    while True:
+        phase_before = scheme.phase
+        cmd = scheme.step(pose, arm)
+        if phase_before == "approach" and scheme.phase != "approach":
+            handover_time = t
+        rows.append((t, *pose, *arm, PHASES.index(cmd.phase), cmd.e, cmd.alpha, cmd.theta,
+                     cmd.V))
+        if cmd.phase == "failed":
+            reason = scheme.failure
+            break
+        if (cmd.phase == "done" and abs(pose[2] - cmd.lift) < 1e-12
+                and np.all(np.abs(arm - cmd.arm) < 1e-12)):
+            success, reason = True, "posture converged and the lift and arm reached the plan"
+            break
+        if t >= duration:
+            break
+        step = dt
+        if cmd.phase != "done":
+            planar = pose[[0, 1, 3]]
+            goal_pose = scheme.posture_goal
+            new = closed_loop_step(planar, goal_pose, step, cfg.gains, limits)
+            if scheme.phase == "approach" and _distance(new, goal_pose) < scheme.handover_distance:
+                # shorten the step to the first sample of the finer grid past the hand-over
+                for j in range(1, math.ceil(dt / handover_resolution)):
+                    trial = closed_loop_step(planar, goal_pose, j * handover_resolution,
+                                             cfg.gains, limits)
+                    if _distance(trial, goal_pose) < scheme.handover_distance:
+                        step, new = j * handover_resolution, trial
+                        break
+            pose[[0, 1, 3]] = new
+        lift_step = p.lift_speed_limit * step
+        arm_step = np.asarray(p.arm_velocity_limit) * step
+        pose[2] += float(np.clip(cmd.lift - pose[2], -lift_step, lift_step))
+        arm += np.clip(cmd.arm - arm, -arm_step, arm_step)
+        t += step
+    if scheme.plan_result is None:
+        raise RuntimeError(f"the approach did not reach the hand-over distance "
+                           f"{scheme.handover_distance:.3f} m within {duration:g} s")
+    data = np.array(rows)
+    platform, joints = data[:, 1:5], data[:, 5:10]
+    return SchemeRun(
+        time=data[:, 0], platform=platform, arm=joints, ee=ee_position(platform, joints, p),
+        phase=data[:, 10].astype(int), e=data[:, 11], alpha=data[:, 12], theta=data[:, 13],
+        V=data[:, 14], handover_time=handover_time, handover=scheme.handover,
+        plan=scheme.plan_result, success=success, reason=reason, goal=scheme.goal,
+    )
+
+
+def _distance(pose: np.ndarray, goal_pose: np.ndarray) -> float:
+    return math.hypot(pose[0] - goal_pose[0], pose[1] - goal_pose[1])
