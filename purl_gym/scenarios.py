@@ -69,6 +69,16 @@ class Scenario:
         """The goal as a float array of shape (3,)."""
         return np.asarray(self.goal, dtype=float)
 
+    def start_pose(self) -> np.ndarray:
+        """Platform start ``(x, y, z, theta)``, the lift height resolved from ``ee_start_height``
+        (with the forward kinematics of :attr:`geometry`) where the paper does not print it."""
+        x, y, z, theta = self.platform_start
+        if z is None:
+            from purl_gym.kinematics import arm_position
+
+            z = self.ee_start_height - float(arm_position(np.asarray(self.arm_start), self.geometry)[2])
+        return np.array([x, y, z, theta], dtype=float)
+
 
 SCENARIOS: dict[str, Scenario] = {
     s.name: s
@@ -77,16 +87,21 @@ SCENARIOS: dict[str, Scenario] = {
             name="fig10",
             geometry="paper-sim",
             task="reach",
-            # The start configuration is not printed and cannot be recovered (spec section 9).
-            # W = I optimality plus the printed start point imply this start, used here:
-            platform_start=(1.968, 0.563, 1.3, 0.0),
-            arm_start=(0.0, *_deg(96.19, -77.57), 0.0, 0.0),
-            goal=(0.0, 0.0, 1.3),
+            # The paper's planar case: a 2-link arm (link-2 angle q1 - q2) on a platform that
+            # translates without turning. On PURL-II that plane is the vertical shoulder plane:
+            # the planar (q1, q2) are (q2, q3) at waist angle 0 and the planar (x, y) are the
+            # world (x, z), so the platform translates forward and with the lift. The printed
+            # start point of action (0.866, 1.666) is exactly the Fig. 11 start posture in that
+            # plane, arm (60, 90) deg on a platform at (-0.5, 1.3): read as the start.
+            platform_start=(-0.5, 0.0, 1.3, 0.0),
+            arm_start=(0.0, *_deg(60.0, 90.0), 0.0, 0.0),
+            goal=(0.0, 0.0, 0.0),
             reported={"arm_deg": (36.22, 79.28), "platform_xy": (-1.54, 0.09),
                       "start_point_of_action": (0.866, 1.666)},
-            notes="Planar 2-link case in the paper (link-2 angle q1 - q2); here the planar "
-                  "motion in the shoulder plane of the 3-D arm at waist angle 0. The start is "
-                  "the one implied by optimality, not a printed value.",
+            notes="Planar case mapped to the shoulder plane: planar (x, y) = world (x, z), planar "
+                  "(q1, q2) = (q2, q3). The start reproduces the printed start point with round "
+                  "values; the printed optimum is not a stationary point of (29) from it for any "
+                  "positive weights (see docs/planner.md).",
         ),
         Scenario(
             name="fig11",
@@ -103,14 +118,21 @@ SCENARIOS: dict[str, Scenario] = {
             name="fig12",
             geometry="paper-sim",
             task="reach",
-            # Start not printed. theta - q1 = -118.64 deg (mod 360) is required by the
-            # optimality identity (spec 4.7); the arm start keeps the Fig. 11 posture.
-            platform_start=(1.0, 1.0, 1.0, math.radians(18.0 - 118.64)),
-            arm_start=(*_deg(18.0, 60.0, 90.0), 0.0, 0.0),
+            # The start is not printed; the text keeps a tuple tail "105.88 deg" and a
+            # "desired point of action (-0.95, 1.07, 0.64)" that is not the goal. Read as the
+            # start point of action, that point and W = I stationarity of (29) at the reported
+            # optimum fix the start (as for Fig. 10): it satisfies the optimality identity
+            # theta - q1 = -118.64 deg (spec 4.7), and the gradient method from it returns to
+            # the reported optimum. Its lift, 0.574 m, lies below the inferred paper-sim range.
+            platform_start=(-0.20781, -0.18558, 0.57390, math.radians(-179.0260)),
+            arm_start=(*_deg(-60.3860, 45.7073, 86.2245), 0.0, 0.0),
             goal=(-1.0, -1.0, 1.3),
-            reported={"platform": (0.27, -0.56, 0.70, -139.79), "arm_deg": (-21.15, 66.64, 85.48)},
-            notes="Caption prints goal (-1, -1, -1.3): sign typo. The start state is not printed; "
-                  "the one used here satisfies the optimality identity's constraint.",
+            reported={"platform": (0.27, -0.56, 0.70, -139.79), "arm_deg": (-21.15, 66.64, 85.48),
+                      "start_fragments": {"tuple_tail_deg": 105.88,
+                                          "desired_point": (-0.95, 1.07, 0.64)}},
+            notes="Caption prints goal (-1, -1, -1.3): sign typo. The start is the one implied by "
+                  "W = I optimality at the reported optimum with (-0.95, 1.07, 0.64) as the start "
+                  "point of action; the 105.88 deg fragment matches none of its values.",
         ),
         Scenario(
             name="exp1",
