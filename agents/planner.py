@@ -51,6 +51,7 @@ __all__ = [
     "PlanProblem",
     "PlanResult",
     "arm_height_range",
+    "implied_weights",
     "plan",
     "reconstruct_platform",
     "solve",
@@ -804,6 +805,33 @@ def _solve_scipy(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
               else f"scipy stopped ({res.message}) with ||grad L|| = {gnorm:.2e}")
     return _Run(z, int(res.nit), history, trace, converged, reason, int(res.nfev) + 1,
                 gradient_norm=gnorm)
+
+
+def implied_weights(problem: PlanProblem, z: Sequence[float] | np.ndarray) -> tuple[np.ndarray, float]:
+    """Mobile weights ``W_m`` for which ``z`` is a stationary point of the cost (29) of ``problem``.
+
+    The gradient (23) is linear in ``(w_x, w_y, w_z, w_theta)`` for fixed ``W_t`` and ``q_ref``,
+    so the stationarity conditions ``grad L(z) = 0`` are solved for non-negative weights by
+    :func:`scipy.optimize.nnls` (spec section 4.8: the weights behind a reported optimum).
+    The problem's own ``W_m`` is not used; the lift penalty is ignored.
+
+    Returns
+    -------
+    weights, residual
+        ``(w_x, w_y, w_z, w_theta)`` and the norm of the remaining gradient (0 when exact).
+    """
+    from scipy.optimize import nnls
+
+    z = _vector(z, 1 + problem.n, "z")
+    _, _, jac, _, dp, _ = problem._model(z.tolist(), False)
+    jp = np.array(jac)[:, [0, 0, *range(1, problem.n)]]
+    system = np.zeros((1 + problem.n, 4))
+    system[:, :3] = -2.0 * (jp * np.array(dp)[:, None]).T  # (23): -2 (SP, R J_v)^T W_p dp
+    system[0, 3] = 2.0 * (z[0] - problem.platform_start[3])
+    rhs = np.zeros(1 + problem.n)
+    rhs[1:] = -2.0 * problem.weights_t * (z[1:] - problem.q_ref)
+    weights, residual = nnls(system, rhs)
+    return weights, float(residual)
 
 
 def solve(
