@@ -126,8 +126,16 @@ class Simulation:
         return pb.saveState(physicsClientId=self.client)
 
     def restore_state(self, state_id: int) -> None:
-        """Restore a snapshot from :meth:`save_state`."""
+        """Restore a snapshot from :meth:`save_state`, contact caches included.
+
+        ``restoreState`` leaves the broadphase pairs of the current world alone, so two bodies
+        that touched before the restore (say a cube held in the gripper) would keep their
+        cached contact manifold and warm-start the next step from it. A collision pass right
+        after the restore drops the pairs that do not overlap in the restored state, so what
+        follows depends on the snapshot only.
+        """
         pb.restoreState(stateId=state_id, physicsClientId=self.client)
+        pb.performCollisionDetection(physicsClientId=self.client)
 
     # ------------------------------------------------------------------ scene objects
     def load_urdf(self, path: str, fixed_base: bool = False,

@@ -107,8 +107,28 @@ class Purl2Robot:
         self._com_offset = np.array(pb.getDynamicsInfo(self.body, -1, physicsClientId=self._cid)[3])
         self.wheel_pid = IncrementalPID(**WHEEL_PID_GAINS, sample_time=sim.timestep,
                                         limit=p.wheel_effort_limit, channels=2)
+        # Position-target limits of (lift, q1..q5, finger a, finger b), as plain floats: the
+        # control path runs every step, and scalar arithmetic is much cheaper than numpy here.
+        self._lower = [p.lift_range[0], *map(float, p.arm_lower), 0.0, 0.0]
+        self._upper = [p.lift_range[1], *map(float, p.arm_upper), p.finger_travel, p.finger_travel]
+        self._gains = [0.3] * len(self._forces)
+        self._vgains = [1.0] * len(self._forces)
+        self._com_offset_list = [float(v) for v in self._com_offset]
         self._command = np.zeros(8)
-        self._wheel_target = np.zeros(2)
+        self._wheel_target = [0.0, 0.0]
+        self._targets = [0.0] * len(self._position_joints)
+        self.gripper_velocity = 0.0
+        """Rate of change of the finger opening at the last :meth:`state` read (m/s)."""
+        self.base_height = 0.0
+        """Height of the chassis frame above the floor at the last :meth:`state` read (m); 0
+        for the kinematic base."""
+        self.base_up = 1.0
+        """z component of the chassis's up axis at the last :meth:`state` read (1: upright)."""
+        self.finger_links = tuple(self._fingers)
+        """Link indices of the two fingers."""
+        self.ground_links = frozenset(self.links[n] for n in (
+            "wheel_right", "wheel_left", "caster_front", "caster_rear"))
+        """Link indices that touch the floor in normal driving (wheels and casters)."""
 
     # ------------------------------------------------------------------ set-up
     def _configure_dynamics(self) -> None:
@@ -142,27 +162,38 @@ class Purl2Robot:
         for j in self._wheels:
             pb.resetJointState(body, j, 0.0, 0.0, physicsClientId=cid)
         half = gripper_opening / 2
-        targets = [z, *np.asarray(arm_position, float), half, half]
+        targets = [z, *(float(v) for v in arm_position), half, half]
         for j, v in zip(self._position_joints, targets, strict=True):
             pb.resetJointState(body, j, v, 0.0, physicsClientId=cid)
-        self._targets = np.array(targets, dtype=float)
-        self._unicycle = np.array([x, y, theta])
+        self._targets = targets
+        self._unicycle = (x, y, theta)
         self._command = np.zeros(8)
-        self._wheel_target = np.zeros(2)
+        self._wheel_target = [0.0, 0.0]
         self.wheel_pid.reset()
-        self._set_position_motors(np.zeros(len(targets)))
+        self.gripper_velocity = 0.0
+        self._set_position_motors([0.0] * len(targets))
         if self.base_model == "kinematic":
             pb.setJointMotorControlArray(body, self._planar + self._wheels, pb.VELOCITY_CONTROL,
                                          targetVelocities=[0.0] * 5,
                                          forces=[1e5, 1e5, 1e5, 1.0, 1.0], physicsClientId=cid)
+        elif self.wheel_control == "motor":
+            # Motor settings are not part of a saved state: set them, or an earlier episode's
+            # wheel targets would drive the first step of this one.
+            pb.setJointMotorControlArray(body, self._wheels, pb.VELOCITY_CONTROL,
+                                         targetVelocities=[0.0, 0.0],
+                                         forces=[self.params.wheel_effort_limit] * 2,
+                                         physicsClientId=cid)
+        else:
+            pb.setJointMotorControlArray(body, self._wheels, pb.VELOCITY_CONTROL,
+                                         forces=[0.0, 0.0], physicsClientId=cid)
 
     # ------------------------------------------------------------------ control
-    def _set_position_motors(self, velocities: np.ndarray) -> None:
+    def _set_position_motors(self, velocities: list[float]) -> None:
         pb.setJointMotorControlArray(
             self.body, self._position_joints, pb.POSITION_CONTROL,
-            targetPositions=self._targets.tolist(), targetVelocities=list(velocities),
-            forces=self._forces, positionGains=[0.3] * len(self._forces),
-            velocityGains=[1.0] * len(self._forces), physicsClientId=self._cid)
+            targetPositions=self._targets, targetVelocities=velocities,
+            forces=self._forces, positionGains=self._gains,
+            velocityGains=self._vgains, physicsClientId=self._cid)
 
     def apply_command(self, nu: float, omega: float, lift_rate: float, arm_rates: np.ndarray,
                       gripper_opening: float) -> None:
@@ -180,65 +211,90 @@ class Purl2Robot:
             Target distance between the fingers (m), in ``[0, 2 * finger_travel]``.
         """
         p, dt = self.params, self.control_dt
-        lo, hi = p.arm_limits
-        lower = np.r_[p.lift_range[0], lo, 0.0, 0.0]
-        upper = np.r_[p.lift_range[1], hi, p.finger_travel, p.finger_travel]
-        old = self._targets.copy()
-        self._targets[:6] += dt * np.r_[lift_rate, arm_rates]
-        self._targets[6:] = gripper_opening / 2
-        self._targets = np.clip(self._targets, lower, upper)
-        rates = (self._targets - old) / dt
-        rates[6:] = 0.0
-        self._set_position_motors(rates)
-        self._command = np.r_[nu, omega, rates[0], rates[1:6]]
+        nu, omega = float(nu), float(omega)
+        old, lower, upper = self._targets, self._lower, self._upper
+        arm = arm_rates.tolist() if isinstance(arm_rates, np.ndarray) else list(arm_rates)
+        if len(arm) != 5:
+            raise ValueError(f"arm_rates must have 5 entries, got {len(arm)}")
+        wanted = [float(lift_rate), *arm]
+        half = gripper_opening / 2
+        new = [min(max(old[i] + dt * wanted[i], lower[i]), upper[i]) for i in range(6)]
+        new += [min(max(half, lower[6]), upper[6]), min(max(half, lower[7]), upper[7])]
+        rates = [(new[i] - old[i]) / dt for i in range(6)]
+        self._targets = new
+        self._set_position_motors([*rates, 0.0, 0.0])
+        self._command = np.array([nu, omega, *rates])
+        # Eq. (27c, d) with the nominal parameters.
+        qdot_r = (nu + omega * p.half_track) / p.wheel_radius
+        qdot_l = (nu - omega * p.half_track) / p.wheel_radius
         if self.base_model == "kinematic":
-            self._drive_unicycle(nu, omega)
+            self._drive_unicycle(nu, omega, qdot_r, qdot_l)
         else:
-            self._wheel_target = np.array(kinematics.twist_to_wheel_rates(nu, omega, p))
+            self._wheel_target = [qdot_r, qdot_l]
             if self.wheel_control == "motor":
                 pb.setJointMotorControlArray(
                     self.body, self._wheels, pb.VELOCITY_CONTROL,
-                    targetVelocities=self._wheel_target.tolist(),
+                    targetVelocities=self._wheel_target,
                     forces=[p.wheel_effort_limit] * 2, physicsClientId=self._cid)
 
-    def _drive_unicycle(self, nu: float, omega: float) -> None:
+    def _drive_unicycle(self, nu: float, omega: float, qdot_r: float, qdot_l: float) -> None:
         """Advance the reference unicycle exactly (an arc) and steer the planar joints onto it."""
         x, y, th = self._unicycle
         dt = self.control_dt
         half = omega * dt / 2
         chord = nu * dt * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
-        self._unicycle = np.array([x + chord * math.cos(th + half),
-                                   y + chord * math.sin(th + half), th + omega * dt])
-        actual = np.array([s[0] for s in pb.getJointStates(
-            self.body, self._planar, physicsClientId=self._cid)])
-        velocity = (self._unicycle - actual) / dt  # lands on the reference at the step's end
-        wheels = kinematics.twist_to_wheel_rates(nu, omega, self.params)
+        self._unicycle = (x + chord * math.cos(th + half), y + chord * math.sin(th + half),
+                          th + omega * dt)
+        states = pb.getJointStates(self.body, self._planar, physicsClientId=self._cid)
+        # Velocities that land the planar joints on the reference at the step's end.
+        velocity = [(ref - s[0]) / dt for ref, s in zip(self._unicycle, states, strict=True)]
         pb.setJointMotorControlArray(
             self.body, self._planar + self._wheels, pb.VELOCITY_CONTROL,
-            targetVelocities=[*velocity, float(wheels[0]), float(wheels[1])],
+            targetVelocities=[*velocity, qdot_r, qdot_l],
             forces=[1e5, 1e5, 1e5, 1.0, 1.0], physicsClientId=self._cid)
 
     def step(self) -> None:
         """Run one control step of physics (all sub-steps)."""
         if self.base_model == "wheels" and self.wheel_control == "pid":
-            sim, cid = self.sim, self._cid
-            for _ in range(sim.substeps):
-                rates = np.array([s[1] for s in pb.getJointStates(self.body, self._wheels,
-                                                                  physicsClientId=cid)])
-                torque = self.wheel_pid(self._wheel_target - rates)  # eqs. (38)-(39)
-                pb.setJointMotorControlArray(self.body, self._wheels, pb.TORQUE_CONTROL,
-                                             forces=torque.tolist(), physicsClientId=cid)
-                pb.stepSimulation(physicsClientId=cid)
+            self._step_wheel_pid()
         else:
             self.sim.step()
+
+    def _step_wheel_pid(self) -> None:
+        """Sub-steps with the incremental wheel PID, eqs. (38)-(39), at every physics step.
+
+        This is :class:`~purl_gym.control.IncrementalPID` unrolled into scalar arithmetic for
+        the two wheels (same operations in the same order, so the same numbers); its state is
+        written back to :attr:`wheel_pid` at the end.
+        """
+        pid, body, cid, wheels = self.wheel_pid, self.body, self._cid, self._wheels
+        n0, n1, n2 = (float(v) for v in pid.nu)
+        lim_r, lim_l = (float(v) for v in pid.limit)
+        m_r, m_l = (float(v) for v in pid.output)
+        e1_r, e1_l = (float(v) for v in pid._e1)
+        e2_r, e2_l = (float(v) for v in pid._e2)
+        t_r, t_l = self._wheel_target
+        get_states, set_motors, step = pb.getJointStates, pb.setJointMotorControlArray, \
+            pb.stepSimulation
+        torque_mode = pb.TORQUE_CONTROL
+        for _ in range(self.sim.substeps):
+            s_r, s_l = get_states(body, wheels, physicsClientId=cid)
+            e_r, e_l = t_r - s_r[1], t_l - s_l[1]
+            m_r = min(max(m_r + (n0 * e_r + n1 * e1_r + n2 * e2_r), -lim_r), lim_r)
+            m_l = min(max(m_l + (n0 * e_l + n1 * e1_l + n2 * e2_l), -lim_l), lim_l)
+            e2_r, e1_r, e2_l, e1_l = e1_r, e_r, e1_l, e_l
+            set_motors(body, wheels, torque_mode, forces=(m_r, m_l), physicsClientId=cid)
+            step(physicsClientId=cid)
+        pid.output = np.array([m_r, m_l])
+        pid._e1, pid._e2 = np.array([e1_r, e1_l]), np.array([e2_r, e2_l])
 
     # ------------------------------------------------------------------ read-out
     def state(self) -> RobotState:
         """Read the current :class:`~purl_gym.robots.state.RobotState`."""
         cid, body = self._cid, self.body
         js = pb.getJointStates(body, self._read, physicsClientId=cid)
-        q = np.array([s[0] for s in js])
-        dq = np.array([s[1] for s in js])
+        q = [s[0] for s in js]
+        dq = [s[1] for s in js]
         if self.base_model == "kinematic":
             x, y, theta = q[10:13]
             xd, yd, thetad = dq[10:13]
@@ -246,22 +302,34 @@ class Purl2Robot:
         else:
             com, orn = pb.getBasePositionAndOrientation(body, physicsClientId=cid)
             lin, ang = pb.getBaseVelocity(body, physicsClientId=cid)
-            rot = np.array(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
-            x, y, base_z = np.asarray(com) - rot @ self._com_offset
-            theta = math.atan2(rot[1, 0], rot[0, 0])
+            # Rotation matrix of the quaternion (x, y, z, w), and R @ com_offset.
+            qx, qy, qz, qw = orn
+            r00, r01, r02 = 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)
+            r10, r11, r12 = 2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)
+            r20, r21, r22 = 2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)
+            ox, oy, oz = self._com_offset_list
+            rx, ry, rz = (r00 * ox + r01 * oy + r02 * oz, r10 * ox + r11 * oy + r12 * oz,
+                          r20 * ox + r21 * oy + r22 * oz)
+            x, y, base_z = com[0] - rx, com[1] - ry, com[2] - rz
+            theta = math.atan2(r10, r00)
             # Velocity of the link-frame origin: v_com - omega x (R offset).
-            xd, yd, base_zd = np.asarray(lin) - np.cross(ang, rot @ self._com_offset)
-            thetad = ang[2]
+            wx, wy, wz = ang
+            xd = lin[0] - (wy * rz - wz * ry)
+            yd = lin[1] - (wz * rx - wx * rz)
+            base_zd = lin[2] - (wx * ry - wy * rx)
+            thetad = wz
+            self.base_height, self.base_up = base_z, r22
         nu = math.cos(theta) * xd + math.sin(theta) * yd  # eq. (4): J_p^+ = J_p^T
         link = pb.getLinkState(body, self._tool, computeLinkVelocity=1,
                                computeForwardKinematics=1, physicsClientId=cid)
+        self.gripper_velocity = dq[6] + dq[7]
         return RobotState(
             platform_pose=np.array([x, y, base_z + q[0], theta]),
             platform_velocity=np.array([nu, base_zd + dq[0], thetad]),
-            wheel_rates=dq[8:10].copy(),
-            arm_position=q[1:6].copy(),
-            arm_velocity=dq[1:6].copy(),
-            gripper_opening=float(q[6] + q[7]),
+            wheel_rates=np.array(dq[8:10]),
+            arm_position=np.array(q[1:6]),
+            arm_velocity=np.array(dq[1:6]),
+            gripper_opening=q[6] + q[7],
             ee_position=np.array(link[4]),
             ee_velocity=np.array(link[6]),
             command=self._command.copy(),
