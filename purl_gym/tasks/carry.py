@@ -1,0 +1,82 @@
+"""Carry: the paper's experiments. The cube starts in the gripper; place it, released and at rest,
+at a target point on a stand."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from purl_gym.parameters import RobotParameters
+from purl_gym.scenarios import Scenario
+from purl_gym.tasks.base import CUBE_SIZE, Episode, ObjectTask, placement_reachable
+
+__all__ = ["CARRY_ARM_RANGES", "SETTLE_STEPS", "CarryTask"]
+
+CARRY_ARM_RANGES = (np.radians([-30.0, 40.0, 70.0, -20.0, 0.0]),
+                    np.radians([30.0, 70.0, 110.0, 20.0, 0.0]))
+"""Arm joint ranges of random Carry starts: around the experiments' (18, 60, 90, 0, 0) deg."""
+SETTLE_STEPS = 4
+"""Control steps run in ``reset`` with the gripper closing, so the grasp has settled when the
+episode starts (the same steps every reset: deterministic)."""
+
+
+def support_under(point: np.ndarray) -> tuple[float, float, float]:
+    """The stand whose top carries a cube centred at ``point``."""
+    return (float(point[0]), float(point[1]), float(point[2]) - CUBE_SIZE / 2)
+
+
+def sample_target(rng: np.random.Generator, params: RobotParameters, origin: np.ndarray,
+                  distance: tuple[float, float], height: tuple[float, float],
+                  avoid: list[np.ndarray] = (), min_gap: float = 0.8) -> np.ndarray:
+    """A reachable cube position on a stand, ``distance`` from ``origin`` (rejection sampling)."""
+    for _ in range(1000):
+        d, phi = rng.uniform(*distance), rng.uniform(-math.pi, math.pi)
+        target = np.array([origin[0] + d * math.cos(phi), origin[1] + d * math.sin(phi),
+                           rng.uniform(*height) + CUBE_SIZE / 2])
+        if any(math.hypot(*(target[:2] - a[:2])) < min_gap for a in avoid):
+            continue
+        if placement_reachable(target, support_under(target), params):
+            return target
+    raise RuntimeError("no reachable target found in 1000 draws; check the geometry's ranges")
+
+
+class CarryTask(ObjectTask):
+    """Carry the held cube to ``desired_goal`` (the cube centre on a stand) and let it go there.
+
+    Random episodes: the platform starts within 1 m of the origin with any heading and lift
+    height, the arm in a carrying posture (:data:`CARRY_ARM_RANGES`), the cube grasped; the
+    target is the centre of a cube resting on a 0.24 m square stand whose top is 0.4 to
+    0.95 m high, 1 to 3 m from the start, reachable (checked with the analytic IK).
+    """
+
+    name = "carry"
+    table_count = 1
+    scenario_task = "carry"
+    max_episode_steps = 500
+
+    def sample_episode(self, rng: np.random.Generator) -> Episode:
+        p = self.params
+        r, phi = math.sqrt(rng.uniform()), rng.uniform(-math.pi, math.pi)
+        lo, hi = (np.clip(v, *p.arm_limits) for v in CARRY_ARM_RANGES)
+        start = np.array([r * math.cos(phi), r * math.sin(phi), rng.uniform(*p.lift_range),
+                          rng.uniform(-math.pi, math.pi)])
+        arm = rng.uniform(lo, hi)
+        target = sample_target(rng, p, start, (1.0, 3.0), (0.4, 0.95))
+        return Episode(platform_pose=start, arm_position=arm, gripper_opening=CUBE_SIZE,
+                       goal=target, object_in_gripper=True, supports=[support_under(target)])
+
+    def scenario_episode(self, scenario: Scenario) -> Episode:
+        pose = scenario.start_pose()
+        target = scenario.goal_array.copy()
+        return Episode(platform_pose=pose, arm_position=np.asarray(scenario.arm_start, float),
+                       gripper_opening=CUBE_SIZE, goal=target, object_in_gripper=True,
+                       supports=[support_under(target)], scenario=scenario.name)
+
+    def start(self, episode: Episode) -> None:
+        super().start(episode)
+        if episode.object_in_gripper:
+            for _ in range(SETTLE_STEPS):  # close the gripper on the cube
+                self.robot.apply_command(0.0, 0.0, 0.0, np.zeros(5), 0.0)
+                self.robot.step()
+            self.read_object()
