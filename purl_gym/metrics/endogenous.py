@@ -51,9 +51,10 @@ __all__ = [
 ]
 
 METHODS = ("auto", "dop853", "rk4", "quadrature")
-DEFAULT_STEP = {"dop853": 0.05, "rk4": 0.005}
-"""Default step sizes (s): DOP853 at h = 0.05 and RK4 at h = 0.005 agree with a tight
-``solve_ivp`` to about 1e-6 on the MK robot at T = 7 (``tests/test_mk.py``)."""
+DEFAULT_STEP = {"dop853": 0.05, "rk4": 0.0025}
+"""Default step sizes (s). On the MK robot's compliance mobility at T = 7, DOP853 at h = 0.05
+and RK4 at h = 0.0025 agree with a tight ``solve_ivp`` to about 2e-6 (``purl-gym bench
+measures``); RK4 at h = 0.01 is off by 5e-4."""
 QUADRATURE_NODES = 8
 """Gauss-Legendre nodes per quadrature panel."""
 QUADRATURE_PHASE = 0.5
@@ -591,7 +592,8 @@ class EndogenousMeasures:
     dexterity_matrix
         ``D_T``, shape ``(..., r, r)``.
     eigenvalues
-        Eigenvalues of ``D_T`` in ascending order (negative round-off clipped to 0).
+        Eigenvalues of ``D_T`` in ascending order, as computed (a tiny negative one is
+        round-off; the measures use them clipped at 0).
     directions
         Unit eigenvectors, the directions of the ellipsoid's half-axes, as columns.
     platform_dexterity
@@ -607,28 +609,32 @@ class EndogenousMeasures:
     mobility_matrix: np.ndarray | None = None
 
     @property
+    def _lam(self) -> np.ndarray:
+        return np.maximum(self.eigenvalues, 0.0)
+
+    @property
     def axes(self) -> np.ndarray:
         """Half-axes ``sqrt(lambda_i)`` of the agility ellipsoid (29), ascending."""
-        return np.sqrt(self.eigenvalues)
+        return np.sqrt(self._lam)
 
     @property
     def agility(self) -> np.ndarray:
         """``sqrt(det D_T)`` (31)."""
-        return np.sqrt(np.prod(self.eigenvalues, axis=-1))
+        return np.sqrt(np.prod(self._lam, axis=-1))
 
     @property
     def log_det(self) -> np.ndarray:
         """``log det D_T`` (``-inf`` when singular), the objective for optimisation: the values
         span tens of orders of magnitude."""
-        lam = self.eigenvalues
+        lam = self._lam
         return np.sum(np.log(lam, out=np.full_like(lam, -np.inf), where=lam > 0), axis=-1)
 
     @property
     def kappa(self) -> np.ndarray:
         """Condition number ``sqrt(lambda_min / lambda_max)`` in [0, 1] (35): 1 isotropic,
         0 singular."""
-        lo, hi = self.eigenvalues[..., 0], self.eigenvalues[..., -1]
-        return np.sqrt(lo / np.maximum(hi, np.finfo(float).tiny))
+        lam = self._lam
+        return np.sqrt(lam[..., 0] / np.maximum(lam[..., -1], np.finfo(float).tiny))
 
     @property
     def condition_number(self) -> np.ndarray:
@@ -658,8 +664,10 @@ class EndogenousMeasures:
     @property
     def reliable(self) -> np.ndarray:
         """False where double precision cannot resolve ``D_T``: ``lambda_min / lambda_max``
-        below :data:`RELIABLE_RATIO` or an entry of ``M_T`` above :data:`RELIABLE_GRAMIAN`."""
-        ok = self.kappa**2 >= RELIABLE_RATIO
+        below :data:`RELIABLE_RATIO` (a negative eigenvalue, the mark of an integration error,
+        included) or an entry of ``M_T`` above :data:`RELIABLE_GRAMIAN`."""
+        lam = self.eigenvalues
+        ok = lam[..., 0] >= RELIABLE_RATIO * np.maximum(lam[..., -1], np.finfo(float).tiny)
         if self.mobility_matrix is not None:
             ok &= np.max(np.abs(self.mobility_matrix), axis=(-1, -2)) <= RELIABLE_GRAMIAN
         return ok
@@ -690,7 +698,7 @@ def measures_from_dexterity(
         raise ValueError(f"dexterity matrix must be finite with shape (..., r, r), got {d.shape}")
     lam, vec = np.linalg.eigh(d)
     platform = d if platform_dexterity is None else np.asarray(platform_dexterity, dtype=float)
-    return EndogenousMeasures(d, np.maximum(lam, 0.0), vec, platform, mobility_matrix)
+    return EndogenousMeasures(d, lam, vec, platform, mobility_matrix)
 
 
 def endogenous_measures(

@@ -1,0 +1,539 @@
+"""The MK mobile robot of the measures paper (section 4.1, eqs. 39-41).
+
+A differential-drive robot actuated with respect to its swinging cylindrical body. State
+``z = (x, y, phi1, phi2, alpha, eta1, eta2, eta3)``: the axle midpoint, the wheel angles
+(relative to the body), the body swing angle and three velocity coordinates; controls
+``u = (u1, u2)``, the wheel torques. Spec ``measures-paper.md`` section 6::
+
+    x' = eta123 cos(theta),  y' = eta123 sin(theta),   theta = R/(2d) (phi2 - phi1)
+    phi1' = (2/R) eta1,  phi2' = (2/R) eta2,  alpha' = eta3 / R          (39)
+    M(alpha) eta' + C(alpha, eta) = B u,   B = (2 d^2 / R) [I2; 0]        (40), (41)
+
+Outputs: the position of the task point on the body (compliance, eq. 39)::
+
+    k = (x + L sin(alpha) cos(theta), y + L sin(alpha) sin(theta), R - L cos(alpha)),  L = l + r_c
+
+or its velocity ``k' = (dk/dz) F(z)`` (admittance, eq. 25), which does not depend on ``u``.
+
+The friction coefficients ``k1, k2`` of (41) are not printed in the paper: they are parameters
+with default 0.
+
+The module also holds the paper's motion-pattern problem (section 4.1.1-4.1.2): maximise the
+compliance or admittance mobility over the box of band-limited torques (Tables 1-4),
+:data:`PAPER_TABLES` and :func:`maximise_mobility`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from purl_gym.metrics.endogenous import (
+    BandLimitedControl,
+    EndogenousMeasures,
+    endogenous_measures,
+    paper_box,
+)
+from purl_gym.metrics.systems import ControlAffineSystem
+
+__all__ = [
+    "MK_OUTPUTS",
+    "PAPER_TABLES",
+    "TABLE_PROBLEMS",
+    "MKParameters",
+    "MKRobot",
+    "MotionPattern",
+    "PaperOptimum",
+    "maximise_mobility",
+    "mk_measures",
+    "mk_steps",
+]
+
+MK_OUTPUTS = ("compliance", "admittance")
+
+
+@dataclass(frozen=True)
+class MKParameters:
+    """Constants of the MK robot (SI units), the paper's section 4.1 values by default."""
+
+    R: float = 0.254
+    """Wheel radius (m)."""
+    d: float = 0.225
+    """Half the wheel track: distance of each wheel from the axle midpoint (m)."""
+    ell: float = 0.12
+    """Distance of the body's centre of mass below the axle, the paper's script l (m)."""
+    r_c: float = 0.035
+    """Radius of the cylindrical body (m)."""
+    l_c: float = 0.165
+    """Length of the cylindrical body (m)."""
+    m_o: float = 0.5
+    """Mass of the axle (kg)."""
+    m_k: float = 2.0
+    """Mass of one wheel (kg)."""
+    m_c: float = 7.0
+    """Mass of the body (kg)."""
+    g: float = 9.81
+    """Gravitational acceleration (m/s^2)."""
+    k1: float = 0.0
+    """Viscous friction of wheel 1 (N m s); not printed in the paper."""
+    k2: float = 0.0
+    """Viscous friction of wheel 2 (N m s); not printed in the paper."""
+    pitch_inertia_factor: float = 0.5
+    """``beta`` of the body's own pitch inertia ``beta m_c r_c^2`` in ``M33``; printed 1/2."""
+
+    def __post_init__(self) -> None:
+        values = dataclasses.asdict(self)
+        bad = {k: v for k, v in values.items() if not math.isfinite(v)}
+        if bad:
+            raise ValueError(f"MK parameters must be finite, got {bad}")
+        positive = ("R", "d", "ell", "r_c", "l_c", "m_o", "m_k", "m_c")
+        bad = {k: values[k] for k in positive if values[k] <= 0}
+        if bad:
+            raise ValueError(f"MK lengths and masses must be positive, got {bad}")
+        bad = {k: values[k] for k in ("g", "k1", "k2", "pitch_inertia_factor") if values[k] < 0}
+        if bad:
+            raise ValueError(f"g, k1, k2 and pitch_inertia_factor must be >= 0, got {bad}")
+
+    @property
+    def task_point_distance(self) -> float:
+        """``L = l + r_c``: distance of the task point from the axle (m)."""
+        return self.ell + self.r_c
+
+    def replace(self, **changes: float) -> MKParameters:
+        """A copy with some constants changed."""
+        return dataclasses.replace(self, **changes)
+
+
+class MKRobot(ControlAffineSystem):
+    """The MK robot's dynamics (39)-(41) as a control-affine system with outputs.
+
+    Parameters
+    ----------
+    output
+        ``"compliance"`` (task-point position, eq. 39) or ``"admittance"`` (its velocity).
+    params
+        :class:`MKParameters`; the paper's values with ``k1 = k2 = 0`` by default.
+    """
+
+    name = "mk"
+    state_names = ("x", "y", "phi1", "phi2", "alpha", "eta1", "eta2", "eta3")
+    input_names = ("u1", "u2")
+    output_names = ("k1", "k2", "k3")
+    platform_inputs = (0, 1)
+
+    def __init__(self, output: str = "compliance", params: MKParameters | None = None) -> None:
+        if output not in MK_OUTPUTS:
+            raise ValueError(f"MK output must be one of {MK_OUTPUTS}, got {output!r}")
+        self.output_kind = output
+        self.params = MKParameters() if params is None else params
+        if not isinstance(self.params, MKParameters):
+            raise ValueError(f"params must be MKParameters, got {type(self.params).__name__}")
+
+    # ------------------------------------------------------------------ eqs. (40), (41)
+    def _inertia(self, s: np.ndarray, c: np.ndarray) -> dict[str, np.ndarray]:
+        """Entries ``a = M11 = M22``, ``b = M12``, ``e = M13 = M23``, ``f = M33`` and d/dalpha."""
+        p = self.params
+        d2, mv = p.d**2, p.m_c + p.m_o + 4 * p.m_k
+        ic = p.m_c * (p.ell**2 * s**2 + p.l_c**2 / 3 + p.r_c**2 / 2)
+        dic = 2 * p.m_c * p.ell**2 * s * c
+        return {
+            "a": (p.m_c + 4 / 3 * p.m_o + 8 * p.m_k) * d2 + p.m_k * p.R**2 + ic,
+            "b": (p.m_c + 2 / 3 * p.m_o) * d2 - p.m_k * p.R**2 - ic,
+            "e": (mv + p.m_c * p.ell * c / p.R) * d2,
+            "f": (mv + 2 * p.m_c * p.ell * c / p.R
+                  + p.m_c * (p.ell**2 + p.pitch_inertia_factor * p.r_c**2) / p.R**2) * d2,
+            "da": dic,
+            "db": -dic,
+            "de": -p.m_c * p.ell * s / p.R * d2,
+            "df": -2 * p.m_c * p.ell * s / p.R * d2,
+        }
+
+    @staticmethod
+    def _solve_inertia(m: dict[str, np.ndarray], r: np.ndarray) -> np.ndarray:
+        """Solve ``M v = r`` column by column for ``r`` of shape ``(..., 3, k)``, in closed form.
+
+        ``M = [[a, b, e], [b, a, e], [e, e, f]]`` decouples into ``v1 - v2`` and the 2x2
+        system of ``(v1 + v2, v3)``.
+        """
+        a, b, e, f = (m[k][..., None] for k in "abef")
+        r1, r2, r3 = r[..., 0, :], r[..., 1, :], r[..., 2, :]
+        diff = (r1 - r2) / (a - b)
+        det = (a + b) * f - 2 * e * e
+        total = (f * (r1 + r2) - 2 * e * r3) / det
+        v3 = ((a + b) * r3 - e * (r1 + r2)) / det
+        return np.stack([(total + diff) / 2, (total - diff) / 2, v3], axis=-2)
+
+    def inertia_matrix(self, alpha: np.ndarray | float) -> np.ndarray:
+        """``M(alpha)`` of eq. (40), shape ``(..., 3, 3)``."""
+        alpha = np.asarray(alpha, dtype=float)
+        m = self._inertia(np.sin(alpha), np.cos(alpha))
+        a, b, e, f = m["a"], m["b"], m["e"], m["f"]
+        return np.stack([np.stack([a, b, e], -1), np.stack([b, a, e], -1),
+                         np.stack([e, e, f], -1)], -2)
+
+    def _forces(self, s: np.ndarray, c: np.ndarray, eta: np.ndarray) -> dict[str, np.ndarray]:
+        """``C(alpha, eta)`` of eq. (41) with its derivatives d/dalpha and d/deta."""
+        p = self.params
+        e1, e2, e3 = eta[..., 0], eta[..., 1], eta[..., 2]
+        w = e2 - e1
+        mcl, d2, r2 = p.m_c * p.ell, p.d**2, p.R**2
+        # C1 = -P (2 e2 + e3) w - Q e3 w - S e3^2 + kap1 e1, C2 symmetric, C3 below (41)
+        big_p, dp = mcl * s, mcl * c
+        big_q, dq = 2 * mcl * p.ell / p.R * s * c, 2 * mcl * p.ell / p.R * (c * c - s * s)
+        big_s, ds = mcl * d2 / r2 * s, mcl * d2 / r2 * c
+        kap1, kap2 = 4 * d2 * p.k1 / r2, 4 * d2 * p.k2 / r2
+        lever = (p.R + p.ell * c) / p.R  # C3's factor (R + l cos alpha) / R
+        grav = mcl * p.g * d2 / p.R
+        forces = np.stack([
+            -big_p * (2 * e2 + e3) * w - big_q * e3 * w - big_s * e3**2 + kap1 * e1,
+            big_p * (2 * e1 + e3) * w + big_q * e3 * w - big_s * e3**2 + kap2 * e2,
+            -big_p * lever * w**2 - big_s * e3**2 + grav * s,
+        ], -1)
+        d_alpha = np.stack([
+            -dp * (2 * e2 + e3) * w - dq * e3 * w - ds * e3**2,
+            dp * (2 * e1 + e3) * w + dq * e3 * w - ds * e3**2,
+            -dp * lever * w**2 + big_p * p.ell * s / p.R * w**2 - ds * e3**2 + grav * c,
+        ], -1)
+        d_eta = np.stack([
+            np.stack([big_p * (2 * e2 + e3) + big_q * e3 + kap1,
+                      -big_p * (2 * w + 2 * e2 + e3) - big_q * e3,
+                      -(big_p + big_q) * w - 2 * big_s * e3], -1),
+            np.stack([big_p * (2 * w - 2 * e1 - e3) - big_q * e3,
+                      big_p * (2 * e1 + e3) + big_q * e3 + kap2,
+                      (big_p + big_q) * w - 2 * big_s * e3], -1),
+            np.stack([2 * big_p * lever * w, -2 * big_p * lever * w, -2 * big_s * e3], -1),
+        ], -2)
+        return {"C": forces, "dC_dalpha": d_alpha, "dC_deta": d_eta}
+
+    def heading(self, z: np.ndarray) -> np.ndarray:
+        """``theta = R / (2 d) (phi2 - phi1)``, shape ``(...)``."""
+        z = self.check_state(z)
+        return self.params.R / (2 * self.params.d) * (z[..., 3] - z[..., 2])
+
+    # ------------------------------------------------------------------ the system
+    def linearize(
+        self, z: np.ndarray, u: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        p = self.params
+        z, u = np.asarray(z, dtype=float), np.asarray(u, dtype=float)
+        batch = np.broadcast_shapes(z.shape[:-1], u.shape[:-1])
+        theta = p.R / (2 * p.d) * (z[..., 3] - z[..., 2])
+        ct, st = np.cos(theta), np.sin(theta)
+        s, c = np.sin(z[..., 4]), np.cos(z[..., 4])
+        eta = z[..., 5:]
+        eta123 = eta.sum(-1)
+        m = self._inertia(s, c)
+        forces = self._forces(s, c, eta)
+        b0 = 2 * p.d**2 / p.R
+        torque = np.zeros((*batch, 3))
+        torque[..., :2] = b0 * u
+        # (40): M eta' = B u - C; and its derivatives -M^-1 (dM/dalpha eta' + dC/dalpha), ...
+        eta_dot = self._solve_inertia(m, (torque - forces["C"])[..., None])[..., 0]
+        n1, n2, n3 = eta_dot[..., 0], eta_dot[..., 1], eta_dot[..., 2]
+        dm_eta = np.stack([m["da"] * n1 + m["db"] * n2 + m["de"] * n3,
+                           m["db"] * n1 + m["da"] * n2 + m["de"] * n3,
+                           m["de"] * (n1 + n2) + m["df"] * n3], -1)  # (dM/dalpha) eta'
+        torque_matrix = np.zeros((*batch, 3, 2))
+        torque_matrix[..., 0, 0] = torque_matrix[..., 1, 1] = b0
+        rhs = np.concatenate([-(dm_eta + forces["dC_dalpha"])[..., None], -forces["dC_deta"],
+                              torque_matrix], axis=-1)
+        sens = self._solve_inertia(m, rhs)  # M^-1 [d/dalpha, d/deta, B]
+        field = np.zeros((*batch, 8))
+        field[..., 0] = eta123 * ct  # (39)
+        field[..., 1] = eta123 * st
+        field[..., 2:4] = 2 / p.R * eta[..., :2]
+        field[..., 4] = eta[..., 2] / p.R
+        field[..., 5:] = eta_dot
+        a = np.zeros((*batch, 8, 8))
+        dth = p.R / (2 * p.d)
+        a[..., 0, 2], a[..., 0, 3] = eta123 * st * dth, -eta123 * st * dth
+        a[..., 1, 2], a[..., 1, 3] = -eta123 * ct * dth, eta123 * ct * dth
+        a[..., 0, 5:] = ct[..., None]
+        a[..., 1, 5:] = st[..., None]
+        a[..., 2, 5] = a[..., 3, 6] = 2 / p.R
+        a[..., 4, 7] = 1 / p.R
+        a[..., 5:, 4:] = sens[..., :4]
+        g = np.zeros((*batch, 8, 2))
+        g[..., 5:, :] = sens[..., 4:]
+        return field, a, g
+
+    def drift(self, z: np.ndarray) -> np.ndarray:
+        return self.linearize(self.check_state(z), np.zeros(2))[0]
+
+    def input_matrix(self, z: np.ndarray) -> np.ndarray:
+        return self.linearize(self.check_state(z), np.zeros(2))[2]
+
+    def vector_field(self, z: np.ndarray, u: np.ndarray) -> np.ndarray:
+        return self.linearize(self.check_state(z), self.check_input(u))[0]
+
+    def state_jacobian(self, z: np.ndarray, u: np.ndarray) -> np.ndarray:
+        return self.linearize(self.check_state(z), self.check_input(u))[1]
+
+    def output(self, z: np.ndarray) -> np.ndarray:
+        p = self.params
+        z = self.check_state(z)
+        theta = self.heading(z)
+        ct, st = np.cos(theta), np.sin(theta)
+        s, c = np.sin(z[..., 4]), np.cos(z[..., 4])
+        big_l = p.task_point_distance
+        if self.output_kind == "compliance":  # (39)
+            return np.stack([z[..., 0] + big_l * s * ct, z[..., 1] + big_l * s * st,
+                             p.R - big_l * c], -1)
+        eta = z[..., 5:]
+        yaw_rate, swing_rate = (eta[..., 1] - eta[..., 0]) / p.d, eta[..., 2] / p.R
+        along = eta.sum(-1) + big_l * c * swing_rate
+        across = big_l * s * yaw_rate
+        return np.stack([along * ct - across * st, along * st + across * ct,
+                         big_l * s * swing_rate], -1)
+
+    def output_jacobian(self, z: np.ndarray) -> np.ndarray:
+        p = self.params
+        z = self.check_state(z)
+        theta = self.heading(z)
+        ct, st = np.cos(theta), np.sin(theta)
+        s, c = np.sin(z[..., 4]), np.cos(z[..., 4])
+        big_l, dth = p.task_point_distance, p.R / (2 * p.d)
+        jac = np.zeros((*z.shape[:-1], 3, 8))
+        if self.output_kind == "compliance":
+            jac[..., 0, 0] = jac[..., 1, 1] = 1.0
+            d_theta = np.stack([-big_l * s * st, big_l * s * ct], -1)
+            jac[..., :2, 2] = -dth * d_theta
+            jac[..., :2, 3] = dth * d_theta
+            jac[..., 0, 4], jac[..., 1, 4], jac[..., 2, 4] = big_l * c * ct, big_l * c * st, \
+                big_l * s
+            return jac
+        velocity = self.output(z)
+        eta = z[..., 5:]
+        yaw_rate, swing_rate = (eta[..., 1] - eta[..., 0]) / p.d, eta[..., 2] / p.R
+        # d k'/d theta rotates the horizontal velocity by 90 degrees.
+        d_theta = np.stack([-velocity[..., 1], velocity[..., 0]], -1)
+        jac[..., :2, 2] = -dth * d_theta
+        jac[..., :2, 3] = dth * d_theta
+        # along = eta123 + L c alpha', across = L s theta'; k'_xy = Rz(theta) (along, across)
+        d_along_da, d_across_da = -big_l * s * swing_rate, big_l * c * yaw_rate
+        jac[..., 0, 4] = d_along_da * ct - d_across_da * st
+        jac[..., 1, 4] = d_along_da * st + d_across_da * ct
+        jac[..., 2, 4] = big_l * c * swing_rate
+        d_along = np.stack([np.ones_like(s), np.ones_like(s), 1 + big_l * c / p.R], -1)
+        d_across = np.stack([-big_l * s / p.d, big_l * s / p.d, np.zeros_like(s)], -1)
+        jac[..., 0, 5:] = d_along * ct[..., None] - d_across * st[..., None]
+        jac[..., 1, 5:] = d_along * st[..., None] + d_across * ct[..., None]
+        jac[..., 2, 7] = big_l * s / p.R
+        return jac
+
+
+# --------------------------------------------------------------------------- Tables 1-4
+TABLE_PROBLEMS: dict[int, tuple[str, int]] = {
+    1: ("compliance", 0),
+    2: ("compliance", 1),
+    3: ("admittance", 0),
+    4: ("admittance", 1),
+}
+"""Table number -> (measure, harmonics k): X = R^2 for k = 0, R^6 for k = 1."""
+
+
+@dataclass(frozen=True)
+class PaperOptimum:
+    """One optimum printed in the paper's Tables 1-4 (one representative of its +- set)."""
+
+    table: int
+    horizon: float
+    coefficients: tuple[float, ...]
+    value: float
+
+    @property
+    def kind(self) -> str:
+        """``"compliance"`` or ``"admittance"``."""
+        return TABLE_PROBLEMS[self.table][0]
+
+    @property
+    def harmonics(self) -> int:
+        """``k`` of the band-limited controls."""
+        return TABLE_PROBLEMS[self.table][1]
+
+
+PAPER_TABLES: tuple[PaperOptimum, ...] = (
+    PaperOptimum(1, 3.0, (0.5, 0.5), 0.0112),
+    PaperOptimum(1, 7.0, (0.4432, 0.5), 40.7099),
+    PaperOptimum(1, 12.0, (0.4824, 0.5), 6.6540e4),
+    PaperOptimum(1, 22.0, (0.4973, 0.5), 1.8854e8),
+    PaperOptimum(2, 3.0, (0.5, 0.25, 0.25, 0.5, 0.25, 0.25), 0.0306),
+    PaperOptimum(2, 7.0, (0.4589, 0.1802, 0.25, 0.5, 0.25, 0.25), 168.5453),
+    PaperOptimum(3, 3.0, (0.5, 0.5), 0.7098),
+    PaperOptimum(3, 7.0, (0.5, 0.5), 47.5042),
+    PaperOptimum(3, 12.0, (0.4822, 0.5), 103.7116),
+    PaperOptimum(3, 22.0, (0.4355, 0.5), 2.8158e8),
+    PaperOptimum(4, 3.0, (0.5, -0.25, 0.25, 0.5, -0.25, 0.25), 1.8897),
+    PaperOptimum(4, 7.0, (-0.5, 0.25, -0.25, -0.5, 0.25, -0.25), 137.3991),
+    PaperOptimum(4, 12.0, (0.5, -0.25, -0.25, -0.5, 0.2496, 0.25), 2.0094e8),
+)
+"""The optima of the paper's Tables 1-4 as printed (mobility ``m = sqrt(det D)``)."""
+
+
+def mk_steps(horizon: float) -> int:
+    """Runge-Kutta (DOP853) steps used for the MK robot: ``h = 0.05`` s up to T = 7, then
+    ``h = 0.0125`` s, where the robot has sped up (halving either changes the Tables' values
+    by less than 1e-4 relative, :func:`maximise_mobility` reports the check)."""
+    step = 0.05 if horizon <= 7 else 0.0125
+    return max(1, math.ceil(horizon / step - 1e-9))
+
+
+def mk_measures(
+    coefficients: object,
+    kind: str = "compliance",
+    horizon: float = 7.0,
+    *,
+    params: MKParameters | None = None,
+    omega: float | None = None,
+    steps: int | None = None,
+) -> EndogenousMeasures:
+    """Endogenous measures of the MK robot at band-limited torques (vectors, batchable).
+
+    Parameters
+    ----------
+    coefficients
+        Coefficient vectors ``(c10, c11, ..., c20, ...)``, shape ``(..., 2 (2k + 1))``.
+    kind
+        ``"compliance"`` or ``"admittance"``.
+    horizon
+        ``T`` (s).
+    params
+        Robot constants; the paper's with ``k1 = k2 = 0`` when None.
+    omega
+        Fundamental frequency of (42); ``2 pi / T`` when None.
+    steps
+        DOP853 steps; :func:`mk_steps` when None.
+    """
+    control = BandLimitedControl.from_vector(coefficients, 2, horizon, omega)
+    return endogenous_measures(MKRobot(kind, params), control,
+                               steps=mk_steps(horizon) if steps is None else steps)
+
+
+@dataclass(frozen=True)
+class MotionPattern:
+    """A mobility-optimal configuration found by :func:`maximise_mobility`.
+
+    Attributes
+    ----------
+    coefficients
+        The optimal coefficient vector.
+    value
+        Its mobility ``sqrt(det D)``.
+    log_det
+        ``log det D``, the objective.
+    reliable
+        The measures' reliability flag at the optimum.
+    step_error
+        Relative change of ``value`` when the integration step is halved.
+    evaluations
+        Number of configurations evaluated.
+    """
+
+    coefficients: np.ndarray
+    value: float
+    log_det: float
+    reliable: bool
+    step_error: float
+    evaluations: int
+
+
+def maximise_mobility(
+    kind: str,
+    harmonics: int,
+    horizon: float,
+    *,
+    forward: bool = False,
+    grid: int = 21,
+    samples: int = 256,
+    starts: int = 3,
+    tolerance: float = 5e-5,
+    seed: int = 0,
+    params: MKParameters | None = None,
+    omega: float | None = None,
+    batch: int = 512,
+    progress: Callable[[int], object] | None = None,
+) -> MotionPattern:
+    """Maximise the MK robot's compliance or admittance mobility over the paper's box.
+
+    ``log det D`` is maximised over ``|c_i0| <= 0.5``, ``|c_ij| <= 0.25`` (``c10, c20 >= 0``
+    with ``forward=True``, the paper's forward-driving branch): a global stage (a
+    ``grid x grid`` lattice for k = 0; the 64 corners and ``samples`` seeded uniform draws for
+    k = 1), then a batched compass search from the ``starts`` best distinct candidates, the
+    step halving on failure down to ``tolerance``.
+
+    Parameters
+    ----------
+    kind, harmonics, horizon
+        The problem: measure, ``k`` and ``T``.
+    forward
+        Restrict to the forward branch.
+    grid, samples, starts, tolerance, seed
+        Global stage and local search settings.
+    params, omega
+        Model constants and fundamental frequency, as in :func:`mk_measures`.
+    batch
+        Configurations integrated together.
+    progress
+        Called with the number of configurations after each batch (a progress bar's update).
+    """
+    if harmonics not in (0, 1):
+        raise ValueError(f"the paper's tables use k = 0 or 1 harmonics, got {harmonics}")
+    if grid < 2 or starts < 1 or samples < 0 or not tolerance > 0:
+        raise ValueError("need grid >= 2, starts >= 1, samples >= 0 and tolerance > 0")
+    low, high = paper_box(2, harmonics)
+    width = 2 * harmonics + 1
+    if forward:
+        low[[0, width]] = 0.0
+    steps = mk_steps(horizon)
+    count = 0
+
+    def objective(c: np.ndarray, step_count: int = steps) -> np.ndarray:
+        nonlocal count
+        out = []
+        for start in range(0, len(c), batch):
+            meas = mk_measures(c[start:start + batch], kind, horizon, params=params,
+                               omega=omega, steps=step_count)
+            out.append(np.where(meas.reliable, meas.log_det, -np.inf))
+            count += len(c[start:start + batch])
+            if progress is not None:
+                progress(len(c[start:start + batch]))
+        return np.concatenate(out)
+
+    if harmonics == 0:
+        axes = [np.linspace(lo, hi, grid) for lo, hi in zip(low, high, strict=True)]
+        candidates = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, low.size)
+    else:
+        corners = np.array(list(itertools.product(*zip(low, high, strict=True))))
+        draws = np.random.default_rng(seed).uniform(low, high, size=(samples, low.size))
+        candidates = np.concatenate([corners, draws])
+    scores = objective(candidates)
+    order = np.argsort(-scores)
+    chosen: list[int] = []
+    for i in order:  # distinct starts: not neighbours on the lattice / not duplicates
+        if all(np.max(np.abs(candidates[i] - candidates[j]) / (high - low)) > 0.1 for j in chosen):
+            chosen.append(int(i))
+        if len(chosen) == starts:
+            break
+    x, fx = candidates[chosen], scores[chosen]
+    step = np.tile((high - low) / (grid - 1 if harmonics == 0 else 4), (len(x), 1))
+    directions = np.concatenate([np.eye(low.size), -np.eye(low.size)])
+    while np.max(step) > tolerance:
+        trial = np.clip(x[:, None, :] + directions * step[:, None, :], low, high)
+        ft = objective(trial.reshape(-1, low.size)).reshape(len(x), -1)
+        best = np.argmax(ft, axis=1)
+        improved = ft[np.arange(len(x)), best] > fx + 1e-12
+        x[improved] = trial[improved, best[improved]]
+        fx[improved] = ft[improved, best[improved]]
+        step[~improved] /= 2
+    top = int(np.argmax(fx))
+    c = x[top]
+    final = mk_measures(c, kind, horizon, params=params, omega=omega, steps=steps)
+    halved = mk_measures(c, kind, horizon, params=params, omega=omega, steps=2 * steps)
+    value, fine = float(final.mobility), float(halved.mobility)
+    return MotionPattern(c, value, float(final.log_det), bool(final.reliable),
+                         abs(fine - value) / max(abs(fine), np.finfo(float).tiny), count + 2)
