@@ -479,3 +479,52 @@ def test_arm_and_whole_body_manipulability():
     with pytest.raises(ValueError, match="columns"):
         mobile_jacobian(FIG11_STATE[:4], q, columns="wheel")
 
+
+
+# --------------------------------------------------------------------------- commands
+def _last_json(capsys) -> dict:
+    import json
+
+    return json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+
+
+def test_measures_command(capsys):
+    from purl_gym.cli import main
+
+    assert main(["measures", "--system", "purl2", "--controls=0.3,0.2", "--horizon", "1.5",
+                 "--json"]) == 0
+    out = _last_json(capsys)
+    for key in ("agility", "mobility", "condition_number", "distortion", "dexterity_matrix",
+                "jacobian_manipulability"):
+        assert key in out
+    system = KinematicPurl2("purl2")
+    z0 = system.initial_state()
+    direct = endogenous_measures(system, BandLimitedControl.constant([0.3, 0.2, 0, 0, 0, 0, 0, 0],
+                                                                     1.5), z0)
+    assert out["agility"] == pytest.approx(float(direct.agility), rel=1e-12)
+    assert out["condition_number"] == pytest.approx(float(direct.kappa), rel=1e-12)
+    assert out["jacobian_manipulability"] == pytest.approx(
+        float(manipulability(system.classical_jacobian(z0))), rel=1e-12)
+    assert main(["measures", "--system", "wheeled-jack", "--controls=0.5,0.4,0.2", "--horizon",
+                 "2", "--json"]) == 0
+    jack = _last_json(capsys)
+    assert jack["jacobian_manipulability"] == 0 and jack["agility"] > 1
+    assert main(["measures", "--system", "mk", "--controls=0.5,0.5", "--horizon", "3",
+                 "--kind", "admittance", "--json"]) == 0
+    assert _last_json(capsys)["mobility"] == pytest.approx(4.752, rel=1e-3)
+    assert main(["measures", "--system", "wheeled-jack", "--controls=1,2,3,4"]) == 2
+    assert main(["measures", "--system", "mk", "--kind", "kinematic"]) == 2
+    assert main(["measures", "--system", "purl2", "--controls=a,b"]) == 2
+
+
+def test_reproduce_wheeled_jack_command(capsys):
+    from purl_gym.cli import main
+
+    assert main(["reproduce", "wheeled-jack", "--states", "300", "--json"]) == 0
+    out = _last_json(capsys)
+    assert out["classical"]["max_abs_det_JJT"] < 1e-12 and out["classical"]["max_rank"] == 2
+    assert max(out["closed_form"]["max_abs_error"].values()) < 1e-12
+    assert out["closed_form"]["agility"] == pytest.approx(out["closed_form"]["agility_closed_form"])
+    rest, *moving = out["configurations"]
+    assert rest["agility"] == 0 and all(c["agility"] > 0.5 for c in moving)
+    assert all(c["jacobian_manipulability"] == 0 for c in out["configurations"])

@@ -284,6 +284,14 @@ class KinematicPurl2(UnicycleSystem):
         self.output_kind = output
         self.output_names = ("x", "y", "z") + (("rx", "ry", "rz") if output == "pose" else ())
 
+    def initial_state(self) -> np.ndarray:
+        """Platform at the origin heading +x, lift at its lowest, arm ``(0, 60, 90, 0, 0)`` deg
+        (elbow bent, away from the arm's singularities, inside both sets' joint limits)."""
+        z = np.zeros(self.state_dim)
+        z[2] = self.params.lift_range[0]
+        z[5], z[6] = np.pi / 3, np.pi / 2
+        return z
+
     @property
     def platform_outputs(self) -> tuple[int, ...]:
         """The platform (with its lift) moves the tool point in x, y, z and yaws it."""
