@@ -461,3 +461,23 @@ def test_model_based_policy_needs_are_exposed():
     assert env.params.name == "purl2" and env.control_dt == pytest.approx(0.04)
     assert env.action_scale.shape == (9,) and env.action_scale[0] == env.params.wheel_rate_limit
     env.close()
+
+
+# ---------------------------------------------------------------------- a scripted solution
+@pytest.mark.parametrize("base_model", ["kinematic", "wheels"])
+def test_experiment_1_is_solvable_and_success_is_seen(base_model):
+    """The scripted policy of examples/render_strip.py places the cube on the exp1 stand."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "examples" / "render_strip.py"
+    spec = importlib.util.spec_from_file_location("render_strip", path)
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    env = gym.make("PurlCarry-v0", base_model=base_model)
+    info, _ = example.run_carry(env, "exp1", max_steps=200)
+    assert info["is_success"] and info["distance"] < 0.05
+    assert info["object_released"] == 1.0 and info["object_speed"] < 0.05
+    assert not info["physics_failure"]
+    assert 2.0 < info["platform_path_length"] < 3.0
+    env.close()

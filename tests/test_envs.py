@@ -419,3 +419,31 @@ def test_split_observation_layout():
         split_observation(np.zeros(5), "reach")
     with pytest.raises(ValueError, match="task"):
         split_observation(np.zeros(28), "fly")
+
+
+# ---------------------------------------------------------------------- commands
+def _cli_json(args, capsys):
+    import json
+
+    from purl_gym.cli import main
+
+    assert main([*args, "--json"]) == 0
+    return json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+
+
+def test_list_command(capsys):
+    out = _cli_json(["list"], capsys)
+    rows = {r["id"]: r for r in out["environments"]}
+    assert list(rows) == list(purl_gym.ENV_IDS)
+    assert rows["PurlCarry-v0"]["observation_size"] == 44 and rows["PurlCarry-v0"]["action_size"] == 9
+    assert rows["PurlNavigateDense-v0"]["reward_type"] == "dense"
+    assert rows["PurlNavigate-v0"]["goal_size"] == 4 and rows["PurlReach-v0"]["max_episode_steps"] == 150
+
+
+def test_bench_env_command(capsys):
+    out = _cli_json(["bench", "env", "--steps", "20", "--repeats", "1", "--ids", "PurlReach-v0",
+                     "--base-model", "wheels", "--no-panda"], capsys)
+    (r,) = out["results"]
+    assert r["id"] == "PurlReach-v0" and r["base_model"] == "wheels" and r["substeps_per_step"] == 10
+    assert r["steps_per_second"] > 0 and r["ratio"] > 0.8  # two timed runs: some noise
+    assert out["panda_gym"] is None
