@@ -481,3 +481,23 @@ def test_experiment_1_is_solvable_and_success_is_seen(base_model):
     assert not info["physics_failure"]
     assert 2.0 < info["platform_path_length"] < 3.0
     env.close()
+
+
+def test_measure_based_reward_terms_plug_in():
+    """The performance-measure terms measure in step and reward from info (HER-safe)."""
+    terms = [("goal_distance", 1.0), ("mobility", 0.2), ("agility", 0.1)]
+    env = gym.make("PurlReach-v0", reward_terms=terms)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    achieved, desired, infos, rewards = [], [], [], []
+    for _ in range(5):
+        obs, reward, *_, info = env.step(rng.uniform(-1, 1, 9).astype(np.float32))
+        assert 0.0 <= info["mobility"] <= 1.0 and info["agility"] > 0
+        assert set(info["reward_terms"]) == {"goal_distance", "mobility", "agility"}
+        achieved.append(obs["achieved_goal"])
+        desired.append(obs["desired_goal"])
+        infos.append(info)
+        rewards.append(reward)
+    batch = env.unwrapped.compute_reward(np.array(achieved), np.array(desired), np.array(infos, dtype=object))
+    assert batch.tolist() == rewards
+    env.close()
