@@ -210,3 +210,65 @@ def test_reproduce_command_on_a_reduced_problem(capsys):
         assert row["ours"]["value"] == pytest.approx(row["ours_at_paper_c"], rel=1e-6)
     assert any("0.0112" in line for line in lines)  # the paper's value beside ours
     assert main(["reproduce", "mk-tables", "--tables", "5"]) == 2
+
+
+# --------------------------------------------------------------------------- MKMotionPattern-v0
+def test_mk_env_passes_the_checkers_without_warnings():
+    import warnings
+
+    import gymnasium as gym
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    import purl_gym  # noqa: F401  (registers the environments)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for kwargs in ({"table": 1}, {"table": 4, "horizon": 2.0}):
+            env = gym.make("MKMotionPattern-v0", **kwargs)
+            check_env(env.unwrapped)
+            sb3_check_env(env.unwrapped, warn=True)
+            env.close()
+
+
+def test_mk_env_rewards_the_chosen_mobility():
+    from purl_gym.mk_env import LOG10_FLOOR, MKMotionPatternEnv
+
+    env = MKMotionPatternEnv(table=3, horizon=3.0)
+    first, _ = env.reset(seed=5)
+    again, _ = env.reset(seed=5)
+    np.testing.assert_array_equal(first, again)
+    assert env.observation_space.contains(first)
+    obs, reward, terminated, truncated, info = env.step(np.array([1.0, 0.6], np.float32))
+    np.testing.assert_array_equal(obs, first)
+    value = float(mk_measures([0.5, 0.3], "admittance", 3.0).mobility)
+    assert terminated and not truncated and info["coefficients"] == pytest.approx([0.5, 0.3])
+    assert reward == pytest.approx(np.log10(value)) and info["mobility"] == pytest.approx(value)
+    assert info["paper_value"] == 0.7098 and info["reliable"]
+    batch = env.batch_reward(np.array([[1.0, 0.6], [-1.0, -0.6], [3.0, 3.0]]))
+    np.testing.assert_allclose(batch[:2], reward)
+    assert batch[2] == pytest.approx(env.batch_reward(np.array([[1.0, 1.0]]))[0])  # clipped
+    linear = MKMotionPatternEnv(kind="admittance", harmonics=0, horizon=3.0, reward="linear")
+    assert linear.step(np.array([1.0, 0.6]))[1] == pytest.approx(value)
+    assert MKMotionPatternEnv(horizon=3.0).step(np.array([-1.0, 1.0]))[1] == LOG10_FLOOR  # spin
+    assert "paper_value" not in MKMotionPatternEnv(horizon=4.0).step(np.zeros(2))[4]
+
+
+@pytest.mark.parametrize("kwargs", [dict(table=5), dict(table=1, kind="compliance"),
+                                    dict(kind="velocity"), dict(harmonics=2),
+                                    dict(horizon=0.0), dict(reward="exp")])
+def test_mk_env_rejects_bad_options(kwargs):
+    from purl_gym.mk_env import MKMotionPatternEnv
+
+    with pytest.raises(ValueError):
+        MKMotionPatternEnv(**kwargs)
+
+
+def test_mk_env_rejects_bad_actions():
+    from purl_gym.mk_env import MKMotionPatternEnv
+
+    env = MKMotionPatternEnv()
+    with pytest.raises(ValueError, match="action"):
+        env.step(np.array([np.nan, 0.0]))
+    with pytest.raises(ValueError, match="action"):
+        env.step(np.zeros(6))
