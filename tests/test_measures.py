@@ -355,6 +355,23 @@ def test_batched_measures_match_single_evaluations():
         assert batch.mobility[i] == pytest.approx(float(one.mobility), rel=1e-12)
 
 
+@pytest.mark.parametrize("method", ["quadrature", "dop853"])
+def test_batches_broadcast_between_states_and_controls(method):
+    system = KinematicPurl2("purl2")
+    rng = np.random.default_rng(9)
+    states = FIG11_STATE + rng.normal(scale=0.3, size=(3, 9))
+    controls = rng.uniform(-0.5, 0.5, (2, 1, 8))
+    batch = endogenous_measures(system, BandLimitedControl.constant(controls, 1.0), states,
+                                method=method)
+    assert batch.agility.shape == (2, 3)
+    one_control = endogenous_measures(system, BandLimitedControl.constant(controls[1, 0], 1.0),
+                                      states, method=method)
+    one_state = endogenous_measures(system, BandLimitedControl.constant(controls[:, 0], 1.0),
+                                    states[2], method=method)
+    np.testing.assert_allclose(batch.agility[1], one_control.agility, rtol=1e-12)
+    np.testing.assert_allclose(batch.agility[:, 2], one_state.agility, rtol=1e-12)
+
+
 def test_purl2_at_rest_reduces_to_the_classical_jacobian():
     # With u = 0, Phi = I and B is constant: M_T = T G G^T, so D = T J J^T with J of eq. (3)
     # and agility = T^(3/2) sqrt(det J J^T).
@@ -528,3 +545,20 @@ def test_reproduce_wheeled_jack_command(capsys):
     rest, *moving = out["configurations"]
     assert rest["agility"] == 0 and all(c["agility"] > 0.5 for c in moving)
     assert all(c["jacobian_manipulability"] == 0 for c in out["configurations"])
+
+
+# --------------------------------------------------------------------------- figures
+def test_agility_landscape_figure(tmp_path):
+    from purl_gym.metrics.figures import _landscape_figure
+
+    path = _landscape_figure(tmp_path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 20_000
+
+
+@pytest.mark.slow
+def test_make_figures(tmp_path):
+    from purl_gym.metrics.figures import FIGURES, make_figures
+
+    paths = make_figures(tmp_path / "figures")
+    assert len(paths) == len(FIGURES) + 1
+    assert all(p.read_bytes()[:4] == b"\x89PNG" for p in paths)

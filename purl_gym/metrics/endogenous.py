@@ -444,6 +444,8 @@ def _quadrature_variational(
     heading = np.exp(1j * theta).view(float).reshape(*theta.shape, 2)  # (cos, sin)
     planar_nodes, planar_total = integrate(u[..., :1] * heading)  # nu (cos, sin) -> (x, y)
     order = system.unicycle_order
+    slow_nodes = np.broadcast_to(slow_nodes, (*batch, *slow_nodes.shape[-3:]))
+    slow_total = np.broadcast_to(slow_total, (*batch, slow_total.shape[-1]))
     z_nodes = z0[..., None, None, :] + np.concatenate([planar_nodes, slow_nodes], -1)[..., order]
     z_end = z0 + np.concatenate([planar_total, slow_total], -1)[..., order]
     phi_b = system.transported_input_matrix(z_end[..., None, None, :], z_nodes)  # (..., P, p, n, m)
