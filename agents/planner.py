@@ -71,6 +71,8 @@ _ROUNDING = 4 * np.finfo(float).eps
 LIFT_TOLERANCE = 1e-2
 """Lift-range violation (m) above which a solve is reported as not converged."""
 _MAX_ITER = {"gradient": 50_000, "fast": 500, "scipy": 5_000}
+_MAX_NEWTON_STEP = 1.0
+"""Longest first trial step of the projected Newton method (rad), a guard far from the optimum."""
 
 ParamsLike = RobotParameters | str
 
@@ -689,8 +691,9 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
 
     Each step solves ``(H_ff + tau I) d = -g_f`` with the exact Hessian on the variables not held
     by an active limit (``tau = 0`` where ``H_ff`` is positive definite), then backtracks along
-    the projected arc until the Armijo condition holds. The stop rule is the same as for the
-    other solvers: the projected gradient of the full cost (29) below ``tol``.
+    the projected arc, from a first step of at most :data:`_MAX_NEWTON_STEP`, until the Armijo
+    condition holds. The stop rule is the same as for the other solvers: the projected gradient
+    of the full cost (29) below ``tol``.
     """
     n = problem.n
     lower, upper = problem.lower.tolist(), problem.upper.tolist()
@@ -737,8 +740,11 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
     z_start = problem.z0.tolist()
     y = [z_start[0] + z_start[1]] + [z_start[k + 2] for k in coupled]
     cost, grad, hess, z, g_q1 = reduced(y)
-    run = _Run(problem.z0.copy(), 0, [problem._model(z_start, False)[0], cost],
-               [problem.z0.copy(), np.array(z)], False, "", 2)
+    run = _Run(problem.z0.copy(), 0, [cost], [problem.z0.copy()], False, "", 1)
+    if z != z_start:  # the eliminations moved the start: record it as the first iterate
+        run.history.insert(0, problem._model(z_start, False)[0])
+        run.trace.append(np.array(z))
+        run.evaluations += 1
     m = len(y)
     while True:
         free = [a for a in range(m) if not ((y[a] <= bounds[a][0] and grad[a] > 0.0)
@@ -759,7 +765,8 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
             for i in range(len(free)):
                 sub[i][i] += new_shift - shift
             shift = new_shift
-        t = 1.0
+        length = math.sqrt(sum(d * d for d in direction))
+        t = min(1.0, _MAX_NEWTON_STEP / length) if length > 0.0 else 1.0
         while True:
             trial = list(y)
             for i, a in enumerate(free):

@@ -142,7 +142,7 @@ def test_fig11_weights_30_match_the_spec_reading():
 def test_fig11_with_the_lift_range_has_the_same_optimum():
     free = solve(fig11_problem(weights="identity"), "fast")
     limited = solve(fig11_problem(weights="identity", lift_limits=True), "fast")
-    np.testing.assert_allclose(limited.trace[-1], free.trace[-1], atol=1e-8)
+    np.testing.assert_allclose(limited.trace[-1], free.trace[-1], atol=1e-6)  # stop rule 1e-6
     assert limited.lift_violation == 0.0
 
 
