@@ -142,6 +142,7 @@ class TwoPhaseScheme:
         self.phase = "approach"
         self.plan_result: PlanResult | None = None
         self.failure = ""
+        self.approach_goal: np.ndarray | None = None
 
     def reset(self, platform_pose: Sequence[float] | np.ndarray,
               arm: Sequence[float] | np.ndarray) -> None:
@@ -178,6 +179,8 @@ class TwoPhaseScheme:
     def step(self, platform_pose: Sequence[float] | np.ndarray,
              arm: Sequence[float] | np.ndarray) -> SchemeCommand:
         """Commands for the measured state; advances the phase when its end condition holds."""
+        if self.approach_goal is None:
+            raise RuntimeError("call reset() with the start state before step()")
         pose, arm = _state(platform_pose, arm)
         cfg = self.config
         if self.phase == "approach":

@@ -174,6 +174,21 @@ def test_gradient_method_fast_solver_and_scipy_land_on_the_same_optimum(geometry
             assert results[name].cost == pytest.approx(results["gradient"].cost, rel=1e-9, abs=1e-12)
 
 
+@pytest.mark.parametrize("geometry", ["paper-sim", "purl2"])
+@pytest.mark.parametrize("planned", [1, 2, 4, 5])
+def test_any_number_of_planned_joints_and_a_tomm_reference(geometry, planned):
+    problem = PlanProblem((-1, -1, 1.0, math.radians(60)), np.radians((18, 60, 90, 10, 5)),
+                          (1.0, 0.5, 1.1), geometry, planned_joints=planned, weights="identity",
+                          reference_arm=np.radians((0, 45, 80, 0, 20)))
+    results = [solve(problem, s) for s in ("gradient", "fast", "scipy")]
+    assert all(r.converged for r in results)
+    for r in results[1:]:
+        np.testing.assert_allclose(r.trace[-1], results[0].trace[-1], atol=1e-5)
+    np.testing.assert_array_equal(results[1].arm[planned:], problem.arm_start[planned:])
+    if planned == 5:  # q5 does not move the point of action: it goes to its reference
+        assert results[1].arm[4] == pytest.approx(math.radians(20))
+
+
 def test_solvers_agree_with_an_active_joint_limit():
     p = get_parameters("paper-sim")
     lower = list(p.arm_lower)

@@ -184,6 +184,11 @@ def test_scheme_reports_a_failed_plan_and_stops(monkeypatch):
     assert run.time[-1] == pytest.approx(run.handover_time)
 
 
+def test_scheme_step_before_reset_is_an_error():
+    with pytest.raises(RuntimeError, match="reset"):
+        TwoPhaseScheme((1.0, 1.5, 0.5)).step((0, 0, 1.0, 0), np.zeros(5))
+
+
 def test_scheme_unreachable_goal_raises_at_the_handover():
     scheme = TwoPhaseScheme((1.0, 1.5, 3.0), "purl2")
     scheme.reset((0, 0, 1.0, 0), np.radians((18, 60, 90, 0, 0)))
