@@ -546,20 +546,29 @@ class PurlEnv(gym.Env):
         self._desired = np.clip(self.task.desired_goal(), self._goal_low,
                                 self._goal_high).astype(np.float32)
         obs = self._observation(state, raw)
-        info = self._info(state, contacts, np.zeros(9), False, obs)
+        info = self._info(state, contacts, [0.0] * 9, False, obs)
         self._last = (obs, info)
         return copy.deepcopy(obs), copy.deepcopy(info)
 
     # ------------------------------------------------------------------ actions
-    def _validate_action(self, action) -> tuple[np.ndarray, bool]:
-        a = np.asarray(action, dtype=float)
-        if a.shape != (9,):
-            raise ValueError(f"action must have shape (9,), got {a.shape}")
-        lo, hi = float(a.min()), float(a.max())  # NaN propagates into both
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            raise ValueError(f"action must be finite (no NaN or inf), got {a}")
-        clipped = lo < -1.0 or hi > 1.0
-        return (a.clip(-1.0, 1.0) if clipped else a), clipped
+    def _validate_action(self, action) -> tuple[list[float], bool]:
+        """The action as 9 floats clipped to [-1, 1], and whether clipping changed it."""
+        if isinstance(action, np.ndarray) and action.shape == (9,) and action.dtype.kind == "f":
+            values = action.tolist()
+        else:
+            a = np.asarray(action, dtype=float)
+            if a.shape != (9,):
+                raise ValueError(f"action must have shape (9,), got {a.shape}")
+            values = a.tolist()
+        isfinite = math.isfinite
+        if not all(isfinite(v) for v in values):
+            raise ValueError(f"action must be finite (no NaN or inf), got {values}")
+        clipped = False
+        for i, v in enumerate(values):
+            if v > 1.0 or v < -1.0:
+                values[i] = 1.0 if v > 1.0 else -1.0
+                clipped = True
+        return values, clipped
 
     def command_from_action(self, action: np.ndarray) -> Command:
         """The physical command an action produces in ``step`` (after clipping to [-1, 1]).
@@ -571,10 +580,7 @@ class PurlEnv(gym.Env):
         target ``(a[8] + 1) * finger_travel``.
         """
         a, _ = self._validate_action(action)
-        return self._command(a)
-
-    def _command(self, a: np.ndarray) -> Command:
-        nu, omega, lift, arm, grip = self._command_values(a.tolist())
+        nu, omega, lift, arm, grip = self._command_values(a)
         return Command(nu, omega, lift, np.array(arm), grip)
 
     def _command_values(self, a: list[float]) -> tuple[float, float, float, list[float], float]:
@@ -639,7 +645,7 @@ class PurlEnv(gym.Env):
             obs, info, reward = self._last_failure
             return copy.deepcopy(obs), reward, True, False, copy.deepcopy(info)
         self._actions.append(np.array(action, dtype=float))
-        nu, omega, lift, arm, grip = self._command_values(a.tolist())
+        nu, omega, lift, arm, grip = self._command_values(a)
         if self._radius_factor != 1.0 and self.base_model == "kinematic":
             nu, omega = nu * self._radius_factor, omega * self._radius_factor
         robot = self.robot
@@ -747,7 +753,7 @@ class PurlEnv(gym.Env):
         np.minimum(achieved, self._goal_high, out=achieved)
         return {"observation": obs, "achieved_goal": achieved, "desired_goal": self._desired.copy()}
 
-    def _info(self, state: RobotState, contacts: ContactSummary, action: np.ndarray,
+    def _info(self, state: RobotState, contacts: ContactSummary, action: list[float],
               clipped: bool, obs: dict[str, np.ndarray]) -> dict[str, Any]:
         q, q0 = self._q_prev, self._q0
         dq0 = [a - b for a, b in zip(q, q0, strict=True)]
@@ -756,7 +762,7 @@ class PurlEnv(gym.Env):
             "platform_path_length": self._path_length,
             "joint_displacement_cost": self._joint_cost,
             "configuration_displacement": sum(v * v for v in dq0),
-            "action_cost": float(action @ action) / 9.0,
+            "action_cost": sum(v * v for v in action) / 9.0,
             "action_clipped": clipped,
             "collision": float(contacts.collision),
             "physics_failure": False,

@@ -11,10 +11,12 @@ from contextlib import contextmanager
 DESCRIPTION = """\
 Environment steps per second with seeded random actions, for each id and base model, and
 the ratio of the env's time per step to the time PyBullet's stepSimulation takes for the
-same sub-steps of the same rollout (the physics floor): the rollout is run twice from the
-same seed, once as is and once with stepSimulation timed, and the simulation is
-deterministic, so both runs compute the same physics. A ratio of 1.15 means the env adds 15 %
-on top of the physics. Resets happen outside the timed region. Medians over --repeats.
+same sub-steps of the same rollout (the physics floor): inside every env step the calls to
+stepSimulation are timed, so env and physics are measured on the same states in the same
+run. Times are CPU times of this thread (time.thread_time), so other load on a shared
+machine does not count; wall-clock rates are in the --json output too. A ratio of 1.15 means
+the env adds 15 % on top of the physics. Resets happen outside the timed region. Medians over
+--repeats.
 
 When panda-gym is installed, PandaPickAndPlace-v3 is measured the same way in the same run.
 Targets: ratio <= 1.2; steps per second >= panda-gym's on the same machine.
@@ -36,11 +38,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 @contextmanager
 def _timed_step_simulation(totals: list[float]):
-    """Replace ``pybullet.stepSimulation`` by a version that adds its run time to ``totals[0]``."""
+    """Replace ``pybullet.stepSimulation`` by a version that adds its CPU time to ``totals[0]``
+    and counts its calls in ``totals[1]``."""
     import pybullet
 
     real = pybullet.stepSimulation
-    clock = time.perf_counter
+    clock = time.thread_time
 
     def timed(*args, **kwargs):
         t = clock()
@@ -56,20 +59,52 @@ def _timed_step_simulation(totals: list[float]):
         pybullet.stepSimulation = real
 
 
-def _rollout(env, actions, seed: int) -> float:
-    """Seconds spent in ``env.step`` over ``actions`` (resets excluded)."""
-    clock = time.perf_counter
+def _instrument_cost(samples: int = 20000) -> float:
+    """CPU seconds the timing wrapper of :func:`_timed_step_simulation` adds per call.
+
+    The timed rollout's env time includes the wrapper; this is subtracted so that the ratio
+    compares the env with the physics, not with the measurement.
+    """
+    clock = time.thread_time
+    totals = [0.0, 0]
+
+    def noop(*args, **kwargs):
+        return None
+
+    def timed(*args, **kwargs):
+        t = clock()
+        out = noop(*args, **kwargs)
+        totals[0] += clock() - t
+        totals[1] += 1
+        return out
+
+    t = clock()
+    for _ in range(samples):
+        noop(physicsClientId=0)
+    bare = clock() - t
+    t = clock()
+    for _ in range(samples):
+        timed(physicsClientId=0)
+    wrapped = clock() - t
+    # The wrapper's own time minus what it measured inside (that part counts as physics).
+    return max(0.0, (wrapped - bare - totals[0]) / samples)
+
+
+def _rollout(env, actions, seed: int) -> tuple[float, float]:
+    """CPU and wall-clock seconds spent in ``env.step`` over ``actions`` (resets excluded)."""
+    cpu, wall = time.thread_time, time.perf_counter
     env.reset(seed=seed)
-    spent = 0.0
+    spent_cpu = spent_wall = 0.0
     episode = 0
     for action in actions:
-        t = clock()
+        t, w = cpu(), wall()
         _, _, terminated, truncated, _ = env.step(action)
-        spent += clock() - t
+        spent_cpu += cpu() - t
+        spent_wall += wall() - w
         if terminated or truncated:
             episode += 1
             env.reset(seed=seed + episode)
-    return spent
+    return spent_cpu, spent_wall
 
 
 def measure(env_id: str, steps: int, repeats: int, seed: int, **kwargs) -> dict:
@@ -83,20 +118,23 @@ def measure(env_id: str, steps: int, repeats: int, seed: int, **kwargs) -> dict:
         low, high = env.action_space.low, env.action_space.high
         actions = rng.uniform(low, high, (steps, *env.action_space.shape)).astype(env.action_space.dtype)
         _rollout(env, actions[: min(50, steps)], seed)  # warm-up
-        rates, ratios, floors = [], [], []
+        rates, wall_rates, ratios, floors = [], [], [], []
         substeps = 0
+        overhead = _instrument_cost()
         for _ in range(repeats):
-            spent = _rollout(env, actions, seed)
+            spent, wall = _rollout(env, actions, seed)
             totals = [0.0, 0]
             with _timed_step_simulation(totals):
-                _rollout(env, actions, seed)
+                timed_spent, _ = _rollout(env, actions, seed)
             rates.append(steps / spent)
-            ratios.append(spent / totals[0])
+            wall_rates.append(steps / wall)
+            ratios.append((timed_spent - overhead * totals[1]) / totals[0])
             floors.append(steps / totals[0])
             substeps = totals[1] // steps
         return {"id": env_id, **kwargs, "steps": steps, "repeats": repeats,
                 "substeps_per_step": substeps,
                 "steps_per_second": statistics.median(rates),
+                "wall_steps_per_second": statistics.median(wall_rates),
                 "floor_steps_per_second": statistics.median(floors),
                 "ratio": statistics.median(ratios),
                 "ratio_range": [min(ratios), max(ratios)]}
@@ -115,7 +153,7 @@ def run(args: argparse.Namespace) -> dict:
         raise ValueError(f"unknown ids {unknown}; registered: {list(purl_gym.ENV_IDS)}")
     models = ("kinematic", "wheels") if args.base_model == "both" else (args.base_model,)
     results = []
-    print(f"{'id':<26}{'base model':<12}{'steps/s':>9}{'floor/s':>9}{'ratio':>8}")
+    print(f"{'id':<26}{'base model':<12}{'steps/s':>9}{'floor/s':>9}{'ratio':>8}   (CPU time)")
     for env_id in ids:
         variants = models if env_id.startswith("Purl") else (None,)
         for model in variants:

@@ -117,6 +117,7 @@ class Purl2Robot:
         self._command = np.zeros(8)
         self._wheel_target = [0.0, 0.0]
         self._targets = [0.0] * len(self._position_joints)
+        self._planar_read = None
         self.gripper_velocity = 0.0
         """Rate of change of the finger opening at the last :meth:`state` read (m/s)."""
         self.base_height = 0.0
@@ -166,6 +167,7 @@ class Purl2Robot:
         for j, v in zip(self._position_joints, targets, strict=True):
             pb.resetJointState(body, j, v, 0.0, physicsClientId=cid)
         self._targets = targets
+        self._planar_read = None
         self._unicycle = (x, y, theta)
         self._command = np.zeros(8)
         self._wheel_target = [0.0, 0.0]
@@ -218,9 +220,17 @@ class Purl2Robot:
             raise ValueError(f"arm_rates must have 5 entries, got {len(arm)}")
         wanted = [float(lift_rate), *arm]
         half = gripper_opening / 2
-        new = [min(max(old[i] + dt * wanted[i], lower[i]), upper[i]) for i in range(6)]
-        new += [min(max(half, lower[6]), upper[6]), min(max(half, lower[7]), upper[7])]
-        rates = [(new[i] - old[i]) / dt for i in range(6)]
+        new, rates = [], []
+        for i in range(6):  # integrate the rates into targets inside the limits
+            v = old[i] + dt * wanted[i]
+            if v < lower[i]:
+                v = lower[i]
+            elif v > upper[i]:
+                v = upper[i]
+            new.append(v)
+            rates.append((v - old[i]) / dt)
+        for i in (6, 7):
+            new.append(lower[i] if half < lower[i] else upper[i] if half > upper[i] else half)
         self._targets = new
         self._set_position_motors([*rates, 0.0, 0.0])
         self._command = np.array([nu, omega, *rates])
@@ -245,9 +255,12 @@ class Purl2Robot:
         chord = nu * dt * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
         self._unicycle = (x + chord * math.cos(th + half), y + chord * math.sin(th + half),
                           th + omega * dt)
-        states = pb.getJointStates(self.body, self._planar, physicsClientId=self._cid)
+        actual = self._planar_read
+        if actual is None:
+            actual = [s[0] for s in pb.getJointStates(self.body, self._planar, physicsClientId=self._cid)]
         # Velocities that land the planar joints on the reference at the step's end.
-        velocity = [(ref - s[0]) / dt for ref, s in zip(self._unicycle, states, strict=True)]
+        ux, uy, uth = self._unicycle
+        velocity = [(ux - actual[0]) / dt, (uy - actual[1]) / dt, (uth - actual[2]) / dt]
         pb.setJointMotorControlArray(
             self.body, self._planar + self._wheels, pb.VELOCITY_CONTROL,
             targetVelocities=[*velocity, qdot_r, qdot_l],
@@ -255,6 +268,7 @@ class Purl2Robot:
 
     def step(self) -> None:
         """Run one control step of physics (all sub-steps)."""
+        self._planar_read = None
         if self.base_model == "wheels" and self.wheel_control == "pid":
             self._step_wheel_pid()
         else:
@@ -299,6 +313,7 @@ class Purl2Robot:
             x, y, theta = q[10:13]
             xd, yd, thetad = dq[10:13]
             base_z, base_zd = 0.0, 0.0
+            self._planar_read = (x, y, theta)  # reused by the next apply_command
         else:
             com, orn = pb.getBasePositionAndOrientation(body, physicsClientId=cid)
             lin, ang = pb.getBaseVelocity(body, physicsClientId=cid)

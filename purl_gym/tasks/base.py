@@ -36,6 +36,8 @@ __all__ = [
     "ObjectTask",
     "Task",
     "goal_distance",
+    "info_flag",
+    "is_single_pair",
     "placement_reachable",
     "wrap_angle",
 ]
@@ -59,16 +61,36 @@ def wrap_angle(angle: np.ndarray | float) -> np.ndarray:
     return (np.asarray(angle, dtype=float) + math.pi) % (2 * math.pi) - math.pi
 
 
-def goal_distance(achieved_goal: np.ndarray, desired_goal: np.ndarray) -> np.ndarray:
+def is_single_pair(achieved_goal, desired_goal) -> bool:
+    """Whether the goals are one pair of 1-D arrays (the step's case, evaluated in floats)."""
+    return (isinstance(achieved_goal, np.ndarray) and isinstance(desired_goal, np.ndarray)
+            and achieved_goal.ndim == 1 and desired_goal.ndim == 1)
+
+
+def goal_distance(achieved_goal: np.ndarray, desired_goal: np.ndarray) -> np.ndarray | float:
     """Euclidean distance over the first three goal components, batched.
 
     Written as an explicit sum so that a batch and a single pair give bitwise-identical values
-    (a reduction could change the summation order between the two).
+    (a reduction could change the summation order between the two). One pair of 1-D arrays is
+    computed in Python floats, which is the same IEEE arithmetic, only without numpy's per-call
+    cost; it returns a float.
     """
+    if is_single_pair(achieved_goal, desired_goal):
+        ax, ay, az = achieved_goal[:3].tolist()
+        bx, by, bz = desired_goal[:3].tolist()
+        dx, dy, dz = ax - bx, ay - by, az - bz
+        return math.sqrt(dx * dx + dy * dy + dz * dz)
     a = np.asarray(achieved_goal, dtype=float)
     d = np.asarray(desired_goal, dtype=float)
     dx, dy, dz = a[..., 0] - d[..., 0], a[..., 1] - d[..., 1], a[..., 2] - d[..., 2]
     return np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+def info_flag(info, key: str) -> np.ndarray | float:
+    """``info[key]`` as a float for one info dict, else :func:`~purl_gym.rewards.info_values`."""
+    if isinstance(info, Mapping) and key in info:
+        return float(info[key])
+    return info_values(info, key)
 
 
 @dataclass
@@ -310,22 +332,23 @@ class ObjectTask(Task):
 
     def evaluate(self, achieved_goal, desired_goal, info):
         distance = goal_distance(achieved_goal, desired_goal)
-        released = info_values(info, "object_released") > 0.5
-        at_rest = info_values(info, "object_speed") < self.rest_speed
+        released = info_flag(info, "object_released") > 0.5
+        at_rest = info_flag(info, "object_speed") < self.rest_speed
         return {"success": (distance < self.distance_threshold) & released & at_rest,
                 "distance": distance}
 
     def failure(self) -> str | None:
         pos, _, lin, ang = self._object_state
-        values = (*pos, *lin, *ang)
-        if not all(math.isfinite(v) for v in values):
+        x, y, z = pos
+        speed2 = lin[0] * lin[0] + lin[1] * lin[1] + lin[2] * lin[2]
+        spin2 = ang[0] * ang[0] + ang[1] * ang[1] + ang[2] * ang[2]
+        if not (math.isfinite(x + y + z) and math.isfinite(speed2 + spin2)):
             return "object_state_not_finite"
-        if pos[2] < -0.05:
+        if z < -0.05:
             return "object_below_floor"
-        if max(abs(pos[0]), abs(pos[1])) > 45.0 or pos[2] > 10.0:
+        if abs(x) > 45.0 or abs(y) > 45.0 or z > 10.0:
             return "object_left_world"
-        if math.sqrt(lin[0] ** 2 + lin[1] ** 2 + lin[2] ** 2) > 30.0 or \
-                max(abs(v) for v in ang) > 200.0:
+        if speed2 > 30.0**2 or spin2 > 200.0**2:
             return "object_velocity_exploded"
         return None
 

@@ -9,7 +9,7 @@ import pybullet as pb
 
 from purl_gym.rewards import RewardTerm, register_reward_term
 from purl_gym.robots.state import RobotState
-from purl_gym.tasks.base import PARKED, Episode, Task
+from purl_gym.tasks.base import PARKED, Episode, Task, is_single_pair
 
 __all__ = ["HeadingError", "NavigateTask", "heading_error"]
 
@@ -89,10 +89,17 @@ class NavigateTask(Task):
         return np.array([x, y, math.cos(theta), math.sin(theta)])
 
     def evaluate(self, achieved_goal, desired_goal, info):
-        a = np.asarray(achieved_goal, dtype=float)
-        d = np.asarray(desired_goal, dtype=float)
-        dx, dy = a[..., 0] - d[..., 0], a[..., 1] - d[..., 1]
-        distance = np.sqrt(dx * dx + dy * dy)
-        err = heading_error(a, d)
+        if is_single_pair(achieved_goal, desired_goal):  # one pair: the same arithmetic in floats
+            ax, ay, ca, sa = achieved_goal.tolist()
+            bx, by, cd, sd = desired_goal.tolist()
+            dx, dy = ax - bx, ay - by
+            distance = math.sqrt(dx * dx + dy * dy)
+            err = abs(float(np.arctan2(sa * cd - ca * sd, ca * cd + sa * sd)))
+        else:
+            a = np.asarray(achieved_goal, dtype=float)
+            d = np.asarray(desired_goal, dtype=float)
+            dx, dy = a[..., 0] - d[..., 0], a[..., 1] - d[..., 1]
+            distance = np.sqrt(dx * dx + dy * dy)
+            err = heading_error(a, d)
         return {"success": (distance < self.distance_threshold) & (err < self.heading_threshold),
                 "distance": distance, "heading_error": err}
