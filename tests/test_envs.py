@@ -447,3 +447,36 @@ def test_bench_env_command(capsys):
     assert r["id"] == "PurlReach-v0" and r["base_model"] == "wheels" and r["substeps_per_step"] == 10
     assert r["steps_per_second"] > 0 and 0 < r["ratio"] < 100  # two timed runs on a shared CPU
     assert out["panda_gym"] is None
+
+
+@pytest.mark.parametrize("env_id", ["PurlReachDense-v0", "PurlNavigateDense-v0", "PurlPickAndPlaceDense-v0"])
+def test_batched_compute_reward_is_bitwise_the_step_reward(env_id):
+    env = gym.make(env_id)
+    env.reset(seed=3)
+    rng = np.random.default_rng(3)
+    achieved, desired, infos, rewards = [], [], [], []
+    for _ in range(30):
+        obs, reward, *_, info = env.step(rng.uniform(-1, 1, 9).astype(np.float32))
+        achieved.append(obs["achieved_goal"])
+        desired.append(obs["desired_goal"])
+        infos.append(info)
+        rewards.append(reward)
+    u = env.unwrapped
+    batch = u.compute_reward(np.stack(achieved), np.stack(desired), np.array(infos, dtype=object))
+    assert batch.tolist() == rewards
+    # Relabelled goals (each step's goal swapped for another step's achieved goal) agree too.
+    relabelled = u.compute_reward(np.stack(achieved), np.stack(achieved[::-1]), infos)
+    single = [u.compute_reward(a, d, i) for a, d, i in zip(achieved, achieved[::-1], infos, strict=True)]
+    assert relabelled.tolist() == single
+    env.close()
+
+
+def test_tipped_over_robot_is_a_physics_failure():
+    env = gym.make("PurlNavigate-v0", base_model="wheels")
+    env.reset(seed=0)
+    u = env.unwrapped
+    pb.resetBasePositionAndOrientation(u.robot.body, (0, 0, 0.5), pb.getQuaternionFromEuler((1.6, 0, 0)),
+                                       physicsClientId=u.sim.client)
+    *_, terminated, _, info = env.step(np.zeros(9, np.float32))
+    assert terminated and info["physics_failure_reason"] == "robot_tipped_over"
+    env.close()
