@@ -43,10 +43,10 @@ class RandomPolicy:
         return self.rng.uniform(low, high).astype(self.action_space.dtype), None
 
 
-def _sb3_model(algo: str, path: Path):
+def _sb3_model(algo: str, path: Path, env: gym.Env):
     import stable_baselines3 as sb3
 
-    return getattr(sb3, algo.upper()).load(str(path), device="cpu")
+    return getattr(sb3, algo.upper()).load(str(path), env=env, device="cpu")
 
 
 def parse_policy_spec(spec: str) -> tuple[str, Path | None]:
@@ -88,20 +88,21 @@ def load_policy(spec: str, env: gym.Env | str, seed: int | None = None):
         On an unknown policy kind or a malformed spec.
     """
     kind, path = parse_policy_spec(spec)
-    if path is not None:
-        if kind == "model":
-            import yaml
-
-            config = path.parent / "config.yml"
-            if not config.is_file():
-                raise FileNotFoundError(f"model:{path} needs the config.yml written beside it "
-                                        "by purl-gym train; name the algorithm instead, "
-                                        "e.g. sac:PATH")
-            kind = yaml.safe_load(config.read_text())["algo"]
-        return _sb3_model(kind, path)
     made = gym.make(env) if isinstance(env, str) else None
+    target = made or env
     try:
-        target = made or env
+        if path is not None:
+            if kind == "model":
+                import yaml
+
+                config = path.parent / "config.yml"
+                if not config.is_file():
+                    raise FileNotFoundError(f"model:{path} needs the config.yml written beside "
+                                            "it by purl-gym train; name the algorithm instead, "
+                                            "e.g. sac:PATH")
+                kind = yaml.safe_load(config.read_text())["algo"]
+            # HER models need an env with compute_reward to rebuild their replay buffer.
+            return _sb3_model(kind, path, target)
         if kind == "random":
             return RandomPolicy(target.action_space, seed)
         from agents.planner_policy import PlannerPolicy

@@ -208,7 +208,7 @@ def train(
                              for k, v in params.items()},
              "policy": policy, "versions": {"purl-gym": purl_gym.__version__,
                                             "stable-baselines3": sb3.__version__,
-                                            "torch": torch.__version__}}
+                                            "torch": str(torch.__version__)}}
     (out / "config.yml").write_text(yaml.safe_dump(saved, sort_keys=False))
     callbacks = [
         EvalCallback(eval_env, n_eval_episodes=eval_episodes,

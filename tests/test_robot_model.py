@@ -66,7 +66,10 @@ def test_built_wheel_ships_the_assets(tmp_path):
     for name in PARAMETER_SETS:
         for base in BASE_VARIANTS:
             assert f"purl_gym/assets/{Path(urdf_path(name, base)).name}" in names
-    assert "agents/__init__.py" in names
+    # Every package of the checkout is in the wheel (a package missing from pyproject's
+    # list would install without it).
+    for init in [*REPO.glob("purl_gym/**/__init__.py"), *REPO.glob("agents/**/__init__.py")]:
+        assert str(init.relative_to(REPO)) in names, f"{init.parent.name} missing from the wheel"
 
 
 def test_modified_parameters_have_no_shipped_urdf():

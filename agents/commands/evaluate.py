@@ -59,10 +59,10 @@ def run(args: argparse.Namespace) -> dict:
     summary = summarize(records)
     lo, hi = summary["success_ci95"]
     print(f"{args.env}  policy={policy_spec(args)}  episodes={args.episodes}  seed={args.seed}")
-    print(f"  success rate        {summary['success_rate']:.3f}  (95% CI {lo:.3f}-{hi:.3f})")
+    print(f"  {'success_rate':<28}{summary['success_rate']:.3f}  (95% CI {lo:.3f}-{hi:.3f})")
     for key in ("success_once_rate", "final_distance", "steps_to_success", "path_length",
                 "joint_displacement_cost", "energy", "compute_time_per_action_ms"):
         value = summary[key]
-        print(f"  {key:<20}{'-' if value is None else f'{value:.4g}'}")
+        print(f"  {key:<28}{'-' if value is None else f'{value:.4g}'}")
     return {"env": args.env, "policy": policy_spec(args), "seed": args.seed, **env_kwargs,
             **summary, "per_episode": [r.as_dict() for r in records]}
