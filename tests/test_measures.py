@@ -562,3 +562,16 @@ def test_make_figures(tmp_path):
     paths = make_figures(tmp_path / "figures")
     assert len(paths) == len(FIGURES) + 1
     assert all(p.read_bytes()[:4] == b"\x89PNG" for p in paths)
+
+
+def test_bench_measures_command_on_a_small_problem(capsys):
+    from purl_gym.cli import main
+
+    assert main(["bench", "measures", "--repeats", "1", "--batch", "4", "--mk-horizon", "1.0",
+                 "--json"]) == 0
+    out = _last_json(capsys)
+    assert out["env_step_reference_s"] > 0 and out["purl2_agility"]["median_s"] > 0
+    mk = out["mk_compliance"]
+    assert mk["rel_error_ours"] < 1e-6 and mk["rel_error_batched"] == mk["rel_error_ours"]
+    assert mk["speedup_batched"] > mk["speedup_single"] > 0
+    assert main(["bench", "measures", "--repeats", "0"]) == 2

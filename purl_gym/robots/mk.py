@@ -463,8 +463,9 @@ def maximise_mobility(
     ``log det D`` is maximised over ``|c_i0| <= 0.5``, ``|c_ij| <= 0.25`` (``c10, c20 >= 0``
     with ``forward=True``, the paper's forward-driving branch): a global stage (a
     ``grid x grid`` lattice for k = 0; the 64 corners and ``samples`` seeded uniform draws for
-    k = 1), then a batched compass search from the ``starts`` best distinct candidates, the
-    step halving on failure down to ``tolerance``.
+    k = 1), then a batched pattern search from the ``starts`` best distinct candidates (the
+    3x3 stencil for k = 0, the coordinate directions for k = 1, each at the step and half of
+    it, the step growing on success and shrinking on failure) down to ``tolerance``.
 
     Parameters
     ----------
@@ -520,16 +521,29 @@ def maximise_mobility(
         if len(chosen) == starts:
             break
     x, fx = candidates[chosen], scores[chosen]
-    step = np.tile((high - low) / (grid - 1 if harmonics == 0 else 4), (len(x), 1))
-    directions = np.concatenate([np.eye(low.size), -np.eye(low.size)])
+    initial = (high - low) / (grid - 1 if harmonics == 0 else 4)
+    step = np.tile(initial, (len(x), 1))
+    if harmonics == 0:  # the 3x3 stencil
+        directions = np.array([d for d in itertools.product((-1, 0, 1), repeat=2) if any(d)])
+    else:
+        directions = np.concatenate([np.eye(low.size), -np.eye(low.size)])
+    scales = np.array([1.0, 0.5])
     while np.max(step) > tolerance:
-        trial = np.clip(x[:, None, :] + directions * step[:, None, :], low, high)
+        # Every start tries every direction at the step and at half of it in one batch (small
+        # batches cost little more than one configuration): move to the best improvement,
+        # doubling the step if the full step found it, halving it if the half step did, and
+        # quarter the step on failure.
+        trial = x[:, None, None, :] + scales[:, None, None] * step[:, None, None, :] * directions
+        trial = np.clip(trial, low, high).reshape(len(x), -1, low.size)
         ft = objective(trial.reshape(-1, low.size)).reshape(len(x), -1)
         best = np.argmax(ft, axis=1)
         improved = ft[np.arange(len(x)), best] > fx + 1e-12
         x[improved] = trial[improved, best[improved]]
         fx[improved] = ft[improved, best[improved]]
-        step[~improved] /= 2
+        at_half = best >= len(directions)
+        step[improved & ~at_half] = np.minimum(2 * step[improved & ~at_half], initial)
+        step[improved & at_half] /= 2
+        step[~improved] /= 4
     top = int(np.argmax(fx))
     c = x[top]
     final = mk_measures(c, kind, horizon, params=params, omega=omega, steps=steps)
