@@ -21,14 +21,16 @@ _REGISTRATIONS = {
     "PurlNavigateDense-v0": ("purl_gym.envs:PurlNavigateEnv", 250, {"reward_type": "dense"}),
 }
 
-ENV_IDS: tuple[str, ...] = tuple(_REGISTRATIONS)
-"""The ids of the PURL-II task environments, registered on import."""
-
 for _id, (_entry, _steps, _kwargs) in _REGISTRATIONS.items():
     if _id not in _gym.registry:
         _gym.register(id=_id, entry_point=_entry, max_episode_steps=_steps, kwargs=_kwargs)
 
+# The MK robot's motion-pattern problem (Tables 1-4 of the measures paper), a one-step env.
 if "MKMotionPattern-v0" not in _gym.registry:
     _gym.register(id="MKMotionPattern-v0", entry_point="purl_gym.mk_env:MKMotionPatternEnv")
+
+ENV_IDS: tuple[str, ...] = (*_REGISTRATIONS, "MKMotionPattern-v0")
+"""Every id registered on import: the eight PURL-II task environments (``Purl*``), then
+``MKMotionPattern-v0``."""
 
 __all__ = ["ENV_IDS", "__version__"]

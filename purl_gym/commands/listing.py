@@ -31,7 +31,7 @@ def _describe(env_id: str) -> dict:
             obs_size, goal_size = int(space.shape[0]), 0
         return {
             "id": env_id,
-            "task": getattr(u, "task_name", type(u).__name__),
+            "task": getattr(u, "task_name", None) or env_id.split("-")[0],
             "reward_type": getattr(u, "reward_type", spec.kwargs.get("reward_type", "-")),
             "max_episode_steps": spec.max_episode_steps,
             "observation_size": obs_size,
@@ -55,7 +55,8 @@ def run(args: argparse.Namespace) -> dict:
     widths = (max(len(r["id"]) for r in rows), 15, 7, 6, 4, 4, 4)
     print("  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True)))
     for r in rows:
-        cells = (r["id"], r["task"], r["reward_type"], r["max_episode_steps"], r["observation_size"],
+        steps = r["max_episode_steps"] if r["max_episode_steps"] is not None else "-"
+        cells = (r["id"], r["task"], r["reward_type"], steps, r["observation_size"],
                  r["goal_size"], r["action_size"])
         print("  ".join(str(c).ljust(w) for c, w in zip(cells, widths, strict=True)))
     return {"environments": rows}
