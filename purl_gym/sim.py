@@ -94,7 +94,8 @@ class Simulation:
         pb.setGravity(0, 0, -9.81, physicsClientId=self.client)
         pb.setTimeStep(timestep, physicsClientId=self.client)
         pb.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=self.client)
-        self.plane = self.create_box((20.0, 20.0, 0.1), (0, 0, -0.05), mass=0.0,
+        # 100 m square: the environments' observation bounds (+-50 m) stay on the floor.
+        self.plane = self.create_box((100.0, 100.0, 0.1), (0, 0, -0.05), mass=0.0,
                                      color=(0.86, 0.86, 0.82, 1.0))
 
     # ------------------------------------------------------------------ lifecycle
