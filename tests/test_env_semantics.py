@@ -13,6 +13,7 @@ import purl_gym  # noqa: F401
 from purl_gym import kinematics
 from purl_gym.control import IncrementalPID
 from purl_gym.envs import PurlEnv, split_observation
+from purl_gym.parameters import get_parameters
 from purl_gym.rewards import ActionCost, GoalDistance
 from purl_gym.scenarios import SCENARIOS
 from purl_gym.tasks.base import CUBE_SIZE, placement_reachable
@@ -501,3 +502,10 @@ def test_measure_based_reward_terms_plug_in():
     batch = env.unwrapped.compute_reward(np.array(achieved), np.array(desired), np.array(infos, dtype=object))
     assert batch.tolist() == rewards
     env.close()
+
+
+def test_placement_reachability_check():
+    purl2, sim = get_parameters("purl2"), get_parameters("paper-sim")
+    for z, expected in ((0.3, False), (0.5, True), (1.2, True), (2.0, False)):
+        assert placement_reachable((1.0, 2.0, z), (1.0, 2.0, z - CUBE_SIZE / 2), purl2) is expected
+    assert placement_reachable((0, 0, CUBE_SIZE / 2), None, sim)  # the 1 m arm reaches the floor

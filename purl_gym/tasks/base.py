@@ -382,7 +382,8 @@ def placement_reachable(point: Sequence[float], support: tuple[float, float, flo
     the closed-form IK (spec section 2.5) for an arm configuration inside the joint limits with
     the tool point ``CUBE_SIZE / 2`` beyond the cube centre along the approach axis. With a
     ``support = (x, y, top)`` (a table), the chassis footprint must clear the table top by
-    ``margin``, and the wrist must stay above the table top.
+    ``margin``, the wrist centre must not be below the table top and the elbow must be 5 cm
+    above it.
     """
     p = params
     px, py, pz = (float(v) for v in point)
@@ -415,13 +416,15 @@ def placement_reachable(point: Sequence[float], support: tuple[float, float, flo
                 zz = z_tool - p.d1 - p.d5 * np.sin(psi)
                 c3 = (rho_w**2 + zz**2 - p.a2**2 - p.a3**2) / (2 * p.a2 * p.a3)
                 ok = np.abs(c3) <= 1.0
-                if support is not None:  # the wrist centre stays above the table top
-                    ok &= (zz + lifts[None, :] + p.d1) > support[2] + 0.02
+                if support is not None:  # the wrist centre is not below the table top
+                    ok &= (zz + lifts[None, :] + p.d1) >= support[2]
                 if not ok.any():
                     continue
                 q3 = np.arccos(np.clip(c3, -1, 1))
                 q2 = np.arctan2(zz, rho_w) + np.arctan2(p.a3 * np.sin(q3), p.a2 + p.a3 * np.cos(q3))
                 q4 = q2 - q3 - psi
+                if support is not None:  # the elbow clears the table top: the forearm comes down
+                    ok &= (lifts[None, :] + p.d1 + p.a2 * np.sin(q2)) > support[2] + 0.05
                 ok &= (q2 >= lo[1]) & (q2 <= hi[1]) & (q3 >= lo[2]) & (q3 <= hi[2])
                 ok &= (q4 >= lo[3]) & (q4 <= hi[3])
                 if ok.any():
