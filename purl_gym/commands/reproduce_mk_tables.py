@@ -15,7 +15,8 @@ options below evaluate other readings. Mobility is invariant under c -> -c and u
 the wheels, so our optimum is shown as the image closest to the paper's printed one. For
 T >= 12 the frictionless model's global optimum spins the robot; the forward-driving branch
 (c10, c20 >= 0) is reported beside it. "ours @ paper c" is our model evaluated at the paper's
-optimal coefficients. The full run takes several minutes (a progress bar on stderr).
+optimal coefficients; --evaluate-only computes only that (seconds). The full run takes about
+half an hour (a progress bar on stderr).
 """
 
 
@@ -35,6 +36,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the random draws")
     parser.add_argument("--no-forward", action="store_true",
                         help="skip the forward-branch optimum for T >= 12")
+    parser.add_argument("--evaluate-only", action="store_true",
+                        help="no optimisation: evaluate our model at the paper's coefficients "
+                             "(fast; for comparing readings)")
     parser.add_argument("--omega", type=float, default=None,
                         help="fundamental frequency of (42) in rad/s (default 2 pi / T)")
     parser.add_argument("--friction", type=float, default=0.0,
@@ -86,22 +90,29 @@ def run(args: argparse.Namespace) -> dict:
     with tqdm(desc="mk-tables", unit="config") as bar:
         for row in rows:
             bar.set_postfix_str(f"table {row.table}, T = {row.horizon:g}")
-            best = maximise_mobility(row.kind, row.harmonics, row.horizon, progress=bar.update,
-                                     **settings)
+            at_paper = mk_measures(row.coefficients, row.kind, row.horizon, params=params,
+                                   omega=args.omega)
+            bar.update()
+            if args.evaluate_only:
+                ours = {"c": list(row.coefficients), "value": float(at_paper.mobility),
+                        "reliable": bool(at_paper.reliable)}
+            else:
+                best = maximise_mobility(row.kind, row.harmonics, row.horizon,
+                                         progress=bar.update, **settings)
+                ours = {"c": closest_image(best.coefficients.tolist(), row.coefficients,
+                                           row.harmonics),
+                        "value": best.value, "reliable": best.reliable,
+                        "step_error": best.step_error}
             entry = {
                 "table": row.table,
                 "T": row.horizon,
                 "kind": row.kind,
                 "harmonics": row.harmonics,
-                "ours": {"c": closest_image(best.coefficients.tolist(), row.coefficients,
-                                            row.harmonics),
-                         "value": best.value, "reliable": best.reliable,
-                         "step_error": best.step_error},
+                "ours": ours,
                 "paper": {"c": list(row.coefficients), "value": row.value},
-                "ours_at_paper_c": float(mk_measures(row.coefficients, row.kind, row.horizon,
-                                                     params=params, omega=args.omega).mobility),
+                "ours_at_paper_c": float(at_paper.mobility),
             }
-            if row.horizon >= 12 and not args.no_forward:
+            if row.horizon >= 12 and not (args.no_forward or args.evaluate_only):
                 fwd = maximise_mobility(row.kind, row.harmonics, row.horizon, forward=True,
                                         progress=bar.update, **settings)
                 entry["forward"] = {"c": fwd.coefficients.tolist(), "value": fwd.value,
@@ -122,6 +133,6 @@ def run(args: argparse.Namespace) -> dict:
             print(f"{'':>5} {'':>4}  {'forward branch (c10, c20 >= 0):':<52} {'':>10}  "
                   f"{_fmt_c(f['c']):<52} {f['value']:>10.4g} "
                   f"{f['value'] / e['paper']['value']:>10.3g}")
-    return {"rows": out,
+    return {"rows": out, "mode": "evaluate" if args.evaluate_only else "optimise",
             "reading": {"friction": args.friction, "pitch_inertia_factor": args.pitch_inertia_factor,
                         "omega": args.omega}}
