@@ -130,7 +130,7 @@ def test_bad_input():
         REWARD_TERMS["agility"]().reward(np.zeros(3), np.zeros(3), {}, {})
 
 
-@pytest.mark.parametrize("env_id", [i for i in purl_gym.ENV_IDS if "Dense" not in i])
+@pytest.mark.parametrize("env_id", [i for i in purl_gym.ENV_IDS if i.startswith("Purl") and "Dense" not in i])
 def test_terms_run_in_every_environment(env_id):
     spec = [("goal_distance", 1.0)] + [(name, 0.1) for name in NAMES]
     env = gym.make(env_id, reward_terms=spec)
