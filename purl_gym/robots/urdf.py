@@ -184,8 +184,13 @@ def _arm(p: RobotParameters) -> str:
     """Lift carriage, the five arm links, the tool frame and the two-finger gripper."""
     rad = p.link_radius
     lift_plate = (0.16, 0.16, 0.02)
+    # The ball-screw column under the carriage slides inside the chassis mast (visual only);
+    # long enough to reach the chassis top at the highest lift position.
+    column = p.lift_range[1] - (p.wheel_radius * 0.6 + p.platform_size[2])
     body = (_inertial(p.lift_mass, _box_inertia(p.lift_mass, *lift_plate), (0, 0, -0.01))
             + _shape("visual", _box(*lift_plate), (0, 0, -0.01), color=_COLORS["lift"])
+            + _shape("visual", _box(0.04, 0.07, column), (-0.06, 0, -column / 2),
+                     color=_COLORS["lift"])
             + _shape("collision", _box(*lift_plate), (0, 0, -0.01)))
     out = _link("lift_link", body)
     out += _joint("lift", "prismatic", "chassis", "lift_link", axis=(0, 0, 1),
