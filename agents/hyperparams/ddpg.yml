@@ -13,7 +13,7 @@ PurlReach-v0:
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
   policy_kwargs: "dict(net_arch=[256, 256])"
-  env_kwargs: {base_model: kinematic}
+  env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlReachDense-v0:
   policy: 'MultiInputPolicy'
@@ -25,7 +25,7 @@ PurlReachDense-v0:
   learning_starts: 1000
   tau: 0.05
   policy_kwargs: "dict(net_arch=[256, 256])"
-  env_kwargs: {base_model: kinematic}
+  env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlCarry-v0:
   policy: 'MultiInputPolicy'
@@ -37,9 +37,9 @@ PurlCarry-v0:
   learning_starts: 1000
   tau: 0.05
   replay_buffer_class: HerReplayBuffer
-  replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
+  replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4, copy_info_dict=True)"
   policy_kwargs: "dict(net_arch=[256, 256])"
-  env_kwargs: {base_model: kinematic}
+  env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlCarryDense-v0:
   policy: 'MultiInputPolicy'
@@ -51,7 +51,7 @@ PurlCarryDense-v0:
   learning_starts: 1000
   tau: 0.05
   policy_kwargs: "dict(net_arch=[256, 256])"
-  env_kwargs: {base_model: kinematic}
+  env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlPickAndPlace-v0:
   policy: 'MultiInputPolicy'
@@ -63,9 +63,9 @@ PurlPickAndPlace-v0:
   learning_starts: 1000
   tau: 0.05
   replay_buffer_class: HerReplayBuffer
-  replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
+  replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4, copy_info_dict=True)"
   policy_kwargs: "dict(net_arch=[256, 256])"
-  env_kwargs: {base_model: kinematic}
+  env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlPickAndPlaceDense-v0:
   policy: 'MultiInputPolicy'
@@ -77,7 +77,7 @@ PurlPickAndPlaceDense-v0:
   learning_starts: 1000
   tau: 0.05
   policy_kwargs: "dict(net_arch=[256, 256])"
-  env_kwargs: {base_model: kinematic}
+  env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlNavigate-v0:
   policy: 'MultiInputPolicy'
@@ -91,7 +91,7 @@ PurlNavigate-v0:
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
   policy_kwargs: "dict(net_arch=[256, 256])"
-  env_kwargs: {base_model: kinematic}
+  env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlNavigateDense-v0:
   policy: 'MultiInputPolicy'
@@ -103,4 +103,4 @@ PurlNavigateDense-v0:
   learning_starts: 1000
   tau: 0.05
   policy_kwargs: "dict(net_arch=[256, 256])"
-  env_kwargs: {base_model: kinematic}
+  env_kwargs: {base_model: kinematic, control_type: twist}

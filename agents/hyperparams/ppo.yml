@@ -15,7 +15,7 @@ PurlReachDense-v0:
   ent_coef: 0.0
   clip_range: 0.2
   policy_kwargs: "dict(net_arch=dict(pi=[256, 256], vf=[256, 256]))"
-  env_kwargs: {base_model: kinematic}
+  env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlCarryDense-v0:
   policy: 'MultiInputPolicy'
@@ -30,7 +30,7 @@ PurlCarryDense-v0:
   ent_coef: 0.0
   clip_range: 0.2
   policy_kwargs: "dict(net_arch=dict(pi=[256, 256], vf=[256, 256]))"
-  env_kwargs: {base_model: kinematic}
+  env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlPickAndPlaceDense-v0:
   policy: 'MultiInputPolicy'
@@ -45,7 +45,7 @@ PurlPickAndPlaceDense-v0:
   ent_coef: 0.0
   clip_range: 0.2
   policy_kwargs: "dict(net_arch=dict(pi=[256, 256], vf=[256, 256]))"
-  env_kwargs: {base_model: kinematic}
+  env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlNavigateDense-v0:
   policy: 'MultiInputPolicy'
@@ -60,4 +60,4 @@ PurlNavigateDense-v0:
   ent_coef: 0.0
   clip_range: 0.2
   policy_kwargs: "dict(net_arch=dict(pi=[256, 256], vf=[256, 256]))"
-  env_kwargs: {base_model: kinematic}
+  env_kwargs: {base_model: kinematic, control_type: twist}
