@@ -166,7 +166,7 @@ def _plots(results: dict[Cell, list[EpisodeRecord]], summaries: list[dict[str, A
     fig, ax = plt.subplots(figsize=(max(6, 1.1 * len(labels)), 4))
     rates = [s["success_rate"] for s in summaries]
     err = np.array([[s["success_rate"] - s["success_ci95"][0], s["success_ci95"][1] -
-                     s["success_rate"]] for s in summaries]).T
+                     s["success_rate"]] for s in summaries]).T.clip(min=0.0)  # rounding at 0 / 1
     ax.bar(range(len(labels)), rates, yerr=err, capsize=4, color="tab:blue")
     ax.set_xticks(range(len(labels)), labels, fontsize=7)
     ax.set_ylim(0, 1.05)

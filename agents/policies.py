@@ -31,10 +31,19 @@ POLICY_KINDS = ("random", "planner", "sac", "td3", "ddpg", "ppo", "model")
 
 
 class RandomPolicy:
-    """Uniform random actions from the action space, seeded for reproducible benchmarks."""
+    """Uniform random actions from the action space, seeded for reproducible benchmarks.
+
+    :func:`agents.rollout.run_episode` reseeds it with each episode's seed
+    (:meth:`seed_episode`), so its actions do not depend on how episodes are spread over
+    workers.
+    """
 
     def __init__(self, action_space: gym.spaces.Box, seed: int | None = None) -> None:
         self.action_space = action_space
+        self.rng = np.random.default_rng(seed)
+
+    def seed_episode(self, seed: int) -> None:
+        """Restart the action stream for the episode reset with ``seed``."""
         self.rng = np.random.default_rng(seed)
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,

@@ -61,9 +61,17 @@ class EpisodeRecord:
 
 
 def run_episode(policy: Any, env: gym.Env, seed: int, episode: int = 0,
-                options: dict[str, Any] | None = None) -> EpisodeRecord:
-    """Run one episode of ``policy`` in ``env`` from ``reset(seed=seed, options=options)``."""
+                options: dict[str, Any] | None = None, recorder: Any = None) -> EpisodeRecord:
+    """Run one episode of ``policy`` in ``env`` from ``reset(seed=seed, options=options)``.
+
+    ``recorder``, if given, sees the transitions: ``recorder.reset(obs)`` after the reset and
+    ``recorder.step(action, obs, reward, terminated, truncated)`` after every step.
+    """
     obs, info = env.reset(seed=seed, options=options)
+    if recorder is not None:
+        recorder.reset(obs)
+    if hasattr(policy, "seed_episode"):  # stochastic baselines follow the episode seed
+        policy.seed_episode(seed)
     dt = float(getattr(env.unwrapped, "control_dt", 0.04))
     state, start = None, True
     success_once, first_success = False, None
@@ -77,6 +85,8 @@ def run_episode(policy: Any, env: gym.Env, seed: int, episode: int = 0,
         start = False
         action = np.asarray(action, dtype=np.float32).reshape(env.action_space.shape)
         obs, reward, terminated, truncated, info = env.step(action)
+        if recorder is not None:
+            recorder.step(action, obs, reward, terminated, truncated)
         steps += 1
         ret += float(reward)
         energy += float(np.sum(np.clip(action, -1, 1) ** 2)) * dt

@@ -16,6 +16,7 @@ writes, under its output directory::
 
 from __future__ import annotations
 
+import copy
 import json
 import time
 from dataclasses import asdict, dataclass
@@ -173,7 +174,9 @@ def train(
     if vec_env not in ("dummy", "subproc"):
         raise ValueError(f"vec_env must be 'dummy' or 'subproc', got {vec_env!r}")
     torch.set_num_threads(torch_threads)
-    params = dict(hyperparams) if hyperparams is not None else load_hyperparams(env_id, algo)
+    # A deep copy: SB3 writes into policy_kwargs, which must not leak into the caller's dict.
+    params = copy.deepcopy(hyperparams) if hyperparams is not None else \
+        load_hyperparams(env_id, algo)
     params.pop("normalize", None)
     budget = int(timesteps if timesteps is not None else params.pop("n_timesteps", 100_000))
     params.pop("n_timesteps", None)

@@ -1,0 +1,147 @@
+"""Training, evaluation, the benchmark and Minari collection, end to end on tiny budgets."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from agents.benchmark import run_benchmark, write_outputs
+from agents.policies import load_policy
+from agents.rollout import run_episodes, summarize
+from agents.train import load_hyperparams, train
+from purl_gym.cli import main
+
+TINY = {"buffer_size": 2000, "batch_size": 32, "learning_starts": 260,  # > one episode (HER)
+        "policy_kwargs": {"net_arch": [32, 32]}}
+
+
+def tiny_hyperparams(env_id: str, algo: str) -> dict:
+    params = load_hyperparams(env_id, algo)
+    if algo == "ppo":
+        return {**params, "n_envs": 2, "n_steps": 64, "batch_size": 64, "n_epochs": 1,
+                "policy_kwargs": {"net_arch": [32, 32]}}
+    return {**params, **TINY}
+
+
+@pytest.mark.parametrize(("env_id", "algo", "her"), [
+    ("PurlReach-v0", "sac", True),
+    ("PurlNavigate-v0", "td3", True),
+    ("PurlReach-v0", "ddpg", True),
+    ("PurlReachDense-v0", "ppo", False),
+])
+def test_each_algorithm_family_trains_end_to_end(tmp_path, env_id, algo, her):
+    out = tmp_path / algo
+    result = train(env_id, algo, out, timesteps=320, seed=3, her=her, eval_freq=160,
+                   eval_episodes=1, checkpoint_freq=160, hyperparams=tiny_hyperparams(env_id, algo),
+                   progress=False)
+    config = yaml.safe_load((out / "config.yml").read_text())
+    assert config["env_id"] == env_id and config["algo"] == algo and config["her"] == her
+    assert config["torch_threads"] == 1 and config["seed"] == 3
+    assert (out / "model.zip").is_file() and list((out / "checkpoints").glob("*.zip"))
+    evaluations = np.load(out / "eval" / "evaluations.npz")
+    assert len(evaluations["timesteps"]) >= 1
+    assert list((out / "tb").iterdir()), "no TensorBoard logs"
+    saved = json.loads((out / "result.json").read_text())
+    assert saved["success_rate"] == result.success_rate and 0.0 <= result.success_rate <= 1.0
+    # The saved model is usable through the common policy loader.
+    policy = load_policy(f"model:{out / 'model.zip'}", env_id)
+    records = run_episodes(policy, env_id, 1, seed=0, env_kwargs=config["env_kwargs"],
+                           progress=False)
+    assert records[0].steps > 0
+
+
+def test_training_rejects_bad_arguments(tmp_path):
+    with pytest.raises(ValueError, match="unknown environment id"):
+        train("PurlFly-v0", "sac", tmp_path)
+    with pytest.raises(ValueError, match="off-policy"):
+        train("PurlReachDense-v0", "ppo", tmp_path, her=True,
+              hyperparams=tiny_hyperparams("PurlReachDense-v0", "ppo"))
+
+
+def _strip_timing(report: dict) -> list[dict]:
+    return [{k: v for k, v in row.items() if k != "compute_time_per_action_ms"}
+            for row in report["results"]]
+
+
+def test_benchmark_outputs_are_consistent_and_reproducible(tmp_path):
+    envs, policies = ["PurlReach-v0", "PurlNavigate-v0"], ["random"]
+    results = run_benchmark(envs, policies, episodes=3, seed=5, base_models=["kinematic"],
+                            progress=False)
+    report = write_outputs(results, tmp_path / "a", {"seed": 5})
+    for name in ("benchmark.json", "episodes.csv", "benchmark.md", "success_rates.png",
+                 "path_length.png", "joint_displacement_cost.png"):
+        assert (tmp_path / "a" / name).is_file(), name
+    rows = list(csv.DictReader(open(tmp_path / "a" / "episodes.csv")))
+    assert len(rows) == len(envs) * len(policies) * 3
+    for summary in report["results"]:
+        mine = [r for r in rows if r["env"] == summary["env"]]
+        assert [int(r["seed"]) for r in mine] == [5, 6, 7]
+        assert summary["success_rate"] == np.mean([r["success"] == "True" for r in mine])
+        assert summary["path_length"] == pytest.approx(np.mean([float(r["path_length"])
+                                                                for r in mine]))
+    # Same seeds, more workers: the same table (timings aside).
+    again = run_benchmark(envs, policies, episodes=3, seed=5, base_models=["kinematic"],
+                          workers=2, progress=False)
+    assert _strip_timing(write_outputs(again, tmp_path / "b", {"seed": 5})) == \
+        _strip_timing(report)
+
+
+def test_benchmark_runs_on_local_ray(tmp_path):
+    pytest.importorskip("ray")
+    local = run_benchmark(["PurlNavigate-v0"], ["random"], episodes=2, seed=1,
+                          base_models=["kinematic"], progress=False)
+    on_ray = run_benchmark(["PurlNavigate-v0"], ["random"], episodes=2, seed=1,
+                           base_models=["kinematic"], workers=2, backend="ray", progress=False)
+    import ray
+
+    ray.shutdown()
+    assert _strip_timing(write_outputs(on_ray, tmp_path / "ray", {})) == \
+        _strip_timing(write_outputs(local, tmp_path / "local", {}))
+
+
+def test_benchmark_cli_prints_json_last(tmp_path, capsys):
+    assert main(["benchmark", "--envs", "PurlNavigate-v0", "--policies", "random",
+                 "--episodes", "2", "--base-models", "kinematic", "--out", str(tmp_path),
+                 "--json"]) == 0
+    report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert report["results"][0]["episodes"] == 2
+    assert report["results"][0]["success_ci95"][0] <= report["results"][0]["success_rate"]
+
+
+@pytest.mark.parametrize(("envs", "policies", "match"), [
+    (["PurlFly-v0"], ["random"], "unknown environment ids"),
+    (["PurlReach-v0"], ["greedy"], "unknown policy"),
+])
+def test_benchmark_rejects_bad_input(envs, policies, match):
+    with pytest.raises(ValueError, match=match):
+        run_benchmark(envs, policies, episodes=1, progress=False)
+
+
+def test_minari_dataset_round_trip(tmp_path):
+    pytest.importorskip("minari")
+    from agents.collect import collect_dataset
+
+    dataset = collect_dataset("random", "PurlNavigate-v0", episodes=2, name="nav-random",
+                              seed=11, data_path=tmp_path, progress=False)
+    assert dataset.total_episodes == 2
+    # Replay the same seeded episodes and compare with what was stored.
+    import gymnasium as gym
+
+    env = gym.make("PurlNavigate-v0")
+    policy = load_policy("random", env)
+    for k, episode in enumerate(dataset.iterate_episodes()):
+        obs, _ = env.reset(seed=11 + k)
+        policy.seed_episode(11 + k)
+        np.testing.assert_array_equal(episode.observations["observation"][0], obs["observation"])
+        for t, stored in enumerate(episode.actions):
+            action, _ = policy.predict(obs)
+            np.testing.assert_array_equal(stored, action)
+            obs, *_ = env.step(action)
+            np.testing.assert_array_equal(episode.observations["observation"][t + 1],
+                                          obs["observation"])
+    env.close()
+    assert summarize(run_episodes(policy, "PurlNavigate-v0", 1, 11, progress=False))
