@@ -18,6 +18,7 @@ from purl_gym.robots.mk import (
     maximise_mobility,
     mk_measures,
     mk_steps,
+    symmetry_images,
 )
 
 RNG = np.random.default_rng(17)
@@ -130,11 +131,14 @@ def test_values_of_an_independent_implementation():
 
 @pytest.mark.parametrize("kind", ["compliance", "admittance"])
 def test_mobility_is_invariant_under_reversal_and_wheel_swap(kind):
-    c = np.array([[0.31, 0.2, -0.1, 0.45, -0.05, 0.15]])
-    swapped = np.concatenate([c[:, 3:], c[:, :3]], axis=1)
-    images = np.concatenate([c, -c, swapped, -swapped])
+    c = np.array([0.31, 0.2, -0.1, 0.45, -0.05, 0.15])
+    images = symmetry_images(c, 1)
+    np.testing.assert_array_equal(images[2], [0.45, -0.05, 0.15, 0.31, 0.2, -0.1])
+    np.testing.assert_array_equal(images[1], -c)
     values = mk_measures(images, kind, 3.0).mobility
     np.testing.assert_allclose(values, values[0], rtol=1e-9)
+    assert mk_measures(c[[0, 3]], kind, 3.0).mobility == pytest.approx(
+        float(mk_measures(symmetry_images(c[[0, 3]], 0)[3], kind, 3.0).mobility), rel=1e-9)
 
 
 def test_state_gramian_is_singular_on_the_straight_line_but_not_the_dexterity_matrix():

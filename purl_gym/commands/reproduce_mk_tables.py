@@ -56,13 +56,15 @@ def _numbers(text: str, kind: type, name: str) -> list:
 
 
 def closest_image(c: list[float], reference: tuple[float, ...], harmonics: int) -> list[float]:
-    """Among ``c``, ``-c`` and their wheel-swapped versions (all of equal mobility), the one
-    closest to ``reference``."""
-    width = 2 * harmonics + 1
-    images = []
-    for swapped in (c, c[width:] + c[:width]):
-        images += [list(swapped), [-v for v in swapped]]
-    return min(images, key=lambda v: sum((a - b) ** 2 for a, b in zip(v, reference, strict=True)))
+    """Among the images of ``c`` under the symmetries (all of equal mobility), the one closest
+    to ``reference``."""
+    import numpy as np
+
+    from purl_gym.robots.mk import symmetry_images
+
+    images = symmetry_images(np.asarray(c), harmonics)
+    best = np.argmin(np.sum((images - np.asarray(reference)) ** 2, axis=1))
+    return images[best].tolist()
 
 
 def _fmt_c(c: list[float] | tuple[float, ...]) -> str:

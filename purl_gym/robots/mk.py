@@ -52,6 +52,7 @@ __all__ = [
     "maximise_mobility",
     "mk_measures",
     "mk_steps",
+    "symmetry_images",
 ]
 
 MK_OUTPUTS = ("compliance", "admittance")
@@ -375,6 +376,12 @@ PAPER_TABLES: tuple[PaperOptimum, ...] = (
 """The optima of the paper's Tables 1-4 as printed (mobility ``m = sqrt(det D)``)."""
 
 
+MIN_IMPROVEMENT = 1e-7
+"""Smallest gain of ``log det D`` the pattern search accepts as a move (a relative change of
+5e-8 in the mobility, below the integration error of about 1e-6): smaller gains count as
+failures, so the search ends."""
+
+
 def mk_steps(horizon: float) -> int:
     """Runge-Kutta (DOP853) steps used for the MK robot: ``h = 0.05`` s up to T = 7, then
     ``h = 0.0125`` s, where the robot has sped up (halving either changes the Tables' values
@@ -412,6 +419,18 @@ def mk_measures(
     control = BandLimitedControl.from_vector(coefficients, 2, horizon, omega)
     return endogenous_measures(MKRobot(kind, params), control,
                                steps=mk_steps(horizon) if steps is None else steps)
+
+
+def symmetry_images(coefficients: np.ndarray, harmonics: int) -> np.ndarray:
+    """``c``, ``-c`` and both with the wheels swapped: configurations of equal mobility.
+
+    Reversing the torques mirrors the motion (``alpha -> -alpha``) and swapping the wheels
+    mirrors it about the heading; both leave ``det D`` unchanged. Shape ``(4, 2 (2k + 1))``.
+    """
+    c = np.asarray(coefficients, dtype=float)
+    width = 2 * harmonics + 1
+    swapped = np.concatenate([c[width:], c[:width]])
+    return np.stack([c, -c, swapped, -swapped])
 
 
 @dataclass(frozen=True)
@@ -452,6 +471,7 @@ def maximise_mobility(
     samples: int = 256,
     starts: int = 3,
     tolerance: float = 5e-5,
+    max_iterations: int = 200,
     seed: int = 0,
     params: MKParameters | None = None,
     omega: float | None = None,
@@ -473,8 +493,9 @@ def maximise_mobility(
         The problem: measure, ``k`` and ``T``.
     forward
         Restrict to the forward branch.
-    grid, samples, starts, tolerance, seed
-        Global stage and local search settings.
+    grid, samples, starts, tolerance, max_iterations, seed
+        Global stage and local search settings; the starts are distinct modulo the symmetries
+        of :func:`symmetry_images`.
     params, omega
         Model constants and fundamental frequency, as in :func:`mk_measures`.
     batch
@@ -484,8 +505,9 @@ def maximise_mobility(
     """
     if harmonics not in (0, 1):
         raise ValueError(f"the paper's tables use k = 0 or 1 harmonics, got {harmonics}")
-    if grid < 2 or starts < 1 or samples < 0 or not tolerance > 0:
-        raise ValueError("need grid >= 2, starts >= 1, samples >= 0 and tolerance > 0")
+    if grid < 2 or starts < 1 or samples < 0 or not tolerance > 0 or max_iterations < 1:
+        raise ValueError("need grid >= 2, starts >= 1, samples >= 0, tolerance > 0 and "
+                         "max_iterations >= 1")
     low, high = paper_box(2, harmonics)
     width = 2 * harmonics + 1
     if forward:
@@ -515,8 +537,10 @@ def maximise_mobility(
     scores = objective(candidates)
     order = np.argsort(-scores)
     chosen: list[int] = []
-    for i in order:  # distinct starts: not neighbours on the lattice / not duplicates
-        if all(np.max(np.abs(candidates[i] - candidates[j]) / (high - low)) > 0.1 for j in chosen):
+    for i in order:  # distinct starts: not neighbours, nor images under the symmetries
+        images = symmetry_images(candidates[i], harmonics)
+        if all(np.min(np.max(np.abs(images - candidates[j]) / (high - low), axis=1)) > 0.1
+               for j in chosen):
             chosen.append(int(i))
         if len(chosen) == starts:
             break
@@ -528,7 +552,9 @@ def maximise_mobility(
     else:
         directions = np.concatenate([np.eye(low.size), -np.eye(low.size)])
     scales = np.array([1.0, 0.5])
-    while np.max(step) > tolerance:
+    for _ in range(max_iterations):
+        if np.max(step) <= tolerance:
+            break
         # Every start tries every direction at the step and at half of it in one batch (small
         # batches cost little more than one configuration): move to the best improvement,
         # doubling the step if the full step found it, halving it if the half step did, and
@@ -537,11 +563,11 @@ def maximise_mobility(
         trial = np.clip(trial, low, high).reshape(len(x), -1, low.size)
         ft = objective(trial.reshape(-1, low.size)).reshape(len(x), -1)
         best = np.argmax(ft, axis=1)
-        improved = ft[np.arange(len(x)), best] > fx + 1e-12
+        improved = ft[np.arange(len(x)), best] > fx + MIN_IMPROVEMENT
         x[improved] = trial[improved, best[improved]]
         fx[improved] = ft[improved, best[improved]]
         at_half = best >= len(directions)
-        step[improved & ~at_half] = np.minimum(2 * step[improved & ~at_half], initial)
+        step[improved & ~at_half] = np.minimum(2 * step[improved & ~at_half], (high - low) / 2)
         step[improved & at_half] /= 2
         step[~improved] /= 4
     top = int(np.argmax(fx))
