@@ -19,23 +19,10 @@ import gymnasium as gym
 import numpy as np
 
 import purl_gym  # noqa: F401  (registers the ids)
+from agents.posture_controller import FAST_GAINS, posture_controller
 from purl_gym import kinematics
 from purl_gym.envs import split_observation
 from purl_gym.tasks.base import CUBE_SIZE
-
-
-def lyapunov_twist(pose, goal, gains=(3.0, 6.0, 1.0)) -> tuple[float, float]:
-    """Aicardi et al.'s posture law (spec eqs. 35): ``(nu, omega)`` toward ``goal = (x, y, theta)``."""
-    gamma, k, h = gains
-    x, y, phi = pose
-    xg, yg, thg = goal
-    c, s = math.cos(thg), math.sin(thg)
-    dx, dy = c * (x - xg) + s * (y - yg), -s * (x - xg) + c * (y - yg)
-    e = math.hypot(dx, dy)
-    theta = math.atan2(-dy, -dx)
-    alpha = (theta - (phi - thg) + math.pi) % (2 * math.pi) - math.pi
-    sinc = math.sin(alpha) / alpha if abs(alpha) > 1e-9 else 1.0
-    return gamma * e * math.cos(alpha), k * alpha + gamma * math.cos(alpha) * sinc * (alpha + h * theta)
 
 
 def plan_placement(env, target: np.ndarray, side_distance: float = 0.40):
@@ -88,7 +75,7 @@ def carry_policy(env, obs):
         if phase == "approach" and e < 0.05:
             phase = "drive"
         if e > 0.005:
-            nu, omega = lyapunov_twist(pose, target)
+            nu, omega = posture_controller(pose, target, FAST_GAINS, params=None)
         else:  # alpha is undefined at e = 0: turn on the spot only
             nu, omega = 0.0, 3.0 * heading_error
         lift_rate = float(np.clip(2.0 * (lift_goal - f["lift_height"][0]),

@@ -10,6 +10,7 @@ import pybullet as pb
 import pytest
 
 import purl_gym  # noqa: F401
+from agents.posture_controller import FAST_GAINS, posture_controller
 from purl_gym import kinematics
 from purl_gym.control import IncrementalPID
 from purl_gym.envs import PurlEnv, split_observation
@@ -264,20 +265,6 @@ def test_wheel_pid_is_the_papers_incremental_pid(monkeypatch):
 
 
 # ---------------------------------------------------------------------- episode semantics
-def lyapunov_twist(pose, goal, gains=(3.0, 6.0, 1.0)):
-    """Aicardi et al.'s posture law in the goal frame (spec section 6)."""
-    gamma, k, h = gains
-    x, y, phi = pose
-    xg, yg, thg = goal
-    c, s = math.cos(thg), math.sin(thg)
-    dx, dy = c * (x - xg) + s * (y - yg), -s * (x - xg) + c * (y - yg)
-    e = math.hypot(dx, dy)
-    theta = math.atan2(-dy, -dx)
-    alpha = (theta - (phi - thg) + math.pi) % (2 * math.pi) - math.pi
-    sinc = math.sin(alpha) / alpha if abs(alpha) > 1e-9 else 1.0
-    return gamma * e * math.cos(alpha), k * alpha + gamma * math.cos(alpha) * sinc * (alpha + h * theta)
-
-
 def info_distance(obs):
     return float(np.linalg.norm(obs["achieved_goal"][:2] - obs["desired_goal"][:2]))
 
@@ -294,7 +281,7 @@ def test_navigate_success_does_not_terminate_and_time_limit_truncates(base_model
         f = split_observation(obs, "navigate")
         c, s = f["heading_cos_sin"]
         pose = (*f["platform_position"].tolist(), math.atan2(s, c))
-        nu, omega = lyapunov_twist(pose, goal)
+        nu, omega = posture_controller(pose, goal, FAST_GAINS, params=None)
         if info_distance(obs) < 0.01:  # alpha and theta are undefined at e = 0 (spec 6)
             nu, omega = 0.0, 3.0 * ((goal[2] - pose[2] + math.pi) % (2 * math.pi) - math.pi)
         obs, reward, terminated, truncated, info = env.step(u.action_from_command(nu, omega))
