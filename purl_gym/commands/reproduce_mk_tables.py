@@ -32,7 +32,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--starts", type=int, default=3,
                         help="local searches from the best distinct candidates (default 3)")
     parser.add_argument("--tolerance", type=float, default=5e-5,
-                        help="final compass-search step (default 5e-5)")
+                        help="final pattern-search step (default 5e-5)")
+    parser.add_argument("--max-iterations", type=int, default=60,
+                        help="pattern-search iterations at most (default 60)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the random draws")
     parser.add_argument("--no-forward", action="store_true",
                         help="skip the forward-branch optimum for T >= 12")
@@ -67,6 +69,12 @@ def closest_image(c: list[float], reference: tuple[float, ...], harmonics: int) 
     return images[best].tolist()
 
 
+def _flags(result: dict) -> str:
+    flags = [] if result.get("reliable", True) else ["unreliable"]
+    flags += [] if result.get("converged", True) else ["search not converged"]
+    return "".join(f"  {f}" for f in flags)
+
+
 def _fmt_c(c: list[float] | tuple[float, ...]) -> str:
     return "(" + ", ".join(f"{v:+.4f}" for v in c) + ")"
 
@@ -87,7 +95,8 @@ def run(args: argparse.Namespace) -> dict:
     params = MKParameters(k1=args.friction, k2=args.friction,
                           pitch_inertia_factor=args.pitch_inertia_factor)
     settings = dict(grid=args.grid, samples=args.samples, starts=args.starts,
-                    tolerance=args.tolerance, seed=args.seed, params=params, omega=args.omega)
+                    tolerance=args.tolerance, max_iterations=args.max_iterations,
+                    seed=args.seed, params=params, omega=args.omega)
     out = []
     with tqdm(desc="mk-tables", unit="config") as bar:
         for row in rows:
@@ -104,7 +113,7 @@ def run(args: argparse.Namespace) -> dict:
                 ours = {"c": closest_image(best.coefficients.tolist(), row.coefficients,
                                            row.harmonics),
                         "value": best.value, "reliable": best.reliable,
-                        "step_error": best.step_error}
+                        "step_error": best.step_error, "converged": best.converged}
             entry = {
                 "table": row.table,
                 "T": row.horizon,
@@ -118,7 +127,8 @@ def run(args: argparse.Namespace) -> dict:
                 fwd = maximise_mobility(row.kind, row.harmonics, row.horizon, forward=True,
                                         progress=bar.update, **settings)
                 entry["forward"] = {"c": fwd.coefficients.tolist(), "value": fwd.value,
-                                    "reliable": fwd.reliable, "step_error": fwd.step_error}
+                                    "reliable": fwd.reliable, "step_error": fwd.step_error,
+                                    "converged": fwd.converged}
             out.append(entry)
     header = (f"{'table':>5} {'T':>4}  {'paper c':<52} {'paper m':>10}  {'our c':<52} "
               f"{'our m':>10} {'ours/paper':>10} {'ours @ paper c':>14}")
@@ -129,12 +139,12 @@ def run(args: argparse.Namespace) -> dict:
         print(f"{e['table']:>5} {e['T']:>4g}  {_fmt_c(e['paper']['c']):<52} "
               f"{e['paper']['value']:>10.4g}  {_fmt_c(e['ours']['c']):<52} "
               f"{e['ours']['value']:>10.4g} {e['ours']['value'] / e['paper']['value']:>10.3g} "
-              f"{e['ours_at_paper_c']:>14.4g}" + ("" if e["ours"]["reliable"] else "  unreliable"))
+              f"{e['ours_at_paper_c']:>14.4g}" + _flags(e["ours"]))
         if "forward" in e:
             f = e["forward"]
             print(f"{'':>5} {'':>4}  {'forward branch (c10, c20 >= 0):':<52} {'':>10}  "
                   f"{_fmt_c(f['c']):<52} {f['value']:>10.4g} "
-                  f"{f['value'] / e['paper']['value']:>10.3g}")
+                  f"{f['value'] / e['paper']['value']:>10.3g}" + _flags(f))
     return {"rows": out, "mode": "evaluate" if args.evaluate_only else "optimise",
             "reading": {"friction": args.friction, "pitch_inertia_factor": args.pitch_inertia_factor,
                         "omega": args.omega}}

@@ -451,6 +451,8 @@ class MotionPattern:
         Relative change of ``value`` when the integration step is halved.
     evaluations
         Number of configurations evaluated.
+    converged
+        Whether the pattern search reached ``tolerance`` within ``max_iterations``.
     """
 
     coefficients: np.ndarray
@@ -459,6 +461,7 @@ class MotionPattern:
     reliable: bool
     step_error: float
     evaluations: int
+    converged: bool
 
 
 def maximise_mobility(
@@ -471,7 +474,7 @@ def maximise_mobility(
     samples: int = 256,
     starts: int = 3,
     tolerance: float = 5e-5,
-    max_iterations: int = 200,
+    max_iterations: int = 60,
     seed: int = 0,
     params: MKParameters | None = None,
     omega: float | None = None,
@@ -571,9 +574,11 @@ def maximise_mobility(
         step[improved & at_half] /= 2
         step[~improved] /= 4
     top = int(np.argmax(fx))
+    converged = bool(np.max(step) <= tolerance)
     c = x[top]
     final = mk_measures(c, kind, horizon, params=params, omega=omega, steps=steps)
     halved = mk_measures(c, kind, horizon, params=params, omega=omega, steps=2 * steps)
     value, fine = float(final.mobility), float(halved.mobility)
     return MotionPattern(c, value, float(final.log_det), bool(final.reliable),
-                         abs(fine - value) / max(abs(fine), np.finfo(float).tiny), count + 2)
+                         abs(fine - value) / max(abs(fine), np.finfo(float).tiny), count + 2,
+                         converged)
