@@ -185,7 +185,9 @@ def test_maximise_mobility_finds_the_corner_at_t3():
     best = maximise_mobility("compliance", 0, 3.0, grid=5, starts=2)
     np.testing.assert_allclose(np.abs(best.coefficients), [0.5, 0.5])
     assert best.value == pytest.approx(0.5764, rel=1e-3)
-    assert best.reliable and best.step_error < 1e-5 and best.evaluations > 25
+    assert best.reliable and best.converged and best.step_error < 1e-5 and best.evaluations > 25
+    capped = maximise_mobility("compliance", 0, 3.0, grid=3, starts=1, max_iterations=1)
+    assert not capped.converged and capped.evaluations == 9 + 16 + 2
     forward = maximise_mobility("compliance", 0, 3.0, grid=3, starts=1, forward=True)
     assert np.all(forward.coefficients >= 0)
     with pytest.raises(ValueError, match="harmonics"):
