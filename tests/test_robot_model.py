@@ -57,6 +57,17 @@ def test_assets_resolve_through_the_installed_package():
             assert path.parent == package_dir and path.is_file()
 
 
+def test_source_tree_finds_the_assets_too():
+    """A Python started in the checkout imports the source tree, which has no
+    ``purl_gym.assets`` package: the URDFs are then found in ``envs_assets/`` beside it."""
+    code = ("import purl_gym, purl_gym.robots.urdf as u; "
+            "print(purl_gym.__file__); print(u.urdf_path('purl2'))")
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out[-2] == str(REPO / "purl_gym" / "__init__.py")
+    assert out[-1] == str(REPO / "envs_assets" / "purl2.urdf")
+
+
 def test_built_wheel_ships_the_assets(tmp_path):
     """``pip install .`` installs what the wheel holds: build one (installing nothing)."""
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation",

@@ -30,7 +30,7 @@ import numpy as np
 
 from purl_gym.parameters import PARAMETER_SETS, RobotParameters, get_parameters
 
-__all__ = ["BASE_VARIANTS", "ROBOT_LINKS", "build_urdf", "urdf_path", "write_urdfs"]
+__all__ = ["BASE_VARIANTS", "ROBOT_LINKS", "assets_dir", "build_urdf", "urdf_path", "write_urdfs"]
 
 BASE_VARIANTS = ("floating", "planar")
 ROBOT_LINKS = ("chassis", "lift_link", "link1", "link2", "link3", "link4", "link5", "tool")
@@ -290,10 +290,26 @@ def _file_name(name: str, base: str) -> str:
     return f"{name}.urdf" if base == "floating" else f"{name}_{base}.urdf"
 
 
-def urdf_path(params: RobotParameters | str = "purl2", base: str = "floating") -> Path:
-    """Path of the shipped URDF for a named parameter set and base variant.
+def assets_dir() -> Path:
+    """Directory of the shipped URDFs.
 
-    Resolved through the installed package (``purl_gym.assets``, built from ``envs_assets/``).
+    Installed, it is the ``purl_gym.assets`` package (``envs_assets/`` of the source tree,
+    shipped as package data). When the source tree itself is imported (a Python started in
+    the checkout's root puts it ahead of the installed package), ``envs_assets/`` beside it.
+    """
+    try:
+        return Path(str(resources.files("purl_gym.assets")))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parents[2] / "envs_assets"
+
+
+def urdf_path(params: RobotParameters | str = "purl2", base: str = "floating") -> Path:
+    """Path of the shipped URDF for a named parameter set and base variant (see :func:`assets_dir`).
+
+    Raises
+    ------
+    ValueError
+        On an unknown base variant, or a modified parameter set (which has no shipped file).
     """
     p = get_parameters(params)
     if base not in BASE_VARIANTS:
@@ -301,7 +317,7 @@ def urdf_path(params: RobotParameters | str = "purl2", base: str = "floating") -
     if p.name not in PARAMETER_SETS or PARAMETER_SETS[p.name] != p:
         raise ValueError(f"no shipped URDF for a modified parameter set {p.name!r}; "
                          "write one with build_urdf()")
-    return Path(str(resources.files("purl_gym.assets").joinpath(_file_name(p.name, base))))
+    return assets_dir() / _file_name(p.name, base)
 
 
 def write_urdfs(directory: Path | str) -> list[Path]:
