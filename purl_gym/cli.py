@@ -46,7 +46,6 @@ COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
     ("reproduce", "mk-tables"): ("purl_gym.commands.reproduce_mk_tables",
                                  "the MK robot's Tables 1-4, ours beside the paper's"),
     ("plan",): ("agents.commands.plan", "one optimal-configuration planner solve"),
-    ("demo",): ("agents.commands.demo", "the paper's experiment in PurlCarry-v0 with the planner"),
     ("evaluate",): ("agents.commands.evaluate", "success rate and episode metrics of a policy"),
     ("train",): ("agents.commands.train", "train a stable-baselines3 agent"),
     ("benchmark",): ("agents.commands.benchmark",

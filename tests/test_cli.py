@@ -1,0 +1,44 @@
+"""The command line: every command explains itself, and --json ends with one JSON object."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from purl_gym.cli import COMMANDS, main
+
+
+@pytest.mark.parametrize("words", list(COMMANDS), ids=" ".join)
+def test_every_command_has_help(words, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main([*words, "--help"])
+    assert exit_info.value.code == 0
+    out = capsys.readouterr().out
+    assert "--json" in out and len(out.splitlines()) > 3
+
+
+def test_top_level_help_lists_every_command(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    for words in COMMANDS:
+        assert words[0] in out
+
+
+@pytest.mark.parametrize("command", [["list"], ["info", "--geometry", "paper-sim"]])
+def test_json_is_the_last_line(command, capsys):
+    assert main([*command, "--json"]) == 0
+    result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert result
+
+
+def test_info_reports_versions_and_the_parameters(capsys):
+    main(["info", "--json"])
+    result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert result["versions"]["pybullet"] and result["parameters"]["a2"] == 0.22
+
+
+def test_no_command_prints_help_and_fails(capsys):
+    assert main([]) == 2
+    assert "COMMAND" in capsys.readouterr().out
