@@ -13,6 +13,11 @@ Spec ``purl2-paper.md`` section 6, "Use in the scheme":
    hand-over values to the plan by the progress ``s = 1 - sqrt(V / V_0)`` of the controller's
    Lyapunov function (monotone, since ``V`` never increases).
 
+On a measured robot (a policy in the environments) phase 2 ends on arrival within a position
+and heading tolerance instead (:class:`~agents.posture_controller.PostureRegulator`), and a
+task may plan its own way at the hand-over (the ``planner`` argument), e.g. with a reference
+posture that keeps the platform clear of a table.
+
 :class:`TwoPhaseScheme` is the controller (one :meth:`~TwoPhaseScheme.step` per control
 period, from the measured state to commands); :func:`run_scheme` closes the loop on the
 kinematic model (exact unicycle integration, rate-limited lift and arm).
@@ -21,7 +26,7 @@ kinematic model (exact unicycle integration, rate-limited lift and arm).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,19 +34,22 @@ import numpy as np
 from agents.planner import PlanProblem, PlanResult, WeightsLike, solve
 from agents.posture_controller import (
     RECOMMENDED_GAINS,
+    PostureCommand,
     PostureGains,
+    PostureRegulator,
     closed_loop_step,
-    lyapunov,
-    posture_control,
     posture_errors,
-    saturate_twist,
 )
 from purl_gym.kinematics import as_array, ee_position
 from purl_gym.parameters import RobotParameters, get_parameters
 
-__all__ = ["PHASES", "SchemeCommand", "SchemeConfig", "SchemeRun", "TwoPhaseScheme", "run_scheme"]
+__all__ = ["PHASES", "Planner", "SchemeCommand", "SchemeConfig", "SchemeRun", "TwoPhaseScheme",
+           "run_scheme"]
 
 PHASES = ("approach", "converge", "done", "failed")
+
+Planner = Callable[[np.ndarray, np.ndarray], PlanResult]
+"""A hand-over planner: ``(platform_pose, arm) -> PlanResult``."""
 
 
 @dataclass(frozen=True)
@@ -54,27 +62,57 @@ class SchemeConfig:
         Posture-controller gains (35), both phases.
     handover_fraction
         Phase 1 ends when ``e < handover_fraction * arm_reach`` (spec: 0.8).
-    weights, reference_arm, planned_joints, lift_limits, solver
+    handover_distance
+        Phase 1 ends when ``e`` falls below this distance (m) instead; ``inf`` plans at once.
+    handover_speed
+        With a value (m/s), the plan waits inside the hand-over distance, with a zero twist,
+        until the measured forward speed passed to :meth:`TwoPhaseScheme.step` falls below it:
+        a real platform coasts, and a plan from a moving state starts from the wrong place.
+    approach_deceleration
+        With a value (m/s^2), phase 1 caps the forward speed at
+        ``sqrt(2 a (e - handover distance)) + handover_speed / 2`` (scaling ``(nu, omega)``
+        together), so the platform arrives at the hand-over nearly at rest.
+    weights, reference_arm, arm_weights, planned_joints, lift_limits, solver
         Passed to the planner (:class:`~agents.planner.PlanProblem`, :func:`~agents.planner.solve`).
     saturate
         Scale the twist to the wheel-rate limit (:func:`~agents.posture_controller.saturate_twist`).
     v_tol
         Phase 2 ends when the controller's ``V`` falls below ``v_tol``.
+    position_tolerance, heading_tolerance, turn_radius
+        The terminal region of phase 2 (:class:`~agents.posture_controller.PostureRegulator`):
+        with a positive ``position_tolerance`` phase 2 also ends on arrival, and phase ``done``
+        returns to ``converge`` when the platform drifts out of twice the tolerances.
+    bidirectional
+        Phase 2 backs up to a goal that lies behind (``PostureRegulator(bidirectional=True)``).
     """
 
     gains: PostureGains = RECOMMENDED_GAINS
     handover_fraction: float = 0.8
+    handover_distance: float | None = None
+    handover_speed: float | None = None
+    approach_deceleration: float | None = None
     weights: WeightsLike = "mobility"
     reference_arm: tuple[float, ...] | None = None
+    arm_weights: float | tuple[float, ...] | None = None
     planned_joints: int = 5
     lift_limits: bool = True
     solver: str = "fast"
     saturate: bool = True
     v_tol: float = 1e-12
+    position_tolerance: float = 0.0
+    heading_tolerance: float = 0.0
+    turn_radius: float = 0.0
+    bidirectional: bool = False
 
     def __post_init__(self) -> None:
         if not 0 < self.handover_fraction:
             raise ValueError(f"handover_fraction must be positive, got {self.handover_fraction}")
+        if self.handover_distance is not None and not self.handover_distance > 0:
+            raise ValueError(f"handover_distance must be positive, got {self.handover_distance}")
+        for name in ("handover_speed", "approach_deceleration"):
+            value = getattr(self, name)
+            if value is not None and not value > 0:
+                raise ValueError(f"{name} must be positive, got {value}")
         if not self.v_tol > 0:
             raise ValueError(f"v_tol must be positive, got {self.v_tol}")
 
@@ -119,6 +157,10 @@ class TwoPhaseScheme:
         Robot parameter set.
     config
         Settings; see :class:`SchemeConfig`.
+    planner
+        Plans the final configuration from the hand-over state, ``(platform_pose, arm) ->
+        PlanResult``; default: :class:`~agents.planner.PlanProblem` with the config's options,
+        solved by :func:`~agents.planner.solve`.
 
     Examples
     --------
@@ -132,13 +174,20 @@ class TwoPhaseScheme:
     """
 
     def __init__(self, goal: Sequence[float] | np.ndarray, params: RobotParameters | str = "purl2",
-                 config: SchemeConfig | None = None) -> None:
+                 config: SchemeConfig | None = None, planner: Planner | None = None) -> None:
         self.goal = as_array(goal, 3, "goal").copy()
         if self.goal.shape != (3,):
             raise ValueError(f"goal must have shape (3,), got {self.goal.shape}")
         self.params = get_parameters(params)
-        self.config = config or SchemeConfig()
-        self.handover_distance = self.config.handover_fraction * self.params.arm_reach
+        self.config = cfg = config or SchemeConfig()
+        self.handover_distance = (cfg.handover_fraction * self.params.arm_reach
+                                  if cfg.handover_distance is None else cfg.handover_distance)
+        self._planner = planner or self._default_planner
+        limits = self.params if cfg.saturate else None
+        self._approach = PostureRegulator(cfg.gains, limits)
+        self._regulator = PostureRegulator(cfg.gains, limits, cfg.position_tolerance,
+                                           cfg.heading_tolerance, cfg.turn_radius,
+                                           cfg.bidirectional)
         self.phase = "approach"
         self.plan_result: PlanResult | None = None
         self.failure = ""
@@ -156,13 +205,17 @@ class TwoPhaseScheme:
         bearing = math.atan2(self.goal[1] - pose[1], self.goal[0] - pose[0])
         self.approach_goal = np.array([self.goal[0], self.goal[1], bearing])
         self.handover: dict[str, np.ndarray] | None = None
+        self._regulator.reset()
 
-    def _plan(self, pose: np.ndarray, arm: np.ndarray) -> None:
+    def _default_planner(self, pose: np.ndarray, arm: np.ndarray) -> PlanResult:
         cfg = self.config
         problem = PlanProblem(pose, arm, self.goal, self.params, planned_joints=cfg.planned_joints,
                               weights=cfg.weights, reference_arm=cfg.reference_arm,
-                              lift_limits=cfg.lift_limits)
-        self.plan_result = result = solve(problem, cfg.solver)
+                              arm_weights=cfg.arm_weights, lift_limits=cfg.lift_limits)
+        return solve(problem, cfg.solver)
+
+    def _plan(self, pose: np.ndarray, arm: np.ndarray) -> None:
+        self.plan_result = result = self._planner(pose, arm)
         self.handover = {"platform": pose.copy(), "arm": arm.copy()}
         if not result.converged:
             self.phase, self.failure = "failed", f"planner did not converge: {result.reason}"
@@ -177,45 +230,59 @@ class TwoPhaseScheme:
         return self.approach_goal if self.phase == "approach" else self.final_goal
 
     def step(self, platform_pose: Sequence[float] | np.ndarray,
-             arm: Sequence[float] | np.ndarray) -> SchemeCommand:
-        """Commands for the measured state; advances the phase when its end condition holds."""
+             arm: Sequence[float] | np.ndarray,
+             platform_speed: float | None = None) -> SchemeCommand:
+        """Commands for the measured state; advances the phase when its end condition holds.
+
+        ``platform_speed`` is the measured forward speed (m/s), needed when the config sets a
+        ``handover_speed``.
+        """
         if self.approach_goal is None:
             raise RuntimeError("call reset() with the start state before step()")
         pose, arm = _state(platform_pose, arm)
         cfg = self.config
         if self.phase == "approach":
-            e, alpha, theta = (float(v) for v in posture_errors(pose, self.approach_goal))
-            if e < self.handover_distance:
-                self._plan(pose, arm)
-            else:
-                return self._command(e, alpha, theta, self._start_lift, self._start_arm)
-        if self.phase in ("failed", "done"):
+            limit = None
+            if cfg.approach_deceleration is not None:
+                e = float(posture_errors(pose, self.approach_goal)[0])
+                limit = (math.sqrt(2 * cfg.approach_deceleration
+                                   * max(e - self.handover_distance, 0.0))
+                         + 0.5 * (cfg.handover_speed or 0.0))
+            cmd = self._approach(pose, self.approach_goal, limit)
+            if cmd.e >= self.handover_distance:
+                return self._command(cmd, self._start_lift, self._start_arm)
+            if cfg.handover_speed is not None:
+                if platform_speed is None:
+                    raise ValueError("this scheme's config sets handover_speed: pass the measured "
+                                     "platform_speed to step()")
+                if abs(platform_speed) >= cfg.handover_speed:  # brake before planning
+                    stop = PostureCommand(0.0, 0.0, cmd.e, cmd.alpha, cmd.theta, cmd.V,
+                                          cmd.heading_error, "arrived")
+                    return self._command(stop, self._start_lift, self._start_arm)
+            self._plan(pose, arm)
+        tolerant = cfg.position_tolerance > 0
+        if self.phase == "failed" or (self.phase == "done" and not tolerant):
             lift, ref_arm = ((self.plan_result.platform[2], self.plan_result.arm)
                              if self.phase == "done" else (pose[2], arm))
             return SchemeCommand(self.phase, 0.0, 0.0, float(lift), np.array(ref_arm),
                                  math.nan, math.nan, math.nan, math.nan)
-        e, alpha, theta = (float(v) for v in posture_errors(pose, self.final_goal))
-        v = float(lyapunov(e, alpha, theta, cfg.gains))
+        cmd = self._regulator(pose, self.final_goal)
         if self._v0 is None:
-            self._v0 = max(v, cfg.v_tol)
+            self._v0 = max(cmd.V, cfg.v_tol)
         plan = self.plan_result
-        if v < cfg.v_tol:
+        if cmd.V < cfg.v_tol or cmd.arrived:
             self.phase = "done"
             return SchemeCommand("done", 0.0, 0.0, float(plan.platform[2]), plan.arm.copy(),
-                                 e, alpha, theta, v)
-        s = min(max(1.0 - math.sqrt(v / self._v0), 0.0), 1.0)  # progress of phase 2
+                                 cmd.e, cmd.alpha, cmd.theta, cmd.V)
+        self.phase = "converge"
+        s = min(max(1.0 - math.sqrt(cmd.V / self._v0), 0.0), 1.0)  # progress of phase 2
         lift = (1 - s) * self.handover["platform"][2] + s * plan.platform[2]
         ref_arm = (1 - s) * self.handover["arm"] + s * plan.arm
-        return self._command(e, alpha, theta, lift, ref_arm)
+        return self._command(cmd, lift, ref_arm)
 
-    def _command(self, e: float, alpha: float, theta: float, lift: float,
-                 arm: np.ndarray) -> SchemeCommand:
-        gains = self.config.gains
-        nu, omega = posture_control(e, alpha, theta, gains)
-        if self.config.saturate:
-            nu, omega, _ = saturate_twist(nu, omega, self.params)
-        return SchemeCommand(self.phase, float(nu), float(omega), float(lift), np.array(arm),
-                             e, alpha, theta, float(lyapunov(e, alpha, theta, gains)))
+    def _command(self, cmd: PostureCommand, lift: float, arm: np.ndarray) -> SchemeCommand:
+        return SchemeCommand(self.phase, cmd.nu, cmd.omega, float(lift), np.array(arm),
+                             cmd.e, cmd.alpha, cmd.theta, cmd.V)
 
 
 def _state(platform_pose: object, arm: object) -> tuple[np.ndarray, np.ndarray]:

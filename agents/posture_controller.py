@@ -17,6 +17,10 @@ the law (35)
 
 gives ``Vdot = -lambda gamma cos(alpha)^2 e^2 - k alpha^2 <= 0`` (36). Wheel saturation is
 handled by scaling ``(nu, omega)`` together, which scales ``Vdot`` by the same positive factor.
+
+:class:`PostureRegulator` is the law as a sampled controller on measured poses: it adds the
+terminal region a real platform needs, because ``alpha`` and ``theta`` are undefined at
+``e = 0`` and measurement noise of a millimetre makes them jump once ``e`` is that small.
 """
 
 from __future__ import annotations
@@ -30,9 +34,12 @@ from purl_gym.kinematics import as_array, twist_to_wheel_rates
 from purl_gym.parameters import RobotParameters, get_parameters
 
 __all__ = [
+    "BRISK_GAINS",
     "FAST_GAINS",
     "RECOMMENDED_GAINS",
+    "PostureCommand",
     "PostureGains",
+    "PostureRegulator",
     "PostureRun",
     "closed_loop_step",
     "integrate_unicycle",
@@ -69,6 +76,11 @@ RECOMMENDED_GAINS = PostureGains(1.0, 3.0, 2.0)
 """``(gamma, k, h) = (1, 3, 2)``: poles -1 and -2 (spec section 6)."""
 FAST_GAINS = PostureGains(3.0, 6.0, 1.0)
 """``(gamma, k, h) = (3, 6, 1)``: critically damped at -3."""
+BRISK_GAINS = PostureGains(3.0, 9.0, 2.0)
+"""``(gamma, k, h) = (3, 9, 2)``: the recommended gains three times as fast (poles -3 and -6,
+``e`` at rate 3). Unlike :data:`FAST_GAINS`, whose double pole equals the rate of ``e``, the
+heading errors still settle no slower than ``e``, so the pose does not arrive before the
+heading."""
 
 
 def _wrap(angle: np.ndarray | float) -> np.ndarray | float:
@@ -187,6 +199,146 @@ def posture_controller(
         return nu, omega
     nu, omega, _ = saturate_twist(nu, omega, params)
     return nu, omega
+
+
+@dataclass(frozen=True)
+class PostureCommand:
+    """One output of :class:`PostureRegulator`.
+
+    Attributes
+    ----------
+    nu, omega
+        Platform twist (m/s, rad/s), within the wheel-rate limit.
+    e, alpha, theta, V
+        Polar errors and Lyapunov function (32) of the pose.
+    heading_error
+        ``wrap(theta_g - phi)`` (rad).
+    mode
+        ``"law"`` (eq. 35), ``"turn"`` (turning on the spot in the terminal region) or
+        ``"arrived"`` (zero twist).
+    """
+
+    nu: float
+    omega: float
+    e: float
+    alpha: float
+    theta: float
+    V: float
+    heading_error: float
+    mode: str
+
+    @property
+    def arrived(self) -> bool:
+        """Whether the regulator holds the platform at the goal."""
+        return self.mode == "arrived"
+
+
+class PostureRegulator:
+    """The law (35) as a sampled controller on measured poses, with a terminal region.
+
+    * Outside the terminal region: (35) on the errors of :func:`posture_errors`, scaled to the
+      wheel-rate limit (:func:`saturate_twist`), so ``V`` decreases as in (36).
+    * Arrived: once ``e < position_tolerance`` and ``|heading error| < heading_tolerance`` the
+      twist is zero; the regulator leaves that state (hysteresis) only when an error exceeds
+      twice its tolerance, e.g. after a wheel slipped.
+    * ``e < turn_radius`` with the heading still off: ``alpha`` and ``theta`` carry no
+      information any more (they are angles of a vector shorter than the measurement noise),
+      so the platform turns on the spot, ``omega = k * heading_error``. It keeps turning until
+      ``e`` exceeds twice the radius (hysteresis: slip while turning must not hand it back to
+      the law at the region's edge), and arrives there once the heading is within its
+      tolerance and ``e < 2 * position_tolerance``.
+
+    Parameters
+    ----------
+    gains
+        Gains of (35).
+    params
+        Parameter set whose wheel-rate limit bounds the twist, or ``None`` (no limit).
+    position_tolerance, heading_tolerance
+        Arrival tolerances (m, rad); ``0`` disables arrival (the plain law).
+    turn_radius
+        Radius of the turn-on-the-spot region (m), at most ``position_tolerance``.
+    bidirectional
+        Drive backwards while the goal lies behind: the law in the reverse frame (see
+        :meth:`__call__`) takes over when ``cos(alpha) < -1/2`` in the current direction, so a
+        platform that overshot its goal backs up instead of turning round (the law itself
+        makes ``alpha -> 0``, i.e. faces the goal).
+
+    Raises
+    ------
+    ValueError
+        On negative tolerances or a ``turn_radius`` outside ``[0, position_tolerance]``.
+    """
+
+    def __init__(self, gains: PostureGains = RECOMMENDED_GAINS,
+                 params: RobotParameters | str | None = "purl2", position_tolerance: float = 0.0,
+                 heading_tolerance: float = 0.0, turn_radius: float = 0.0,
+                 bidirectional: bool = False) -> None:
+        values = (position_tolerance, heading_tolerance, turn_radius)
+        if not all(math.isfinite(v) and v >= 0 for v in values):
+            raise ValueError(f"tolerances and turn_radius must be finite and >= 0, got {values}")
+        if turn_radius > position_tolerance:
+            raise ValueError(f"turn_radius {turn_radius} must not exceed position_tolerance "
+                             f"{position_tolerance}")
+        self.gains = gains
+        self.params = None if params is None else get_parameters(params)
+        self.position_tolerance, self.heading_tolerance = position_tolerance, heading_tolerance
+        self.turn_radius = turn_radius
+        self.bidirectional = bidirectional
+        self.arrived = self.turning = self.backwards = False
+
+    def reset(self) -> None:
+        """Forget the arrived and turning states and the direction (a new goal)."""
+        self.arrived = self.turning = self.backwards = False
+
+    def __call__(self, pose: np.ndarray, goal: np.ndarray,
+                 speed_limit: float | None = None, reverse: bool = False,
+                 turn_limit: float | None = None) -> PostureCommand:
+        """The command for one measured ``pose`` ``(x, y, [z,] phi)`` and goal pose.
+
+        ``speed_limit`` (m/s) and ``turn_limit`` (rad/s) scale ``(nu, omega)`` together so that
+        ``|nu|`` and ``|omega|`` stay below them, like the wheel-rate limit: the path curvature
+        is kept and ``Vdot`` stays negative.
+        ``reverse`` drives the platform backwards: the law acts on the pose and the goal with
+        both headings turned by pi (the rear becomes the front), and ``nu`` changes sign; a
+        goal straight behind is then reached on a straight line instead of by turning round.
+        """
+        pose, goal = _planar(pose, "pose").astype(float), _planar(goal, "goal").astype(float)
+        half_turn = np.array([0.0, 0.0, math.pi])  # the rear becomes the front
+        if self.bidirectional:
+            e, alpha, _ = posture_errors(pose + self.backwards * half_turn,
+                                         goal + self.backwards * half_turn)
+            if e > self.turn_radius and math.cos(float(alpha)) < -0.5:
+                self.backwards = not self.backwards
+            reverse = reverse != self.backwards
+        if reverse:
+            pose, goal = pose + half_turn, goal + half_turn
+        e, alpha, theta = (float(v) for v in posture_errors(pose, goal))
+        phi, goal_heading = float(pose[2]), float(goal[2])
+        heading_error = float(_wrap(goal_heading - phi))
+        v = float(lyapunov(e, alpha, theta, self.gains))
+        tol_e, tol_h = self.position_tolerance, self.heading_tolerance
+        self.turning = e < self.turn_radius * (2 if self.turning else 1)
+        if self.arrived:
+            self.arrived = e < 2 * tol_e and abs(heading_error) < 2 * tol_h
+        elif tol_e > 0 and e < tol_e * (2 if self.turning else 1) and abs(heading_error) < tol_h:
+            self.arrived = True
+        if self.arrived:
+            return PostureCommand(0.0, 0.0, e, alpha, theta, v, heading_error, "arrived")
+        if self.turning:
+            nu, omega, mode = 0.0, self.gains.k * heading_error, "turn"
+        else:
+            nu, omega = posture_control(e, alpha, theta, self.gains)  # (35)
+            mode = "law"
+        if self.params is not None:
+            nu, omega, _ = saturate_twist(nu, omega, self.params)
+        for value, limit in ((nu, speed_limit), (omega, turn_limit)):
+            if limit is not None and abs(value) > limit:
+                scale = max(limit, 0.0) / abs(value)
+                nu, omega = nu * scale, omega * scale
+        if reverse:
+            nu = -nu
+        return PostureCommand(float(nu), float(omega), e, alpha, theta, v, heading_error, mode)
 
 
 def integrate_unicycle(
