@@ -72,6 +72,8 @@ def closest_image(c: list[float], reference: tuple[float, ...], harmonics: int) 
 def _flags(result: dict) -> str:
     flags = [] if result.get("reliable", True) else ["unreliable"]
     flags += [] if result.get("converged", True) else ["search not converged"]
+    flags += [] if result.get("resolved", True) else [
+        f"unresolved: halving h = {result['step']:g} s changes m by {result['step_error']:.1e}"]
     return "".join(f"  {f}" for f in flags)
 
 
@@ -113,7 +115,8 @@ def run(args: argparse.Namespace) -> dict:
                 ours = {"c": closest_image(best.coefficients.tolist(), row.coefficients,
                                            row.harmonics),
                         "value": best.value, "reliable": best.reliable,
-                        "step_error": best.step_error, "converged": best.converged}
+                        "step_error": best.step_error, "converged": best.converged,
+                        "resolved": best.resolved, "step": best.step}
             entry = {
                 "table": row.table,
                 "T": row.horizon,
@@ -128,7 +131,8 @@ def run(args: argparse.Namespace) -> dict:
                                         progress=bar.update, **settings)
                 entry["forward"] = {"c": fwd.coefficients.tolist(), "value": fwd.value,
                                     "reliable": fwd.reliable, "step_error": fwd.step_error,
-                                    "converged": fwd.converged}
+                                    "converged": fwd.converged, "resolved": fwd.resolved,
+                                    "step": fwd.step}
             out.append(entry)
     header = (f"{'table':>5} {'T':>4}  {'paper c':<52} {'paper m':>10}  {'our c':<52} "
               f"{'our m':>10} {'ours/paper':>10} {'ours @ paper c':>14}")

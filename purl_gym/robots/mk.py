@@ -26,6 +26,7 @@ compliance or admittance mobility over the box of band-limited torques (Tables 1
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import math
 from collections.abc import Callable
@@ -376,6 +377,10 @@ PAPER_TABLES: tuple[PaperOptimum, ...] = (
 """The optima of the paper's Tables 1-4 as printed (mobility ``m = sqrt(det D)``)."""
 
 
+RESOLVED_STEP_ERROR = 1e-4
+"""Largest relative change of the optimum's mobility under a halved step accepted as resolved."""
+MAX_REFINEMENT = 4
+"""The optimum's step is halved at most until it is ``mk_steps`` / 4."""
 MIN_IMPROVEMENT = 1e-7
 """Smallest gain of ``log det D`` the pattern search accepts as a move (a relative change of
 5e-8 in the mobility, below the integration error of about 1e-6): smaller gains count as
@@ -383,9 +388,10 @@ failures, so the search ends."""
 
 
 def mk_steps(horizon: float) -> int:
-    """Runge-Kutta (DOP853) steps used for the MK robot: ``h = 0.05`` s up to T = 7, then
-    ``h = 0.0125`` s, where the robot has sped up (halving either changes the Tables' values
-    by less than 1e-4 relative, :func:`maximise_mobility` reports the check)."""
+    """Runge-Kutta (DOP853) steps used for the MK robot: ``h = 0.05`` s up to T = 7 (2e-6
+    relative error at T = 7), then ``h = 0.0125`` s, where the robot has sped up. Near-spin
+    motions at T >= 12 need finer steps still: :func:`maximise_mobility` halves the step until
+    its optimum is resolved."""
     step = 0.05 if horizon <= 7 else 0.0125
     return max(1, math.ceil(horizon / step - 1e-9))
 
@@ -452,7 +458,10 @@ class MotionPattern:
     evaluations
         Number of configurations evaluated.
     converged
-        Whether the pattern search reached ``tolerance`` within ``max_iterations``.
+        Whether the last pattern search reached ``tolerance`` within ``max_iterations``.
+    step
+        The integration step of the reported value (s); ``step_error`` above
+        :data:`RESOLVED_STEP_ERROR` means it is unresolved even at the finest step tried.
     """
 
     coefficients: np.ndarray
@@ -462,6 +471,51 @@ class MotionPattern:
     step_error: float
     evaluations: int
     converged: bool
+    step: float
+
+    @property
+    def resolved(self) -> bool:
+        """Whether halving the step changes the value by at most :data:`RESOLVED_STEP_ERROR`."""
+        return self.step_error <= RESOLVED_STEP_ERROR
+
+
+def _pattern_search(
+    objective: Callable[[np.ndarray], np.ndarray],
+    x: np.ndarray,
+    fx: np.ndarray,
+    low: np.ndarray,
+    high: np.ndarray,
+    initial: np.ndarray,
+    directions: np.ndarray,
+    tolerance: float,
+    max_iterations: int,
+) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Batched pattern search of ``objective`` from the starts ``x`` (values ``fx``) in a box.
+
+    Every start tries every direction at its step and at half of it in one batch (small batches
+    cost little more than one configuration) and moves to the best gain of at least
+    :data:`MIN_IMPROVEMENT`, doubling the step if the full step found it and halving it if the
+    half step did; on failure the step is quartered. Returns the points, their values and
+    whether every step fell below ``tolerance`` within ``max_iterations``.
+    """
+    x, fx = x.copy(), fx.copy()
+    step = np.tile(initial, (len(x), 1))
+    scales = np.array([1.0, 0.5])
+    for _ in range(max_iterations):
+        if np.max(step) <= tolerance:
+            break
+        trial = x[:, None, None, :] + scales[:, None, None] * step[:, None, None, :] * directions
+        trial = np.clip(trial, low, high).reshape(len(x), -1, low.size)
+        ft = objective(trial.reshape(-1, low.size)).reshape(len(x), -1)
+        best = np.argmax(ft, axis=1)
+        improved = ft[np.arange(len(x)), best] > fx + MIN_IMPROVEMENT
+        x[improved] = trial[improved, best[improved]]
+        fx[improved] = ft[improved, best[improved]]
+        at_half = best >= len(directions)
+        step[improved & ~at_half] = np.minimum(2 * step[improved & ~at_half], (high - low) / 2)
+        step[improved & at_half] /= 2
+        step[~improved] /= 4
+    return x, fx, bool(np.max(step) <= tolerance)
 
 
 def maximise_mobility(
@@ -486,9 +540,12 @@ def maximise_mobility(
     ``log det D`` is maximised over ``|c_i0| <= 0.5``, ``|c_ij| <= 0.25`` (``c10, c20 >= 0``
     with ``forward=True``, the paper's forward-driving branch): a global stage (a
     ``grid x grid`` lattice for k = 0; the 64 corners and ``samples`` seeded uniform draws for
-    k = 1), then a batched pattern search from the ``starts`` best distinct candidates (the
-    3x3 stencil for k = 0, the coordinate directions for k = 1, each at the step and half of
-    it, the step growing on success and shrinking on failure) down to ``tolerance``.
+    k = 1), then a batched pattern search (:func:`_pattern_search`; the 3x3 stencil for k = 0,
+    the coordinate directions for k = 1) from the ``starts`` best distinct candidates down to
+    ``tolerance``. Where halving the integration step changes the optimum's value by more than
+    :data:`RESOLVED_STEP_ERROR`, the starts are re-ranked and searched again at the halved step
+    (at most down to a quarter of :func:`mk_steps`'s step), so that the search does not climb
+    integration error.
 
     Parameters
     ----------
@@ -548,37 +605,27 @@ def maximise_mobility(
         if len(chosen) == starts:
             break
     x, fx = candidates[chosen], scores[chosen]
-    initial = (high - low) / (grid - 1 if harmonics == 0 else 4)
-    step = np.tile(initial, (len(x), 1))
     if harmonics == 0:  # the 3x3 stencil
         directions = np.array([d for d in itertools.product((-1, 0, 1), repeat=2) if any(d)])
     else:
         directions = np.concatenate([np.eye(low.size), -np.eye(low.size)])
-    scales = np.array([1.0, 0.5])
-    for _ in range(max_iterations):
-        if np.max(step) <= tolerance:
+    initial = (high - low) / (grid - 1 if harmonics == 0 else 4)
+    x, fx, converged = _pattern_search(functools.partial(objective, step_count=steps), x, fx,
+                                       low, high, initial, directions, tolerance, max_iterations)
+    while True:
+        # Resolve the optimum: where halving the step changes the value by more than
+        # RESOLVED_STEP_ERROR, re-rank the starts and search again at the halved step.
+        c = x[int(np.argmax(fx))]
+        coarse, fine = (mk_measures(c, kind, horizon, params=params, omega=omega, steps=n)
+                        for n in (steps, 2 * steps))
+        count += 2
+        step_error = abs(float(fine.mobility) - float(coarse.mobility)) / max(
+            float(fine.mobility), np.finfo(float).tiny)
+        if step_error <= RESOLVED_STEP_ERROR or steps >= MAX_REFINEMENT * mk_steps(horizon):
             break
-        # Every start tries every direction at the step and at half of it in one batch (small
-        # batches cost little more than one configuration): move to the best improvement,
-        # doubling the step if the full step found it, halving it if the half step did, and
-        # quarter the step on failure.
-        trial = x[:, None, None, :] + scales[:, None, None] * step[:, None, None, :] * directions
-        trial = np.clip(trial, low, high).reshape(len(x), -1, low.size)
-        ft = objective(trial.reshape(-1, low.size)).reshape(len(x), -1)
-        best = np.argmax(ft, axis=1)
-        improved = ft[np.arange(len(x)), best] > fx + MIN_IMPROVEMENT
-        x[improved] = trial[improved, best[improved]]
-        fx[improved] = ft[improved, best[improved]]
-        at_half = best >= len(directions)
-        step[improved & ~at_half] = np.minimum(2 * step[improved & ~at_half], (high - low) / 2)
-        step[improved & at_half] /= 2
-        step[~improved] /= 4
-    top = int(np.argmax(fx))
-    converged = bool(np.max(step) <= tolerance)
-    c = x[top]
-    final = mk_measures(c, kind, horizon, params=params, omega=omega, steps=steps)
-    halved = mk_measures(c, kind, horizon, params=params, omega=omega, steps=2 * steps)
-    value, fine = float(final.mobility), float(halved.mobility)
-    return MotionPattern(c, value, float(final.log_det), bool(final.reliable),
-                         abs(fine - value) / max(abs(fine), np.finfo(float).tiny), count + 2,
-                         converged)
+        steps *= 2
+        x, fx, converged = _pattern_search(functools.partial(objective, step_count=steps), x,
+                                           objective(x, steps), low, high, initial / 8,
+                                           directions, tolerance, max_iterations)
+    return MotionPattern(c, float(coarse.mobility), float(coarse.log_det), bool(coarse.reliable),
+                         step_error, count, converged, horizon / steps)
