@@ -110,7 +110,6 @@ def test_integration_against_tight_solve_ivp(kind, coefficients):
         assert float(np.sqrt(np.linalg.det(d))) == pytest.approx(reference, rel=2e-6)
 
 
-@pytest.mark.slow
 def test_integration_at_t7_within_1e5_of_solve_ivp():
     robot = MKRobot("compliance")
     ctrl = BandLimitedControl.from_vector([0.4432, 0.5], 2, 7.0)
