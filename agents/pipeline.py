@@ -84,6 +84,9 @@ class SchemeConfig:
         returns to ``converge`` when the platform drifts out of twice the tolerances.
     bidirectional
         Phase 2 backs up to a goal that lies behind (``PostureRegulator(bidirectional=True)``).
+    turn_limit
+        Largest yaw rate of both phases (rad/s), applied by scaling ``(nu, omega)`` together
+        (the path and the sign of ``Vdot`` are kept); ``None``: the wheel-rate limit only.
     """
 
     gains: PostureGains = RECOMMENDED_GAINS
@@ -103,13 +106,14 @@ class SchemeConfig:
     heading_tolerance: float = 0.0
     turn_radius: float = 0.0
     bidirectional: bool = False
+    turn_limit: float | None = None
 
     def __post_init__(self) -> None:
         if not 0 < self.handover_fraction:
             raise ValueError(f"handover_fraction must be positive, got {self.handover_fraction}")
         if self.handover_distance is not None and not self.handover_distance > 0:
             raise ValueError(f"handover_distance must be positive, got {self.handover_distance}")
-        for name in ("handover_speed", "approach_deceleration"):
+        for name in ("handover_speed", "approach_deceleration", "turn_limit"):
             value = getattr(self, name)
             if value is not None and not value > 0:
                 raise ValueError(f"{name} must be positive, got {value}")
@@ -248,7 +252,7 @@ class TwoPhaseScheme:
                 limit = (math.sqrt(2 * cfg.approach_deceleration
                                    * max(e - self.handover_distance, 0.0))
                          + 0.5 * (cfg.handover_speed or 0.0))
-            cmd = self._approach(pose, self.approach_goal, limit)
+            cmd = self._approach(pose, self.approach_goal, limit, turn_limit=cfg.turn_limit)
             if cmd.e >= self.handover_distance:
                 return self._command(cmd, self._start_lift, self._start_arm)
             if cfg.handover_speed is not None:
@@ -266,7 +270,7 @@ class TwoPhaseScheme:
                              if self.phase == "done" else (pose[2], arm))
             return SchemeCommand(self.phase, 0.0, 0.0, float(lift), np.array(ref_arm),
                                  math.nan, math.nan, math.nan, math.nan)
-        cmd = self._regulator(pose, self.final_goal)
+        cmd = self._regulator(pose, self.final_goal, turn_limit=cfg.turn_limit)
         if self._v0 is None:
             self._v0 = max(cmd.V, cfg.v_tol)
         plan = self.plan_result

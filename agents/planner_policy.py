@@ -74,6 +74,9 @@ GAINS = BRISK_GAINS
 """Posture-law gains of every drive (the recommended poles, twice as fast)."""
 JOINT_GAIN = 5.0
 """Lift and arm rate per unit error from their references (1/s)."""
+TURN_LIMIT = 2.5
+"""Largest yaw rate of the Reach scheme (rad/s): the posture law asks for up to 4 rad/s to
+remove a small lateral offset, which a wheeled platform overshoots into a spin."""
 DECELERATION = 1.5
 """Deceleration planned for the approach to a hand-over (m/s^2); the wheeled platform brakes
 at about 2 m/s^2 before its wheels slip."""
@@ -921,7 +924,7 @@ class Episode:
     # ------------------------------------------------------------------ reach
     def _start_reach(self, m: Measured) -> None:
         config = SchemeConfig(gains=GAINS, solver="fast", handover_speed=0.05,
-                              approach_deceleration=DECELERATION,
+                              approach_deceleration=DECELERATION, turn_limit=TURN_LIMIT,
                               position_tolerance=0.05, heading_tolerance=0.08, turn_radius=0.05)
         self.stages.append(Scheme(self.body, m.goal, m, m.gripper, config,
                                   _robust_planner(m.goal, self.params), near=0.1, final=True))

@@ -119,20 +119,30 @@ SCENARIOS: dict[str, Scenario] = {
             geometry="paper-sim",
             task="reach",
             # The start is not printed; the text keeps a tuple tail "105.88 deg" and a
-            # "desired point of action (-0.95, 1.07, 0.64)" that is not the goal. Read as the
-            # start point of action, that point and W = I stationarity of (29) at the reported
-            # optimum fix the start (as for Fig. 10): it satisfies the optimality identity
-            # theta - q1 = -118.64 deg (spec 4.7), and the gradient method from it returns to
-            # the reported optimum. Its lift, 0.574 m, lies below the inferred paper-sim range.
-            platform_start=(-0.20781, -0.18558, 0.57390, math.radians(-179.0260)),
-            arm_start=(*_deg(-60.3860, 45.7073, 86.2245), 0.0, 0.0),
+            # "desired point of action (-0.95, 1.07, 0.64)" that is not the goal. With W = I,
+            # every start platform position (x, y, z) determines the start heading and arm for
+            # which the reported optimum is a stationary point of (29): theta_i = theta_f -
+            # (SP)^T dp, q_i = q_f - (R J_v)^T dp with dp = X_m,f - X_m,i (gradient 23). Taking
+            # the printed point as the start point of action as well fixes the start, but puts
+            # the lift at 0.574 m, below the paper-sim range [0.7, 1.3] the env resets into. The
+            # start used is the one of that family with the lift in range whose point of action
+            # lies closest to the printed point: the lift on its lower stop (0.70 m, the
+            # optimum's lift too), point of action (-1.087, 1.337, 0.798), 0.339 m from it. The
+            # stationary point is the printed heading and arm with the platform from (25),
+            # (0.2693, -0.5615, 0.7049): the printed platform to its rounding (1 cm). The start
+            # satisfies the optimality identity theta - q1 = -118.64 deg (spec 4.7), and the
+            # gradient method from it returns to the reported optimum.
+            platform_start=(-0.69105, -0.24038, 0.70, math.radians(-187.2710)),
+            arm_start=(*_deg(-68.6310, 38.8884, 70.8905), 0.0, 0.0),
             goal=(-1.0, -1.0, 1.3),
             reported={"platform": (0.27, -0.56, 0.70, -139.79), "arm_deg": (-21.15, 66.64, 85.48),
                       "start_fragments": {"tuple_tail_deg": 105.88,
                                           "desired_point": (-0.95, 1.07, 0.64)}},
-            notes="Caption prints goal (-1, -1, -1.3): sign typo. The start is the one implied by "
-                  "W = I optimality at the reported optimum with (-0.95, 1.07, 0.64) as the start "
-                  "point of action; the 105.88 deg fragment matches none of its values.",
+            notes="Caption prints goal (-1, -1, -1.3): sign typo. The start is implied by W = I "
+                  "optimality at the reported optimum, with the lift at the lower stop of the "
+                  "paper-sim range and the point of action as close as that allows (0.34 m) to "
+                  "the text's (-0.95, 1.07, 0.64), which as the start point itself would need a "
+                  "0.574 m lift; the 105.88 deg fragment matches none of its values.",
         ),
         Scenario(
             name="exp1",
