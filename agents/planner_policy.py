@@ -2,50 +2,58 @@
 
 :class:`PlannerPolicy` has stable-baselines3's calling convention,
 ``predict(observation, state=None, episode_start=None, deterministic=True) -> (action, state)``,
-so benchmarks run it through the same loop as the learners. It acts from the public
-observation of the task (:func:`purl_gym.envs.split_observation`) and reads, beyond it, only
-the environment's static configuration at construction: the robot parameters (geometry,
-limits), the task name, ``control_type`` with its action conversion, and the task geometry
-the task documents (cube size; every stand and table is an axis-aligned square of
-:data:`~purl_gym.tasks.base.TABLE_SIZE`, the target's stand centred under the target, the
-pick table within 0.07 m of the cube). It never touches the live simulation.
+so benchmarks run it through the same loop as the learners; a batch of observations (a
+leading axis, as from a VecEnv) gives a batch of actions. It acts from the public observation
+(:func:`purl_gym.envs.split_observation`) and reads, beyond it, only the environment's static
+configuration at construction: the robot parameters (geometry and limits), the task name,
+``control_dt`` and the action conversion of its ``control_type``; and the task geometry the
+task docstrings state: the cube's size, the tables and stands as axis-aligned squares of
+:data:`~purl_gym.tasks.base.TABLE_SIZE` whose top carries the cube, the target's stand centred
+under the target, the pick table's centre within 0.07 m of the cube. It never touches the
+simulation.
 
-Each episode runs a small phase machine of *stages* (:class:`Stage`), closed-loop on the
+Each episode runs a small phase machine of *stages* (:class:`Stage`), closed on the
 observation at every step:
 
 ``navigate``
     The Lyapunov posture law (31)-(36) with wheel-limit scaling to the goal posture
-    (:class:`~agents.posture_controller.PostureRegulator`, gains
-    :data:`~agents.posture_controller.BRISK_GAINS`).
+    (:class:`~agents.posture_controller.PostureRegulator`).
 ``reach``
-    The paper's scheme (:class:`~agents.pipeline.TwoPhaseScheme`): approach the goal point with
-    the posture law, plan at ``e < 0.8 x reach`` with the mobility weights (30), converge while
-    the lift and arm follow the plan; then the tool is held on the goal by feedback on the
-    observed tool point (the platform never ends exactly on its plan when the wheels slip).
+    The paper's scheme (:class:`~agents.pipeline.TwoPhaseScheme`): the posture law drives to
+    the goal point with the heading set to its bearing, slowing down so the platform stands
+    at the hand-over (``e < 0.8 x reach``); the planner fixes the final configuration with the
+    mobility weights (30); the platform drives there while the lift and the arm follow the
+    plan. Near the end the arm closes the loop on the observed tool point.
 ``carry``
-    Carry the held cube to a pre-place point 6 cm above the target, lower it onto the stand,
-    open the gripper, withdraw the tool upwards.
+    A table move (below) to 4 cm above the target with the cube held, then the cube is
+    lowered onto the stand by feedback on its observed position, released, and the open
+    gripper withdraws upwards.
 ``pick_and_place``
-    Move to a pre-grasp point above the cube, descend, close (re-try when the fingers closed
-    on nothing), lift, back out along the table, carry to the pre-place point, lower, release,
-    withdraw.
+    A table move to above the cube, a descent with the fingers square to the cube's faces,
+    closing (again from the start when the fingers closed on nothing), backing out along the
+    table while the lift raises the cube, a table move to above the target, and the Carry's
+    placing.
 
-Moves next to a table (:class:`TableMove`) are the scheme with the table taken into account:
-the platform must stand beside it, square to its faces, with the tool reaching sideways and
-pointing down. Among the eight such task postures (four faces, two headings), the paper's
-cost (29) with the weights (30) at the current state picks the one of least movement whose
-chassis footprint clears every known table; the platform drives to a staging pose behind it
-while the lift and arm take the task posture; at the staging pose (the hand-over) the planner
-fixes the final configuration from the measured state with that posture as the reference of
-the TOMM variant (stiff arm and heading weights keep the table clearance); the platform then
-drives straight in. The last centimetres are closed on the observed tool point or cube.
+A table move (:class:`TableMove`) is the scheme with the tables taken into account. The
+platform must stand beside the table, square to its faces, with the tool reaching sideways and
+pointing down (tilted by 10 deg where the lift's lowest stop leaves a vertical arm short).
+Among the eight such task postures (four faces, two headings) the admissible one of least
+cost (29) with the weights (30) is chosen: its chassis footprint clears every table and there
+is a clear way to it (:class:`Ways`). Phase 1 turns towards and drives in straight lines to a
+staging pose behind the task posture (through one waypoint when a table is in the way,
+backwards when that needs less turning) while the arm takes the task posture; at the staging
+pose (the hand-over) the planner fixes the final configuration from the measured state, with
+the task posture as the reference of the paper's TOMM variant and stiff weights that keep the
+clearance; phase 2 drives straight in, and the arm closes the last centimetres on the observed
+tool point or cube.
 """
 
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -69,9 +77,8 @@ __all__ = [
     "side_posture",
 ]
 
-TASKS = ("reach", "carry", "pick_and_place", "navigate")
 GAINS = BRISK_GAINS
-"""Posture-law gains of every drive (the recommended poles, twice as fast)."""
+"""Posture-law gains of every drive (the recommended poles, three times as fast)."""
 JOINT_GAIN = 5.0
 """Lift and arm rate per unit error from their references (1/s)."""
 TURN_LIMIT = 2.5
@@ -120,14 +127,18 @@ CARRY_TURN_RATE = 2.5
 """Largest yaw rate of the transit legs while the gripper holds the cube (rad/s)."""
 CARRY_ACCELERATION = 2.0
 """Largest forward acceleration of the transit legs while the gripper holds the cube (m/s^2);
-the yaw acceleration is limited to the same at 0.4 m, about the arm's reach."""
-CONTROL_DT = 0.04
-"""Control period of the environments (s), ``PurlEnv.control_dt``."""
+the yaw acceleration gives the same at the arm's reach."""
 DRIVE_IN_TOLERANCE = 0.02
 """Position tolerance and turn radius of the final drive beside a table (m): the arm closes the
 last centimetres on the observed tool point."""
+REPLAN_MARGIN = 0.1
+"""Growth of the Lyapunov function (32) over twice its lowest value that triggers a re-plan."""
+REPLANS = 3
+"""Re-plans allowed per scheme."""
 SETTLED = 0.06
 """Platform speed below which a move counts as finished (m/s)."""
+SETTLED_YAW = 0.15
+"""Platform yaw rate below which a move counts as finished (rad/s)."""
 POINT_TOLERANCE = 0.03
 """Arrival tolerance of the straight transit legs (m)."""
 CLEARANCE = 0.025
@@ -228,10 +239,11 @@ class Command:
 
 
 class Body:
-    """Joint-space and tool-space feedback of the lift and the arm for one parameter set."""
+    """Joint-space and tool-space feedback of the lift and the arm for one parameter set and
+    control period ``dt`` (s)."""
 
-    def __init__(self, params: RobotParameters) -> None:
-        self.params = params
+    def __init__(self, params: RobotParameters, dt: float) -> None:
+        self.params, self.dt = params, float(dt)
         self.limits = np.array([params.lift_speed_limit, *params.arm_velocity_limit])
         self.lower = np.array([params.lift_range[0], *params.arm_lower])
         self.upper = np.array([params.lift_range[1], *params.arm_upper])
@@ -284,69 +296,98 @@ class Body:
 
 
 # ---------------------------------------------------------------------- stages
-class Stage:
+class Stage(ABC):
     """One step of a task's phase machine: :meth:`act` gives the command and whether the stage
     is complete (then the next stage acts on the same observation)."""
 
     name = "stage"
 
+    @abstractmethod
     def act(self, m: Measured) -> tuple[Command, bool]:
-        raise NotImplementedError
+        """The command for the measured state, and whether the stage is complete."""
 
 
 class Regulate(Stage):
-    """Drive the platform to a posture with the posture law; lift and arm hold still."""
+    """Drive the platform to a posture with the posture law; lift and arm hold still.
+
+    ``carrying``: the gripper holds the cube, swung round at the arm's reach, so the twist is
+    capped at the measured speeds plus one step of :data:`CARRY_ACCELERATION` (the yaw rate
+    at the same tangential acceleration at the arm's reach) and the yaw rate at
+    :data:`CARRY_TURN_RATE`.
+    """
 
     name = "regulate"
 
-    def __init__(self, goal: Sequence[float], params: RobotParameters, position_tolerance: float,
+    def __init__(self, goal: Sequence[float], body: Body, position_tolerance: float,
                  heading_tolerance: float, opening: float | None, final: bool = False,
                  reverse: bool = False, turn_radius: float | None = None,
                  carrying: bool = False) -> None:
-        self.goal = np.asarray(goal, dtype=float)
+        self.goal, self.body = np.asarray(goal, dtype=float), body
         turn = position_tolerance / 2 if turn_radius is None else turn_radius
-        self.regulator = PostureRegulator(GAINS, params, position_tolerance, heading_tolerance,
-                                          turn)
+        self.regulator = PostureRegulator(GAINS, body.params, position_tolerance,
+                                          heading_tolerance, turn)
         self.opening, self.final, self.reverse = opening, final, reverse
-        # a held cube is swung round at the arm's reach: turn and speed up gently
         self.carrying = carrying
-        self.V: float = math.nan
 
     def act(self, m: Measured) -> tuple[Command, bool]:
         speed_limit = turn_limit = None
-        if self.carrying:  # the measured speeds plus one step of the allowed acceleration
-            speed_limit = abs(m.speed) + CARRY_ACCELERATION * CONTROL_DT
+        if self.carrying:
+            step = CARRY_ACCELERATION * self.body.dt
+            speed_limit = abs(m.speed) + step
             turn_limit = min(CARRY_TURN_RATE,
-                             abs(m.yaw_rate) + CARRY_ACCELERATION / 0.4 * CONTROL_DT)
+                             abs(m.yaw_rate) + step / self.body.params.arm_reach)
         cmd = self.regulator(m.pose, self.goal, speed_limit, self.reverse, turn_limit)
-        self.V = cmd.V
         return Command(cmd.nu, cmd.omega, opening=self.opening), cmd.arrived and not self.final
 
 
 class Scheme(Stage):
-    """The paper's two-phase scheme to a tool goal, then the tool held on it by feedback."""
+    """The paper's two-phase scheme to a tool goal, closed on the measured state.
+
+    Every step the scheme gets the observed platform pose and arm: the posture law drives the
+    platform, the lift and the arm track the scheme's references by feedback on their observed
+    values. When the platform is within ``near`` (m) and ``near_heading`` (rad) of its plan,
+    or has arrived, the arm instead closes the loop on the observed tool point (the platform never
+    ends exactly on its plan when the wheels slip). If the tracking error grows (the Lyapunov
+    function ``V`` of phase 2 rises above twice its lowest value plus
+    :data:`REPLAN_MARGIN`, which the law itself never does), the final configuration is
+    planned again from the measured state, at most :data:`REPLANS` times.
+    """
 
     name = "scheme"
 
     def __init__(self, body: Body, goal: np.ndarray, m: Measured, opening: float | None,
                  config: SchemeConfig, planner: Any = None, elevation: float | None = None,
                  roll: float | None = None, tolerance: float = 0.01, near: float = 0.0,
-                 final: bool = False) -> None:
+                 near_heading: float = 0.0, final: bool = False) -> None:
         self.body, self.goal, self.opening = body, np.asarray(goal, float), opening
-        self.near = near
+        self.config, self.planner = config, planner
+        self.near, self.near_heading = near, near_heading
         self.elevation, self.roll, self.tolerance, self.final = elevation, roll, tolerance, final
         self.scheme = TwoPhaseScheme(self.goal, body.params, config, planner)
-        self.scheme.reset(m.pose, np.clip(m.arm, body.lower[1:], body.upper[1:]))
+        self.scheme.reset(m.pose, self._arm(m))
+        self.v_min, self.replans = math.inf, 0
+
+    def _arm(self, m: Measured) -> np.ndarray:
+        return np.clip(m.arm, self.body.lower[1:], self.body.upper[1:])
 
     def act(self, m: Measured) -> tuple[Command, bool]:
-        arm = np.clip(m.arm, self.body.lower[1:], self.body.upper[1:])
-        cmd = self.scheme.step(m.pose, arm, m.speed)
+        cmd = self.scheme.step(m.pose, self._arm(m), m.speed)
+        if cmd.phase == "converge":
+            if cmd.V > 2 * self.v_min + REPLAN_MARGIN and self.replans < REPLANS:
+                self.replans += 1
+                self.scheme = TwoPhaseScheme(self.goal, self.body.params,
+                                             replace(self.config, handover_distance=math.inf),
+                                             self.planner)
+                self.scheme.reset(m.pose, self._arm(m))
+                cmd = self.scheme.step(m.pose, self._arm(m), m.speed)
+                self.v_min = math.inf
+            self.v_min = min(self.v_min, cmd.V)
         error = self.goal - m.ee
         if cmd.phase == "failed":
             return Command(opening=self.opening), False
         heading_error = abs(float(wrap_angle(self.scheme.posture_goal[2] - m.pose[3]))) \
             if cmd.phase != "approach" else math.inf
-        if cmd.phase == "done" or (cmd.e < self.near and heading_error < 2 * self.near):
+        if cmd.phase == "done" or (cmd.e < self.near and heading_error < self.near_heading):
             # the platform is (nearly) there: close the loop on the observed tool point
             plan = self.scheme.plan_result
             lift, rates = self.body.reach(m, error, self.elevation, self.roll,
@@ -360,7 +401,7 @@ class Scheme(Stage):
 
 def _settled(m: Measured) -> bool:
     """Whether the platform has (nearly) stopped: forward speed and yaw rate both small."""
-    return abs(m.speed) < SETTLED and abs(m.yaw_rate) < SETTLED / 0.4
+    return abs(m.speed) < SETTLED and abs(m.yaw_rate) < SETTLED_YAW
 
 
 class Stand:
@@ -437,6 +478,18 @@ class Together(Stage):
         cmd, self.done[1] = self.body.act(m)
         cmd.nu, cmd.omega = drive.nu, drive.omega
         return cmd, all(self.done)
+
+
+class Hold(Stage):
+    """Everything holds still (the heading too) with a given finger opening; never completes."""
+
+    name = "hold"
+
+    def __init__(self, opening: float | None) -> None:
+        self.opening, self.stand = opening, Stand()
+
+    def act(self, m: Measured) -> tuple[Command, bool]:
+        return Command(omega=self.stand.omega(m), opening=self.opening), False
 
 
 class Gripper(Stage):
@@ -567,6 +620,43 @@ class Candidate:
     """Approach elevation of the tool (rad)."""
 
 
+class Ways:
+    """Where a :class:`TableMove` may drive: the tables as zones, and corridor tests.
+
+    The chassis sweeps a corridor of its half width (plus :data:`CLEARANCE`) along a straight
+    drive and a disc of its half diagonal in a turn on the spot. The arm, reaching out
+    sideways, sweeps one of the arm's reach (``sweep``), which matters only for tables whose
+    top lies above the tool and the cube (``high``); the tables the arm is already above at
+    the start (the pick table after the grasp, ``above``) count as low while it keeps its
+    posture, until the platform is out of their reach.
+    """
+
+    def __init__(self, move: TableMove, m: Measured) -> None:
+        p = move.body.params
+        self.chassis = _half_width(p) + CLEARANCE
+        self.diagonal = math.hypot(p.platform_size[0] / 2, _half_width(p)) + CLEARANCE
+        self.sweep = max(move.reach + CUBE_SIZE, _half_width(p)) + CLEARANCE
+        self.turn_width = max(self.sweep, self.diagonal)
+        own, *others = move.tables
+        self.zones = [own._replace(half=own.half + move.spread), *others]
+        lowest = min(move.tool[2], m.ee[2]) - CUBE_SIZE / 2 - CLEARANCE
+        held = m.ee[2] - CUBE_SIZE / 2 - CLEARANCE
+        self.above = [t for t in others if lowest <= t.top < held
+                      and not route_clear(m.pose, m.pose, [t], self.sweep)]
+        self.low = [t for t in others if t.top < lowest or t in self.above] + self.zones[:1]
+        self.high = [t for t in others if t not in self.low]
+
+    def line(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether the straight drive ``a -> b`` is clear."""
+        return (route_clear(a, b, self.low, self.chassis)
+                and route_clear(a, b, self.high, self.sweep))
+
+    def turn(self, at: np.ndarray) -> bool:
+        """Whether a turn on the spot at ``at`` is clear."""
+        return (route_clear(at, at, self.low, self.diagonal)
+                and route_clear(at, at, self.high, self.turn_width))
+
+
 class TableMove(Stage):
     """Bring the tool to a point above a table: choose the side, stage, plan, drive straight in.
 
@@ -612,6 +702,7 @@ class TableMove(Stage):
         self.spread, self.elevations = spread, tuple(elevations)
         p = body.params
         self.reach = reach if reach is not None else _half_width(p) + tables[0].half + CLEARANCE
+        self.ways = Ways(self, m)
         self.candidate = cand = self._choose(m)
         self.legs: list[Stage] = []
         self.shift = np.zeros(3) if cand is None else cand.shift
@@ -624,11 +715,11 @@ class TableMove(Stage):
             # (a turn's radius is twice the arrival tolerance of the drive before it, so that
             # wheel slip while turning does not hand it back to the law)
             for at, point, heading, reverse in _legs(m.pose, cand.route):
-                self.legs += [Regulate((*at, heading), p, 2 * POINT_TOLERANCE, 0.15, opening,
+                self.legs += [Regulate((*at, heading), self.body, 2 * POINT_TOLERANCE, 0.15, opening,
                                        turn_radius=2 * POINT_TOLERANCE, carrying=carrying),
-                              Regulate((*point, heading), p, POINT_TOLERANCE, math.pi, opening,
+                              Regulate((*point, heading), self.body, POINT_TOLERANCE, math.pi, opening,
                                        reverse=reverse, carrying=carrying)]
-            self.legs.append(Regulate(cand.staging, p, 2 * POINT_TOLERANCE, 0.03, opening,
+            self.legs.append(Regulate(cand.staging, self.body, 2 * POINT_TOLERANCE, 0.03, opening,
                                       turn_radius=2 * POINT_TOLERANCE, carrying=carrying))
         self._hold = np.array([m.pose[2], *m.arm])
         self._first_turn = True
@@ -641,106 +732,82 @@ class TableMove(Stage):
     def _choose(self, m: Measured) -> Candidate | None:
         """The admissible task posture of least cost (29) from the measured state.
 
-        Every posture's chassis footprint clears every table at the final and the staging
-        pose. They are ranked by how safe the way there is (straight lines, turns on the spot
-        between them): the corridor swept by the chassis must miss every table and the one
-        swept by the arm, reaching out sideways, the other tables, on the lines and in the
-        turns. Best is the straight line with at most a quarter turn at the staging pose; then
-        with a longer turn; then a detour through one waypoint; then an unclear turn at the
-        staging pose; then any. Within a rank the cost (29) with the weights (30) decides.
+        Candidates: square to the tables' faces (four headings) with the tool on the left or
+        the right (:meth:`_candidate`). They are ranked by the way there (straight lines, turns
+        on the spot between them, all clear by :class:`Ways`): best is the straight line with
+        at most a quarter turn at the staging pose; then with a longer turn; then a detour
+        through one waypoint; then no clear way. Within a rank the cost (29) with the weights
+        (30) at the measured state decides.
         """
         p = self.body.params
         try:
             problem = PlanProblem(m.pose, np.clip(m.arm, *p.arm_limits), self.tool, p)
-        except ValueError:
+        except ValueError:  # a goal height no lift height and arm posture reaches
             return None
-        chassis = _half_width(p) + CLEARANCE
-        diagonal = math.hypot(p.platform_size[0] / 2, _half_width(p)) + CLEARANCE
-        sweep = max(self.reach + CUBE_SIZE, _half_width(p)) + CLEARANCE  # arm reaching out
-        self._sweep = max(sweep, diagonal)
-        # the arm passes over the tables whose top lies below the tool (and the cube under it)
-        lowest = min(self.tool[2], m.ee[2]) - CUBE_SIZE / 2 - CLEARANCE
-        # where the own table may stand (its centre is uncertain by ``spread``)
-        zones = [self.tables[0]._replace(half=self.tables[0].half + self.spread),
-                 *self.tables[1:]]
-        # ... and those it is above at the start (the pick table after the grasp): it keeps
-        # its posture there until the platform is out of its reach (see act)
-        self._above = [t for t in zones[1:] if t.top >= lowest
-                       and not route_clear(m.pose, m.pose, [t], sweep)
-                       and t.top < m.ee[2] - CUBE_SIZE / 2 - CLEARANCE]
-        self._reach_out = sweep
-        low = [t for t in zones[1:] if t.top < lowest or t in self._above] + zones[:1]
-        high = [t for t in zones[1:] if t not in low]
+        candidates = [self._candidate(m, problem, _nearest(k * math.pi / 2, m.pose[3]), side)
+                      for k in range(4) for side in (1, -1)]
+        ranked = [c for c in candidates if c is not None]
+        return min(ranked, key=lambda c: (c.rank, c.cost)) if ranked else None
 
-        def line(a: np.ndarray, b: np.ndarray) -> bool:
-            return route_clear(a, b, low, chassis) and route_clear(a, b, high, sweep)
+    def _candidate(self, m: Measured, problem: PlanProblem, theta: float, side: int
+                   ) -> Candidate | None:
+        """The task posture at heading ``theta`` with the tool on the left (``side = 1``) or
+        right: ``None`` where the arm cannot take it or the chassis would touch a table."""
+        p, ways = self.body.params, self.ways
+        c, s = math.cos(theta), math.sin(theta)
+        beta = theta + side * math.pi / 2  # world bearing of the arm
+        shift, roll = np.zeros(3), 0.0
+        if self.cube_yaw is not None:
+            roll = finger_roll(beta, self.cube_yaw)
+            # the pads' width direction (tool y, spec 2.3 with psi = -pi/2), inwards
+            shift = -GRASP_SHIFT * np.array([math.cos(beta - roll), math.sin(beta - roll), 0.0])
+        tool = self.tool + shift
+        for elevation in self.elevations:  # the first that reaches far enough, else the last
+            posture = side_posture(tool, side, p, self.reach, roll, self.low, elevation)
+            if posture is not None and \
+                    math.hypot(*arm_position(posture[1], p)[:2]) >= self.reach - 1e-6:
+                break
+        if posture is None:
+            return None
+        lift, arm = posture
+        local = arm_position(arm, p)
+        xy = tool[:2] - (c * local[0] - s * local[1], s * local[0] + c * local[1])  # (25)
+        pose = np.array([*xy, lift, theta])
+        if not footprint_clear(pose[[0, 1, 3]], p, self.tables):
+            return None
+        for lead in LEAD_INS:  # the shortest lead-in that leaves room to turn on the spot
+            staging = np.array([xy[0] - lead * c, xy[1] - lead * s, theta])
+            if footprint_clear(staging, p, ways.zones) and ways.turn(staging[:2]):
+                break
+        else:
+            return None
+        route = self._route(m.pose[:2], staging[:2])
+        legs = _legs(m.pose, route or [staging[:2]])
+        arrival = legs[-1][2] if legs else m.pose[3]  # heading at the staging point
+        if route is None:
+            rank, route = 3, [staging[:2]]
+        elif len(route) > 1:
+            rank = 2
+        else:
+            rank = 0 if abs(float(wrap_angle(theta - arrival))) <= math.pi / 2 else 1
+        cost = float(problem.cost(np.array([theta, *arm])))  # (29)
+        return Candidate(pose, lift, arm, staging, cost, rank, shift, route, elevation)
 
-        def turn(at: np.ndarray) -> bool:
-            return (route_clear(at, at, low, diagonal)
-                    and route_clear(at, at, high, max(sweep, diagonal)))
-        best: Candidate | None = None
-        for k in range(4):  # square to the tables' faces
-            theta = _nearest(k * math.pi / 2, m.pose[3])
-            c, s = math.cos(theta), math.sin(theta)
-            for side in (1, -1):  # the tool on the platform's left or right
-                beta = theta + side * math.pi / 2  # world bearing of the arm
-                shift = np.zeros(3)
-                roll = 0.0
-                if self.cube_yaw is not None:
-                    roll = finger_roll(beta, self.cube_yaw)
-                    # the pads' width direction (tool y, spec 2.3 with psi = -pi/2), inwards
-                    width = np.array([math.cos(beta - roll), math.sin(beta - roll), 0.0])
-                    shift = -GRASP_SHIFT * width
-                tool = self.tool + shift
-                for elevation in self.elevations:  # the first that reaches far enough
-                    posture = side_posture(tool, side, p, self.reach, roll, self.low, elevation)
-                    if posture is not None and math.hypot(*arm_position(posture[1], p)[:2]) \
-                            >= self.reach - 1e-6:
-                        break
-                if posture is None:
-                    continue
-                lift, arm = posture
-                local = arm_position(arm, p)
-                xy = tool[:2] - (c * local[0] - s * local[1], s * local[0] + c * local[1])
-                pose = np.array([*xy, lift, theta])
-                if not footprint_clear(pose[[0, 1, 3]], p, self.tables):
-                    continue
-                # the shortest lead-in whose staging pose leaves room to turn on the spot
-                for lead in LEAD_INS:
-                    staging = np.array([xy[0] - lead * c, xy[1] - lead * s, theta])
-                    if footprint_clear(staging, p, zones) and turn(staging[:2]):
-                        break
-                else:
-                    continue
-                route = self._route(m.pose[:2], staging[:2], line, turn)
-                legs = _legs(m.pose, route or [staging[:2]])
-                arrival = legs[-1][2] if legs else m.pose[3]  # heading at the staging point
-                aligned = abs(float(wrap_angle(theta - arrival))) <= math.pi / 2
-                if route is None:
-                    rank, route = 4, [staging[:2]]
-                else:
-                    rank = (0 if aligned else 1) if len(route) == 1 else 2
-                cost = float(problem.cost(np.array([theta, *arm])))
-                if best is None or (rank, cost) < (best.rank, best.cost):
-                    best = Candidate(pose, lift, arm, staging, cost, rank, shift, route,
-                                     elevation)
-        return best
-
-    def _route(self, start: np.ndarray, end: np.ndarray, line: Any, turn: Any
-               ) -> list[np.ndarray] | None:
+    def _route(self, start: np.ndarray, end: np.ndarray) -> list[np.ndarray] | None:
         """The straight line ``start -> end`` if it is clear, else the shortest clear detour
         through one waypoint around a table (eight points on a circle round each), else
         ``None``."""
-        if line(start, end):
+        ways = self.ways
+        if ways.line(start, end):
             return [end]
         best, length = None, math.inf
         for tx, ty, half, _ in self.tables:
-            radius = half * math.sqrt(2) + self._sweep
+            radius = half * math.sqrt(2) + ways.turn_width
             for k in range(8):
                 w = np.array([tx + radius * math.cos(k * math.pi / 4),
                               ty + radius * math.sin(k * math.pi / 4)])
                 total = float(np.linalg.norm(w - start) + np.linalg.norm(end - w))
-                if total < length and turn(w) and line(start, w) and line(w, end):
+                if total < length and ways.turn(w) and ways.line(start, w) and ways.line(w, end):
                     best, length = [w, end], total
         return best
 
@@ -761,10 +828,11 @@ class TableMove(Stage):
         while self.legs and isinstance(self.legs[0], Regulate):  # staging, taking the posture
             leg = self.legs[0]
             cmd, arrived = leg.act(m)
-            if self._first_turn or not route_clear(m.pose, m.pose, self._above, self._reach_out):
+            if self._first_turn or not route_clear(m.pose, m.pose, self.ways.above,
+                                                   self.ways.sweep):
                 lift, arm = self._hold[0], self._hold[1:]
             else:
-                self._above = []
+                self.ways.above = []
                 lift, arm = self.candidate.lift, self.candidate.arm
             cmd.lift_rate, cmd.arm_rates = self.body.track(m, lift, arm)
             if not arrived:
@@ -778,7 +846,7 @@ class TableMove(Stage):
                                   bidirectional=True)
             self.legs = [Scheme(self.body, self.tool, m, self.opening, config, self._planner,
                                 self.candidate.elevation, self.candidate.arm[4], tolerance=0.01,
-                                near=0.05)]
+                                near=0.05, near_heading=0.1)]
         return self.legs[0].act(m)
 
 
@@ -837,7 +905,7 @@ class PlannerPolicy:
         self.params: RobotParameters = env.params
         self.control_type: str = env.control_type
         self._action = env.action_from_command
-        self.body = Body(self.params)
+        self.body = Body(self.params, env.control_dt)
         self._episodes: list[Episode | None] = []
 
     # ------------------------------------------------------------------ SB3 interface
@@ -913,12 +981,12 @@ class Episode:
         getattr(self, f"_next_{self.policy.task}", self._hold)(m)
 
     def _hold(self, m: Measured) -> None:
-        self.stages.append(Gripper(None if m.gripper < 0.5 * self.open else self.open, 10**9))
+        self.stages.append(Hold(None if m.gripper < 0.5 * self.open else self.open))
 
     # ------------------------------------------------------------------ navigate
     def _start_navigate(self, m: Measured) -> None:
         g = m.goal
-        self.stages.append(Regulate((g[0], g[1], math.atan2(g[3], g[2])), self.params, 0.01, 0.03,
+        self.stages.append(Regulate((g[0], g[1], math.atan2(g[3], g[2])), self.body, 0.01, 0.03,
                                     None, final=True))
 
     # ------------------------------------------------------------------ reach
@@ -927,19 +995,24 @@ class Episode:
                               approach_deceleration=DECELERATION, turn_limit=TURN_LIMIT,
                               position_tolerance=0.05, heading_tolerance=0.08, turn_radius=0.05)
         self.stages.append(Scheme(self.body, m.goal, m, m.gripper, config,
-                                  _robust_planner(m.goal, self.params), near=0.1, final=True))
+                                  _robust_planner(m.goal, self.params), near=0.1,
+                                  near_heading=0.2, final=True))
 
     # ------------------------------------------------------------------ carry
     def _start_carry(self, m: Measured) -> None:
         stand = Table(m.goal[0], m.goal[1], TABLE_SIZE / 2, m.goal[2] - CUBE_SIZE / 2)
         self.offset = m.cube_offset.copy()  # cube minus tool point while held
-        pre = m.goal - self.offset + _up(PRE_HEIGHT)
-        self.stages.append(TableMove(self.body, pre, m, [stand], None,
-                                     low=m.goal[2] - self.offset[2], carrying=True))
-        self.stages.append(ToolMove(self.body, m.goal + _up(PLACE_DROP), None, track_cube=True))
-        self.stages.append(Gripper(self.open, 8))
-        self.stages.append(ToolMove(self.body, m.goal - self.offset + _up(RETREAT),
-                                    self.open, final=True))
+        self.stages.append(TableMove(self.body, m.goal - self.offset + _up(PRE_HEIGHT), m, [stand],
+                                     None, low=m.goal[2] - self.offset[2], carrying=True))
+        self._place()
+
+    def _place(self) -> None:
+        """Lower the held cube onto the target, let it go, withdraw the open gripper."""
+        goal = self.goal
+        self.stages += [ToolMove(self.body, goal + _up(PLACE_DROP), None, track_cube=True),
+                        Gripper(self.open, 8),
+                        ToolMove(self.body, goal - self.offset + _up(RETREAT), self.open,
+                                 final=True)]
 
     # ------------------------------------------------------------------ pick and place
     def _start_pick_and_place(self, m: Measured) -> None:
@@ -948,6 +1021,7 @@ class Episode:
         self._approach_cube(m)
 
     def _approach_cube(self, m: Measured) -> None:
+        """Move above the cube, descend with the fingers square to its faces, close."""
         grasp = m.cube - _up(CUBE_SIZE / 2 - GRASP_CLEARANCE)
         move = TableMove(self.body, grasp + _up(PRE_GRASP), m,
                          [self.pick_table, self.target_table], self.open, cube_yaw=m.cube_yaw,
@@ -957,35 +1031,31 @@ class Episode:
         self.stages += [move, ToolMove(self.body, grasp + move.shift, self.open, elevation,
                                        align=True, tolerance=0.004),
                         Gripper(None, 6)]
+        self.phase = "grasp"
 
     def _next_pick_and_place(self, m: Measured) -> None:
-        done = self.log[-3:]
-        if done == ["table_move", "tool", "gripper"]:  # closed on the cube?
-            if m.gripper < 0.5 * CUBE_SIZE:
-                self.stages += [Gripper(self.open, 8)]
-                self.log.append("missed")
-                return
+        if self.phase == "grasp" and m.gripper < 0.5 * CUBE_SIZE:  # closed on nothing
+            self.stages.append(Gripper(self.open, 8))
+            self.phase = "missed"
+        elif self.phase == "missed":
+            self._approach_cube(m)
+        elif self.phase == "grasp":  # back out along the table while the lift raises the cube
             self.offset = m.cube_offset.copy()
             heading = np.array([math.cos(m.pose[3]), math.sin(m.pose[3])])
             ahead = float((m.goal[:2] - m.pose[:2]) @ heading) >= 0
             exit_pose = (*(m.pose[:2] + (1 if ahead else -1) * EXIT * heading), m.pose[3])
-            # back out along the table while the lift raises the cube off it
             lift = min(m.pose[2] + LIFT_OFF, self.params.lift_range[1])
-            self.stages.append(Together(Regulate(exit_pose, self.params, 0.05, 0.1, None,
+            self.stages.append(Together(Regulate(exit_pose, self.body, 0.05, 0.1, None,
                                                  reverse=not ahead, carrying=True),
                                         Posture(self.body, lift, m.arm, None)))
-        elif self.log[-1] == "gripper" and self.log[-2:-1] == ["missed"]:
-            self._approach_cube(m)
-        elif self.log[-1] == "regulate+posture":  # out along the pick table: to the target
-            pre = m.goal - self.offset + _up(PRE_HEIGHT)
+            self.phase = "exit"
+        elif self.phase == "exit":  # out along the pick table: carry the cube to the target
             pick_zone = self.pick_table._replace(half=TABLE_SIZE / 2 + PICK_TABLE_SPREAD)
-            self.stages += [
-                TableMove(self.body, pre, m, [self.target_table, pick_zone], None,
-                          low=m.goal[2] - self.offset[2], carrying=True),
-                ToolMove(self.body, m.goal + _up(PLACE_DROP), None, track_cube=True),
-                Gripper(self.open, 8),
-                ToolMove(self.body, m.goal - self.offset + _up(RETREAT), self.open,
-                         final=True)]
+            self.stages.append(TableMove(self.body, m.goal - self.offset + _up(PRE_HEIGHT), m,
+                                         [self.target_table, pick_zone], None,
+                                         low=m.goal[2] - self.offset[2], carrying=True))
+            self._place()
+            self.phase = "place"
         else:
             self._hold(m)
 
