@@ -302,7 +302,8 @@ class KinematicPurl2(UnicycleSystem):
 
         The pose rows of :meth:`output_jacobian` are the spatial angular velocity
         ``]dR/dz R^T[`` (eq. 17), which is the derivative of the rotation vector only at
-        ``R = I``: the task space is SE(3), the rotation vector merely a chart of it.
+        ``R = I``: the task space is SE(3), the rotation vector merely a chart of it (singular
+        at rotations by pi, where the axis is not recovered).
         """
         z = self.check_state(z)
         if self.output_kind == "position":
