@@ -131,8 +131,9 @@ the yaw acceleration gives the same at the arm's reach."""
 DRIVE_IN_TOLERANCE = 0.02
 """Position tolerance and turn radius of the final drive beside a table (m): the arm closes the
 last centimetres on the observed tool point."""
-REPLAN_MARGIN = 0.1
-"""Growth of the Lyapunov function (32) over twice its lowest value that triggers a re-plan."""
+REPLAN_DISTANCE = 0.1
+"""Growth of the distance to the planned platform pose over its lowest value that triggers a
+re-plan (m)."""
 REPLANS = 3
 """Re-plans allowed per scheme."""
 SETTLED = 0.06
@@ -347,10 +348,11 @@ class Scheme(Stage):
     platform, the lift and the arm track the scheme's references by feedback on their observed
     values. When the platform is within ``near`` (m) and ``near_heading`` (rad) of its plan,
     or has arrived, the arm instead closes the loop on the observed tool point (the platform never
-    ends exactly on its plan when the wheels slip). If the tracking error grows (the Lyapunov
-    function ``V`` of phase 2 rises above twice its lowest value plus
-    :data:`REPLAN_MARGIN`, which the law itself never does), the final configuration is
-    planned again from the measured state, at most :data:`REPLANS` times.
+    ends exactly on its plan when the wheels slip). If the tracking error grows (the distance
+    ``e`` to the planned pose rises :data:`REPLAN_DISTANCE` above its lowest value; under the
+    law ``edot = -gamma e cos(alpha)^2 <= 0``, eq. 31a with 35, so only slip or coasting make it
+    grow), the final configuration is planned again from the measured state, at most
+    :data:`REPLANS` times.
     """
 
     name = "scheme"
@@ -365,7 +367,7 @@ class Scheme(Stage):
         self.elevation, self.roll, self.tolerance, self.final = elevation, roll, tolerance, final
         self.scheme = TwoPhaseScheme(self.goal, body.params, config, planner)
         self.scheme.reset(m.pose, self._arm(m))
-        self.v_min, self.replans = math.inf, 0
+        self.e_min, self.replans = math.inf, 0
 
     def _arm(self, m: Measured) -> np.ndarray:
         return np.clip(m.arm, self.body.lower[1:], self.body.upper[1:])
@@ -373,15 +375,15 @@ class Scheme(Stage):
     def act(self, m: Measured) -> tuple[Command, bool]:
         cmd = self.scheme.step(m.pose, self._arm(m), m.speed)
         if cmd.phase == "converge":
-            if cmd.V > 2 * self.v_min + REPLAN_MARGIN and self.replans < REPLANS:
+            if cmd.e > self.e_min + REPLAN_DISTANCE and self.replans < REPLANS:
                 self.replans += 1
                 self.scheme = TwoPhaseScheme(self.goal, self.body.params,
                                              replace(self.config, handover_distance=math.inf),
                                              self.planner)
                 self.scheme.reset(m.pose, self._arm(m))
                 cmd = self.scheme.step(m.pose, self._arm(m), m.speed)
-                self.v_min = math.inf
-            self.v_min = min(self.v_min, cmd.V)
+                self.e_min = math.inf
+            self.e_min = min(self.e_min, cmd.e)
         error = self.goal - m.ee
         if cmd.phase == "failed":
             return Command(opening=self.opening), False
