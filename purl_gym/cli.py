@@ -45,6 +45,8 @@ COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
                                     "J J^T singular, dexterity matrix regular: the wheeled jack"),
     ("reproduce", "mk-tables"): ("purl_gym.commands.reproduce_mk_tables",
                                  "the MK robot's Tables 1-4, ours beside the paper's"),
+    ("demo",): ("agents.commands.demo",
+                "the paper's experiment 1 (or 2) in PurlCarry-v0 with the planner policy"),
     ("plan",): ("agents.commands.plan", "one optimal-configuration planner solve"),
     ("evaluate",): ("agents.commands.evaluate", "success rate and episode metrics of a policy"),
     ("train",): ("agents.commands.train", "train a stable-baselines3 agent"),
