@@ -281,12 +281,14 @@ def _rk_run(
     y = y0
     history = [y[..., :record]] if record else None
     stages = len(b)
+    ha, hb = h * a, h * b
+    k = np.empty((stages, *y.shape))
+    flat = k.reshape(stages, -1)  # stage sums as (1, i) @ (i, size) products: no tensordot
     for n in range(steps):
-        k = np.empty((stages, *y.shape))
         for i in range(stages):
-            yi = y if i == 0 else y + h * np.tensordot(a[i, :i], k[:i], 1)
+            yi = y if i == 0 else y + (ha[i, :i] @ flat[:i]).reshape(y.shape)
             k[i] = rhs(yi, u_all[..., n, i, :], stage_times[n, i])
-        y = y + h * np.tensordot(b, k, 1)
+        y = y + (hb @ flat).reshape(y.shape)
         if history is not None:
             history.append(y[..., :record])
     recorded = np.stack(history, axis=-2) if history is not None else None

@@ -166,9 +166,13 @@ class MKRobot(ControlAffineSystem):
         r1, r2, r3 = r[..., 0, :], r[..., 1, :], r[..., 2, :]
         diff = (r1 - r2) / (a - b)
         det = (a + b) * f - 2 * e * e
-        total = (f * (r1 + r2) - 2 * e * r3) / det
-        v3 = ((a + b) * r3 - e * (r1 + r2)) / det
-        return np.stack([(total + diff) / 2, (total - diff) / 2, v3], axis=-2)
+        pair = r1 + r2
+        total = (f * pair - 2 * e * r3) / det
+        v = np.empty(np.broadcast_shapes(r.shape, (*det.shape[:-1], 3, 1)))
+        v[..., 0, :] = (total + diff) / 2
+        v[..., 1, :] = (total - diff) / 2
+        v[..., 2, :] = ((a + b) * r3 - e * pair) / det
+        return v
 
     def inertia_matrix(self, alpha: np.ndarray | float) -> np.ndarray:
         """``M(alpha)`` of eq. (40), shape ``(..., 3, 3)``."""
@@ -191,25 +195,24 @@ class MKRobot(ControlAffineSystem):
         kap1, kap2 = 4 * d2 * p.k1 / r2, 4 * d2 * p.k2 / r2
         lever = (p.R + p.ell * c) / p.R  # C3's factor (R + l cos alpha) / R
         grav = mcl * p.g * d2 / p.R
-        forces = np.stack([
-            -big_p * (2 * e2 + e3) * w - big_q * e3 * w - big_s * e3**2 + kap1 * e1,
-            big_p * (2 * e1 + e3) * w + big_q * e3 * w - big_s * e3**2 + kap2 * e2,
-            -big_p * lever * w**2 - big_s * e3**2 + grav * s,
-        ], -1)
-        d_alpha = np.stack([
-            -dp * (2 * e2 + e3) * w - dq * e3 * w - ds * e3**2,
-            dp * (2 * e1 + e3) * w + dq * e3 * w - ds * e3**2,
-            -dp * lever * w**2 + big_p * p.ell * s / p.R * w**2 - ds * e3**2 + grav * c,
-        ], -1)
-        d_eta = np.stack([
-            np.stack([big_p * (2 * e2 + e3) + big_q * e3 + kap1,
-                      -big_p * (2 * w + 2 * e2 + e3) - big_q * e3,
-                      -(big_p + big_q) * w - 2 * big_s * e3], -1),
-            np.stack([big_p * (2 * w - 2 * e1 - e3) - big_q * e3,
-                      big_p * (2 * e1 + e3) + big_q * e3 + kap2,
-                      (big_p + big_q) * w - 2 * big_s * e3], -1),
-            np.stack([2 * big_p * lever * w, -2 * big_p * lever * w, -2 * big_s * e3], -1),
-        ], -2)
+        shape = w.shape
+        forces, d_alpha, d_eta = np.empty((*shape, 3)), np.empty((*shape, 3)), np.empty((*shape, 3, 3))
+        pw, qe3, se3 = big_p * w, big_q * e3, big_s * e3
+        forces[..., 0] = -pw * (2 * e2 + e3) - qe3 * w - se3 * e3 + kap1 * e1
+        forces[..., 1] = pw * (2 * e1 + e3) + qe3 * w - se3 * e3 + kap2 * e2
+        forces[..., 2] = -pw * lever * w - se3 * e3 + grav * s
+        d_alpha[..., 0] = -dp * (2 * e2 + e3) * w - dq * e3 * w - ds * e3**2
+        d_alpha[..., 1] = dp * (2 * e1 + e3) * w + dq * e3 * w - ds * e3**2
+        d_alpha[..., 2] = (-dp * lever + big_p * p.ell * s / p.R) * w**2 - ds * e3**2 + grav * c
+        d_eta[..., 0, 0] = big_p * (2 * e2 + e3) + qe3 + kap1
+        d_eta[..., 0, 1] = -big_p * (2 * w + 2 * e2 + e3) - qe3
+        d_eta[..., 0, 2] = -(big_p + big_q) * w - 2 * se3
+        d_eta[..., 1, 0] = big_p * (2 * w - 2 * e1 - e3) - qe3
+        d_eta[..., 1, 1] = big_p * (2 * e1 + e3) + qe3 + kap2
+        d_eta[..., 1, 2] = (big_p + big_q) * w - 2 * se3
+        d_eta[..., 2, 0] = 2 * pw * lever
+        d_eta[..., 2, 1] = -2 * pw * lever
+        d_eta[..., 2, 2] = -2 * se3
         return {"C": forces, "dC_dalpha": d_alpha, "dC_deta": d_eta}
 
     def heading(self, z: np.ndarray) -> np.ndarray:
@@ -237,13 +240,15 @@ class MKRobot(ControlAffineSystem):
         # (40): M eta' = B u - C; and its derivatives -M^-1 (dM/dalpha eta' + dC/dalpha), ...
         eta_dot = self._solve_inertia(m, (torque - forces["C"])[..., None])[..., 0]
         n1, n2, n3 = eta_dot[..., 0], eta_dot[..., 1], eta_dot[..., 2]
-        dm_eta = np.stack([m["da"] * n1 + m["db"] * n2 + m["de"] * n3,
-                           m["db"] * n1 + m["da"] * n2 + m["de"] * n3,
-                           m["de"] * (n1 + n2) + m["df"] * n3], -1)  # (dM/dalpha) eta'
-        torque_matrix = np.zeros((*batch, 3, 2))
-        torque_matrix[..., 0, 0] = torque_matrix[..., 1, 1] = b0
-        rhs = np.concatenate([-(dm_eta + forces["dC_dalpha"])[..., None], -forces["dC_deta"],
-                              torque_matrix], axis=-1)
+        rhs = np.zeros((*batch, 3, 6))  # [-(dM/dalpha eta' + dC/dalpha), -dC/deta, B]
+        de_n3 = m["de"] * n3
+        rhs[..., 0, 0] = m["da"] * n1 + m["db"] * n2 + de_n3
+        rhs[..., 1, 0] = m["db"] * n1 + m["da"] * n2 + de_n3
+        rhs[..., 2, 0] = m["de"] * (n1 + n2) + m["df"] * n3
+        rhs[..., :, 0] += forces["dC_dalpha"]
+        rhs[..., :, 1:4] = forces["dC_deta"]
+        rhs[..., :, :4] *= -1
+        rhs[..., 0, 4] = rhs[..., 1, 5] = b0
         sens = self._solve_inertia(m, rhs)  # M^-1 [d/dalpha, d/deta, B]
         field = np.zeros((*batch, 8))
         field[..., 0] = eta123 * ct  # (39)
