@@ -138,38 +138,33 @@ def _fig10() -> dict:
                       "arm_deg": list(s.reported["arm_deg"])}, "explanation": why}
 
 
-def _fig11() -> dict:
+def _figure(name: str, plans: dict[str, object], header: str, why: str) -> dict:
+    """Print the plan variants of Fig. 11 or 12 below the paper's optimum; their JSON rows."""
     from purl_gym.scenarios import get_scenario
 
-    s = get_scenario("fig11")
-    results = fig11_plans()
-    p, a = s.reported["platform"], s.reported["arm_deg"]
-    print("fig11  paper-sim, start (-1, -1, 1.3, 60) / (18, 60, 90), goal (1, 0.5, 0.7)")
+    reported = get_scenario(name).reported
+    p, a = reported["platform"], reported["arm_deg"]
+    print(f"{name}  {header}")
     print(f"  {'paper':<38} {'':<24} platform ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}, {p[3]:.2f})"
           f"  arm {_fmt(a, 2)}")
-    _print_plans(results, 3)
-    why = ("the paper's weights are not printed and no reading of (30) gives them; the implied "
-           "W_m (solved from (23) at the printed optimum, w_theta ~ 1) reproduces it.")
+    _print_plans(plans, 3)
     print(f"  {why}")
-    return {"variants": [_plan_row(k, v) for k, v in results.items()],
+    return {"variants": [_plan_row(k, v) for k, v in plans.items()],
             "paper": {"platform": list(p), "arm_deg": list(a)}, "explanation": why}
+
+
+def _fig11() -> dict:
+    return _figure(
+        "fig11", fig11_plans(), "paper-sim, start (-1, -1, 1.3, 60) / (18, 60, 90), goal (1, 0.5, 0.7)",
+        "the paper's weights are not printed and no reading of (30) gives them; the implied "
+        "W_m (solved from (23) at the printed optimum, w_theta ~ 1) reproduces it.")
 
 
 def _fig12() -> dict:
-    from purl_gym.scenarios import get_scenario
-
-    s = get_scenario("fig12")
-    results = fig12_plans()
-    p, a = s.reported["platform"], s.reported["arm_deg"]
-    print("fig12  paper-sim, goal (-1, -1, 1.3), start implied by optimality (see scenarios)")
-    print(f"  {'paper':<38} {'':<24} platform ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}, {p[3]:.2f})"
-          f"  arm {_fmt(a, 2)}")
-    _print_plans(results, 3)
-    why = ("the start is not printed; the one used makes the printed optimum stationary for "
-           "W = I, so W = I returns to it (within the rounding of the printed values).")
-    print(f"  {why}")
-    return {"variants": [_plan_row(k, v) for k, v in results.items()],
-            "paper": {"platform": list(p), "arm_deg": list(a)}, "explanation": why}
+    return _figure(
+        "fig12", fig12_plans(), "paper-sim, goal (-1, -1, 1.3), start implied by optimality (see scenarios)",
+        "the start is not printed; the one used makes the printed optimum stationary for "
+        "W = I, so W = I returns to it (within the rounding of the printed values).")
 
 
 def _experiment(name: str) -> dict:
