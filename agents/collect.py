@@ -44,7 +44,7 @@ class _Trajectory:
         self.truncations: list[bool] = []
 
     def step(self, action: np.ndarray, obs: dict[str, np.ndarray], reward: float,
-             terminated: bool, truncated: bool) -> None:
+             terminated: bool, truncated: bool, info: dict[str, Any]) -> None:
         for k, v in obs.items():
             self.observations[k].append(np.array(v))
         self.actions.append(np.array(action))

@@ -65,7 +65,7 @@ def run_episode(policy: Any, env: gym.Env, seed: int, episode: int = 0,
     """Run one episode of ``policy`` in ``env`` from ``reset(seed=seed, options=options)``.
 
     ``recorder``, if given, sees the transitions: ``recorder.reset(obs)`` after the reset and
-    ``recorder.step(action, obs, reward, terminated, truncated)`` after every step.
+    ``recorder.step(action, obs, reward, terminated, truncated, info)`` after every step.
     """
     obs, info = env.reset(seed=seed, options=options)
     if recorder is not None:
@@ -86,7 +86,7 @@ def run_episode(policy: Any, env: gym.Env, seed: int, episode: int = 0,
         action = np.asarray(action, dtype=np.float32).reshape(env.action_space.shape)
         obs, reward, terminated, truncated, info = env.step(action)
         if recorder is not None:
-            recorder.step(action, obs, reward, terminated, truncated)
+            recorder.step(action, obs, reward, terminated, truncated, info)
         steps += 1
         ret += float(reward)
         energy += float(np.sum(np.clip(action, -1, 1) ** 2)) * dt

@@ -26,7 +26,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ALGORITHMS", "TrainResult", "load_hyperparams", "parse_zoo_value", "train"]
+__all__ = ["ALGORITHMS", "TrainResult", "add_demonstrations", "load_hyperparams", "parse_zoo_value",
+           "train"]
 
 ALGORITHMS = ("sac", "td3", "ddpg", "ppo")
 OFF_POLICY = ("sac", "td3", "ddpg")
@@ -46,6 +47,61 @@ class TrainResult:
     success_rate: float
     eval_episodes: int
     model_path: str
+
+
+DEMONSTRATION_SEED = 50_000
+"""Episode ``i`` of the demonstrations is reset with ``seed + DEMONSTRATION_SEED + i``: apart
+from the training episodes (``seed``, ...) and the evaluations (``seed + 10_000``, ...)."""
+
+
+class _ReplayRecorder:
+    """Writes one policy's episodes into an off-policy model's replay buffer (one env)."""
+
+    def __init__(self, buffer: Any) -> None:
+        self.buffer = buffer
+
+    def reset(self, obs: dict[str, np.ndarray]) -> None:
+        self.obs = obs
+
+    def step(self, action: np.ndarray, obs: dict[str, np.ndarray], reward: float,
+             terminated: bool, truncated: bool, info: dict[str, Any]) -> None:
+        def one(o: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+            return {k: np.asarray(v)[None] for k, v in o.items()}
+
+        # as SB3 stores its own steps: a time-limit end is not a terminal state
+        info = {**info, "TimeLimit.truncated": bool(truncated and not terminated)}
+        self.buffer.add(one(self.obs), one(obs), np.asarray(action)[None],
+                        np.array([reward], dtype=np.float32),
+                        np.array([terminated or truncated]), [info])
+        self.obs = obs
+
+
+def add_demonstrations(model: Any, env_id: str, episodes: int, seed: int,
+                       env_kwargs: dict[str, Any] | None = None) -> float:
+    """Put ``episodes`` episodes of the paper's planner policy into ``model``'s replay buffer.
+
+    The episodes are reset with seeds ``seed + DEMONSTRATION_SEED + i`` in an env made with
+    ``env_kwargs``; they count neither as training steps nor towards ``learning_starts``.
+    Returns the planner's success rate on them.
+    """
+    import gymnasium as gym
+
+    from agents.policies import load_policy
+    from agents.rollout import run_episode
+
+    if episodes < 1:
+        raise ValueError(f"episodes must be positive, got {episodes}")
+    if not hasattr(model, "replay_buffer"):
+        raise ValueError("demonstrations need an off-policy algorithm with a replay buffer")
+    env = gym.make(env_id, **(env_kwargs or {}))
+    try:
+        policy = load_policy("planner", env)
+        recorder = _ReplayRecorder(model.replay_buffer)
+        records = [run_episode(policy, env, seed + DEMONSTRATION_SEED + i, i, recorder=recorder)
+                   for i in range(episodes)]
+    finally:
+        env.close()
+    return float(np.mean([r.success for r in records]))
 
 
 def parse_zoo_value(text: str) -> Any:
@@ -137,6 +193,7 @@ def train(
     env_kwargs: dict[str, Any] | None = None,
     progress: bool = True,
     vec_env: str = "dummy",
+    demonstrations: int = 0,
 ) -> TrainResult:
     """Train one SB3 agent and save everything under ``out_dir``.
 
@@ -158,6 +215,9 @@ def train(
         SAC many times slower whenever anything else ran.
     vec_env
         ``"dummy"`` (in-process) or ``"subproc"`` (one process per environment).
+    demonstrations
+        Episodes of the paper's planner policy put into the replay buffer before learning
+        (:func:`add_demonstrations`; off-policy algorithms only).
     """
     import stable_baselines3 as sb3
     import torch
@@ -185,6 +245,9 @@ def train(
     kwargs = {**params.pop("env_kwargs", {}), **(env_kwargs or {})}
     if budget < 1 or n_envs < 1:
         raise ValueError("timesteps and n_envs must be positive")
+    if demonstrations < 0 or (demonstrations and algo not in OFF_POLICY):
+        raise ValueError(f"demonstrations must be >= 0, and need an off-policy algorithm "
+                         f"{OFF_POLICY}; got {demonstrations} for {algo!r}")
     uses_her = params.get("replay_buffer_class") in ("HerReplayBuffer", HerReplayBuffer)
     if her is not None:
         if her and algo not in OFF_POLICY:
@@ -207,11 +270,15 @@ def train(
     model = model_cls(policy, env, seed=seed, verbose=0, tensorboard_log=str(out / "tb"), **params)
     saved = {"env_id": env_id, "algo": algo, "seed": seed, "timesteps": budget, "n_envs": n_envs,
              "her": uses_her, "env_kwargs": kwargs, "torch_threads": torch_threads,
+             "demonstrations": demonstrations,
              "hyperparams": {k: (v.__name__ if isinstance(v, type) else v)
                              for k, v in params.items()},
              "policy": policy, "versions": {"purl-gym": purl_gym.__version__,
                                             "stable-baselines3": sb3.__version__,
                                             "torch": str(torch.__version__)}}
+    if demonstrations:
+        saved["demonstration_success"] = add_demonstrations(model, env_id, demonstrations, seed,
+                                                            kwargs)
     (out / "config.yml").write_text(yaml.safe_dump(saved, sort_keys=False))
     callbacks = [
         EvalCallback(eval_env, n_eval_episodes=eval_episodes,

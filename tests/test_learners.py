@@ -5,14 +5,16 @@ from __future__ import annotations
 import csv
 import json
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import yaml
+from stable_baselines3 import SAC, HerReplayBuffer
 
 from agents.benchmark import run_benchmark, write_outputs
 from agents.policies import load_policy
-from agents.rollout import run_episodes, summarize
-from agents.train import load_hyperparams, train
+from agents.rollout import run_episode, run_episodes, summarize
+from agents.train import DEMONSTRATION_SEED, add_demonstrations, load_hyperparams, train
 from purl_gym.cli import main
 
 TINY = {"buffer_size": 2000, "batch_size": 32, "learning_starts": 260,  # > one episode (HER)
@@ -54,11 +56,42 @@ def test_each_algorithm_family_trains_end_to_end(tmp_path, env_id, algo, her):
     assert records[0].steps > 0
 
 
+def test_planner_demonstrations_fill_the_replay_buffer_episode_by_episode():
+    kwargs = {"base_model": "kinematic", "control_type": "twist"}
+    env = gym.make("PurlReach-v0", **kwargs)
+    model = SAC("MultiInputPolicy", env, buffer_size=1000, replay_buffer_class=HerReplayBuffer,
+                policy_kwargs={"net_arch": [16]}, seed=0)
+    assert add_demonstrations(model, "PurlReach-v0", 2, seed=7, env_kwargs=kwargs) == 1.0
+    buffer, steps = model.replay_buffer, env.spec.max_episode_steps
+    assert buffer.size() == 2 * steps and not buffer.full
+    np.testing.assert_array_equal(buffer.ep_length[: 2 * steps, 0], steps)  # complete episodes
+    assert buffer.dones[steps - 1, 0] == 1 and buffer.timeouts[steps - 1, 0] == 1  # truncation
+
+    class Actions:  # the same planner episode, replayed: its actions are what the buffer holds
+        def reset(self, obs):
+            self.actions = []
+
+        def step(self, action, obs, reward, terminated, truncated, info):
+            self.actions.append(action)
+
+    record = Actions()
+    run_episode(load_policy("planner", env), env, 7 + DEMONSTRATION_SEED + 1, recorder=record)
+    np.testing.assert_allclose(buffer.actions[steps: 2 * steps, 0], np.array(record.actions))
+    sampled = buffer.sample(64)  # HER relabels across the demonstrations
+    assert sampled.rewards.shape == (64, 1)
+    with pytest.raises(ValueError, match="positive"):
+        add_demonstrations(model, "PurlReach-v0", 0, seed=0)
+    env.close()
+
+
 def test_training_rejects_bad_arguments(tmp_path):
     with pytest.raises(ValueError, match="unknown environment id"):
         train("PurlFly-v0", "sac", tmp_path)
     with pytest.raises(ValueError, match="off-policy"):
         train("PurlReachDense-v0", "ppo", tmp_path, her=True,
+              hyperparams=tiny_hyperparams("PurlReachDense-v0", "ppo"))
+    with pytest.raises(ValueError, match="off-policy"):
+        train("PurlReachDense-v0", "ppo", tmp_path, demonstrations=2,
               hyperparams=tiny_hyperparams("PurlReachDense-v0", "ppo"))
 
 

@@ -33,6 +33,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--eval-freq", type=int, default=5000, help="steps between evaluations")
     parser.add_argument("--eval-episodes", type=int, default=20)
     parser.add_argument("--hyperparams", metavar="YAML", help="another zoo-format file")
+    parser.add_argument("--demos", type=int, default=0, metavar="N",
+                        help="episodes of the planner policy put into the replay buffer before "
+                             "learning (off-policy algorithms; default 0)")
 
 
 def run(args: argparse.Namespace) -> dict:
@@ -44,7 +47,7 @@ def run(args: argparse.Namespace) -> dict:
     result = train(args.env, args.algo, args.out, timesteps=args.timesteps, seed=args.seed,
                    her=args.her, n_envs=args.n_envs, torch_threads=args.torch_threads,
                    eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
-                   hyperparams=params, vec_env=args.vec_env)
+                   hyperparams=params, vec_env=args.vec_env, demonstrations=args.demos)
     print(f"{result.env_id} {result.algo} seed {result.seed}: {result.timesteps} steps in "
           f"{result.wall_time_s:.0f} s, success rate {result.success_rate:.2f} over "
           f"{result.eval_episodes} episodes; model {result.model_path}")
