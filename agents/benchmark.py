@@ -46,10 +46,10 @@ def _run_chunk(cell: Cell, seeds: Sequence[int], first_episode: int) -> list[dic
 
     torch.set_num_threads(1)
     import purl_gym  # noqa: F401  (registers the ids in a fresh worker)
-    from agents.policies import load_policy
+    from agents.policies import load_policy, policy_env_kwargs
     from agents.rollout import run_episode
 
-    env = gym.make(cell.env_id, base_model=cell.base_model)
+    env = gym.make(cell.env_id, base_model=cell.base_model, **policy_env_kwargs(cell.policy))
     try:
         policy = load_policy(cell.policy, env, seed=seeds[0] if seeds else 0)
         return [run_episode(policy, env, seed, first_episode + k).as_dict()

@@ -25,7 +25,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-__all__ = ["POLICY_KINDS", "RandomPolicy", "load_policy", "parse_policy_spec"]
+__all__ = ["POLICY_KINDS", "RandomPolicy", "load_policy", "parse_policy_spec", "policy_env_kwargs",
+           "training_config"]
 
 POLICY_KINDS = ("random", "planner", "sac", "td3", "ddpg", "ppo", "model")
 
@@ -82,6 +83,34 @@ def parse_policy_spec(spec: str) -> tuple[str, Path | None]:
     return kind, Path(arg) if needs_path else None
 
 
+def training_config(path: Path) -> dict[str, Any] | None:
+    """The ``config.yml`` that :func:`agents.train.train` wrote for a model saved at ``path``.
+
+    The final model lies beside it, checkpoints and the best model one folder further down;
+    None when there is none.
+    """
+    import yaml
+
+    for folder in (path.parent, path.parent.parent):
+        config = folder / "config.yml"
+        if config.is_file():
+            return yaml.safe_load(config.read_text())
+    return None
+
+
+def policy_env_kwargs(spec: str) -> dict[str, Any]:
+    """The env arguments a policy needs: a trained model's ``control_type``.
+
+    A model acts in the action space it was trained in (twist or joint commands), so its
+    evaluation envs take the training's ``control_type``; the built-in policies work with
+    either and need nothing.
+    """
+    _, path = parse_policy_spec(spec)
+    config = training_config(path) if path is not None else None
+    control_type = (config or {}).get("env_kwargs", {}).get("control_type")
+    return {"control_type": control_type} if control_type else {}
+
+
 def load_policy(spec: str, env: gym.Env | str, seed: int | None = None):
     """Build a policy from ``spec`` (see the module docstring) for ``env``.
 
@@ -102,14 +131,12 @@ def load_policy(spec: str, env: gym.Env | str, seed: int | None = None):
     try:
         if path is not None:
             if kind == "model":
-                import yaml
-
-                config = path.parent / "config.yml"
-                if not config.is_file():
+                config = training_config(path)
+                if config is None:
                     raise FileNotFoundError(f"model:{path} needs the config.yml written beside "
                                             "it by purl-gym train; name the algorithm instead, "
                                             "e.g. sac:PATH")
-                kind = yaml.safe_load(config.read_text())["algo"]
+                kind = config["algo"]
             # HER models need an env with compute_reward to rebuild their replay buffer.
             return _sb3_model(kind, path, target)
         if kind == "random":

@@ -12,7 +12,7 @@ import yaml
 from stable_baselines3 import SAC, HerReplayBuffer
 
 from agents.benchmark import run_benchmark, write_outputs
-from agents.policies import load_policy
+from agents.policies import load_policy, policy_env_kwargs
 from agents.rollout import run_episode, run_episodes, summarize
 from agents.train import DEMONSTRATION_SEED, add_demonstrations, load_hyperparams, train
 from purl_gym.cli import main
@@ -49,6 +49,11 @@ def test_each_algorithm_family_trains_end_to_end(tmp_path, env_id, algo, her):
     assert list((out / "tb").iterdir()), "no TensorBoard logs"
     saved = json.loads((out / "result.json").read_text())
     assert saved["success_rate"] == result.success_rate and 0.0 <= result.success_rate <= 1.0
+    # Evaluations and the benchmark act in the training's action space.
+    checkpoint = next((out / "checkpoints").glob("*.zip"))
+    for spec in (f"model:{out / 'model.zip'}", f"{algo}:{checkpoint}"):
+        assert policy_env_kwargs(spec) == {"control_type": config["env_kwargs"]["control_type"]}
+    assert policy_env_kwargs("planner") == {}
     # The saved model is usable through the common policy loader.
     policy = load_policy(f"model:{out / 'model.zip'}", env_id)
     records = run_episodes(policy, env_id, 1, seed=0, env_kwargs=config["env_kwargs"],

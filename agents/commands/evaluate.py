@@ -28,7 +28,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--base-model", choices=("wheels", "kinematic"),
                         help="override the env's base_model")
     parser.add_argument("--control-type", choices=("joints", "twist"),
-                        help="override the env's control_type")
+                        help="override the env's control_type (default: a model's training "
+                             "control_type, else the env's)")
 
 
 def policy_spec(args: argparse.Namespace) -> str:
@@ -43,13 +44,14 @@ def run(args: argparse.Namespace) -> dict:
     import gymnasium as gym
 
     import purl_gym
-    from agents.policies import load_policy
+    from agents.policies import load_policy, policy_env_kwargs
     from agents.rollout import run_episodes, summarize
 
     if args.env not in purl_gym.ENV_IDS:
         raise ValueError(f"unknown environment id {args.env!r}; expected one of {purl_gym.ENV_IDS}")
-    env_kwargs = {k: v for k, v in (("base_model", args.base_model),
-                                    ("control_type", args.control_type)) if v}
+    env_kwargs = {**policy_env_kwargs(policy_spec(args)),
+                  **{k: v for k, v in (("base_model", args.base_model),
+                                       ("control_type", args.control_type)) if v}}
     env = gym.make(args.env, **env_kwargs)
     try:
         policy = load_policy(policy_spec(args), env, seed=args.seed)
