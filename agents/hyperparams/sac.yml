@@ -3,16 +3,16 @@
 
 PurlReach-v0:
   policy: 'MultiInputPolicy'
-  n_timesteps: !!float 5e4
+  n_timesteps: !!float 3e5
   buffer_size: 300000
   batch_size: 256
-  gamma: 0.95
+  gamma: 0.98
   learning_rate: !!float 1e-3
   learning_starts: 1000
   tau: 0.05
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(net_arch=[256, 256], optimizer_kwargs=dict(fused=True))"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlReachDense-v0:
