@@ -49,22 +49,23 @@ def run(args: argparse.Namespace) -> dict:
 
     if args.env not in purl_gym.ENV_IDS:
         raise ValueError(f"unknown environment id {args.env!r}; expected one of {purl_gym.ENV_IDS}")
-    env_kwargs = {**policy_env_kwargs(policy_spec(args)),
+    spec = policy_spec(args)
+    env_kwargs = {**policy_env_kwargs(spec),
                   **{k: v for k, v in (("base_model", args.base_model),
                                        ("control_type", args.control_type)) if v}}
     env = gym.make(args.env, **env_kwargs)
     try:
-        policy = load_policy(policy_spec(args), env, seed=args.seed)
+        policy = load_policy(spec, env, seed=args.seed)
     finally:
         env.close()
     records = run_episodes(policy, args.env, args.episodes, args.seed, env_kwargs)
     summary = summarize(records)
     lo, hi = summary["success_ci95"]
-    print(f"{args.env}  policy={policy_spec(args)}  episodes={args.episodes}  seed={args.seed}")
+    print(f"{args.env}  policy={spec}  episodes={args.episodes}  seed={args.seed}")
     print(f"  {'success_rate':<28}{summary['success_rate']:.3f}  (95% CI {lo:.3f}-{hi:.3f})")
     for key in ("success_once_rate", "final_distance", "steps_to_success", "path_length",
                 "joint_displacement_cost", "energy", "compute_time_per_action_ms"):
         value = summary[key]
         print(f"  {key:<28}{'-' if value is None else f'{value:.4g}'}")
-    return {"env": args.env, "policy": policy_spec(args), "seed": args.seed, **env_kwargs,
+    return {"env": args.env, "policy": spec, "seed": args.seed, **env_kwargs,
             **summary, "per_episode": [r.as_dict() for r in records]}
