@@ -17,6 +17,7 @@ writes, under its output directory::
 from __future__ import annotations
 
 import copy
+import importlib
 import json
 import time
 from dataclasses import asdict, dataclass
@@ -30,6 +31,8 @@ __all__ = ["ALGORITHMS", "TrainResult", "add_demonstrations", "load_hyperparams"
            "train"]
 
 ALGORITHMS = ("sac", "td3", "ddpg", "ppo")
+_NAMES = {"EgocentricGoalExtractor": "agents.features.EgocentricGoalExtractor"}
+"""The names a hyperparameter expression may use, and what they stand for."""
 OFF_POLICY = ("sac", "td3", "ddpg")
 # Keys whose values the zoo writes as Python expressions.
 _EXPRESSION_KEYS = ("policy_kwargs", "replay_buffer_kwargs", "action_noise_kwargs")
@@ -107,8 +110,9 @@ def add_demonstrations(model: Any, env_id: str, episodes: int, seed: int,
 def parse_zoo_value(text: str) -> Any:
     """Evaluate a zoo-style ``"dict(net_arch=[256, 256], ...)"`` string.
 
-    Only literals, ``dict``, lists and tuples are allowed (no names, no calls other than
-    ``dict``), so a hyperparameter file cannot run code.
+    Only literals, ``dict``, lists and tuples are allowed, and of names only
+    ``EgocentricGoalExtractor`` (:mod:`agents.features`); no calls other than ``dict``, so a
+    hyperparameter file cannot run code.
 
     Raises
     ------
@@ -122,9 +126,26 @@ def parse_zoo_value(text: str) -> Any:
         if isinstance(node, ast.Call):
             if not (isinstance(node.func, ast.Name) and node.func.id == "dict") or node.args:
                 raise ValueError(f"only dict(key=value, ...) calls are allowed, got {text!r}")
-        elif isinstance(node, ast.Name) and node.id not in ("dict", "True", "False", "None"):
-            raise ValueError(f"names are not allowed in hyperparameters: {node.id!r} in {text!r}")
-    return eval(compile(tree, "<hyperparams>", "eval"), {"__builtins__": {}, "dict": dict})
+        elif isinstance(node, ast.Name) and node.id not in ("dict", *_NAMES):
+            raise ValueError(f"unknown name in hyperparameters: {node.id!r} in {text!r}; "
+                             f"allowed: {sorted(_NAMES)}")
+    names = {"__builtins__": {}, "dict": dict}
+    for name in ast.walk(tree):
+        if isinstance(name, ast.Name) and name.id in _NAMES:
+            module, _, attr = _NAMES[name.id].rpartition(".")
+            names[name.id] = getattr(importlib.import_module(module), attr)
+    return eval(compile(tree, "<hyperparams>", "eval"), names)
+
+
+def _plain(value: Any) -> Any:
+    """``value`` with every class replaced by its name, so it can be written as YAML."""
+    if isinstance(value, type):
+        return value.__name__
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
 
 
 def load_hyperparams(env_id: str, algo: str, path: str | Path | None = None) -> dict[str, Any]:
@@ -271,8 +292,7 @@ def train(
     saved = {"env_id": env_id, "algo": algo, "seed": seed, "timesteps": budget, "n_envs": n_envs,
              "her": uses_her, "env_kwargs": kwargs, "torch_threads": torch_threads,
              "demonstrations": demonstrations,
-             "hyperparams": {k: (v.__name__ if isinstance(v, type) else v)
-                             for k, v in params.items()},
+             "hyperparams": _plain(params),
              "policy": policy, "versions": {"purl-gym": purl_gym.__version__,
                                             "stable-baselines3": sb3.__version__,
                                             "torch": str(torch.__version__)}}

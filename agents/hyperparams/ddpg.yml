@@ -1,5 +1,8 @@
 # DDPG hyperparameters for purl-gym, rl-baselines3-zoo format (one section per env id).
 # Versioned with the package; `purl-gym train` records the exact values used in config.yml.
+# EgocentricGoalExtractor is agents.features.EgocentricGoalExtractor (the goal in the
+# platform frame); rl-baselines3-zoo evaluates these strings in its own namespace, so
+# there the name must be imported first, or the entry dropped.
 
 PurlReach-v0:
   policy: 'MultiInputPolicy'
@@ -12,7 +15,7 @@ PurlReach-v0:
   tau: 0.05
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlReachDense-v0:
@@ -24,7 +27,7 @@ PurlReachDense-v0:
   learning_rate: !!float 1e-3
   learning_starts: 1000
   tau: 0.05
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlCarry-v0:
@@ -38,7 +41,7 @@ PurlCarry-v0:
   tau: 0.05
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4, copy_info_dict=True)"
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlCarryDense-v0:
@@ -50,7 +53,7 @@ PurlCarryDense-v0:
   learning_rate: !!float 1e-3
   learning_starts: 1000
   tau: 0.05
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlPickAndPlace-v0:
@@ -64,7 +67,7 @@ PurlPickAndPlace-v0:
   tau: 0.05
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4, copy_info_dict=True)"
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlPickAndPlaceDense-v0:
@@ -76,7 +79,7 @@ PurlPickAndPlaceDense-v0:
   learning_rate: !!float 1e-3
   learning_starts: 1000
   tau: 0.05
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlNavigate-v0:
@@ -90,7 +93,7 @@ PurlNavigate-v0:
   tau: 0.05
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlNavigateDense-v0:
@@ -102,5 +105,5 @@ PurlNavigateDense-v0:
   learning_rate: !!float 1e-3
   learning_starts: 1000
   tau: 0.05
-  policy_kwargs: "dict(net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}

@@ -1,0 +1,86 @@
+"""The egocentric goal features against a rotation done by hand, on real purl-gym spaces."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+import purl_gym  # noqa: F401  (registers the ids)
+from agents.features import HEADING_SLICE, EgocentricGoalExtractor, egocentric_goal
+from agents.train import parse_zoo_value
+
+
+def _observation(theta: float, size: int = 33) -> torch.Tensor:
+    obs = torch.zeros(1, size)
+    obs[0, HEADING_SLICE] = torch.tensor([math.cos(theta), math.sin(theta)])
+    return obs
+
+
+def test_heading_slice_points_at_cos_sin_of_the_heading():
+    env = gym.make("PurlReach-v0")
+    try:
+        obs, _ = env.reset(seed=3)
+        theta = env.unwrapped.robot.state().platform_pose[3]
+        np.testing.assert_allclose(obs["observation"][HEADING_SLICE],
+                                   [math.cos(theta), math.sin(theta)], atol=1e-6)
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize("theta", [0.0, 0.7, -2.5, math.pi])
+def test_point_goals_are_rotated_into_the_platform_frame(theta):
+    rng = np.random.default_rng(1)
+    achieved, desired = rng.normal(size=(1, 3)), rng.normal(size=(1, 3))
+    got = egocentric_goal(_observation(theta), torch.tensor(achieved, dtype=torch.float32),
+                          torch.tensor(desired, dtype=torch.float32)).numpy()[0]
+    d = (desired - achieved)[0]
+    rot = np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]])
+    np.testing.assert_allclose(got[:2], rot.T @ d[:2], atol=1e-6)  # world -> platform
+    np.testing.assert_allclose(got[2], d[2], atol=1e-6)
+    # Ahead of a robot heading theta is (cos, sin): forward 1, left 0.
+    ahead = egocentric_goal(_observation(theta), torch.zeros(1, 3),
+                            torch.tensor([[math.cos(theta), math.sin(theta), 0.0]]))
+    np.testing.assert_allclose(ahead.numpy()[0], [1.0, 0.0, 0.0], atol=1e-6)
+
+
+def test_pose_goals_give_the_remaining_turn():
+    theta, goal_heading = 0.4, -1.9
+    pose = torch.tensor([[1.0, 2.0, math.cos(theta), math.sin(theta)]])
+    goal = torch.tensor([[1.0, 3.0, math.cos(goal_heading), math.sin(goal_heading)]])
+    got = egocentric_goal(_observation(theta), pose, goal).numpy()[0]
+    turn = goal_heading - theta
+    np.testing.assert_allclose(got, [math.sin(theta), math.cos(theta), math.cos(turn),
+                                     math.sin(turn)], atol=1e-6)
+
+
+@pytest.mark.parametrize("env_id", ["PurlReach-v0", "PurlPickAndPlace-v0", "PurlNavigate-v0"])
+def test_extractor_runs_on_every_goal_space(env_id):
+    env = gym.make(env_id)
+    try:
+        space = env.observation_space
+        extractor = EgocentricGoalExtractor(space)
+        obs, _ = env.reset(seed=0)
+        batch = {k: torch.as_tensor(np.stack([v, v])) for k, v in obs.items()}
+        features = extractor(batch)
+        goal = space["desired_goal"].shape[0]
+        assert features.shape == (2, space["observation"].shape[0] + 3 * goal)
+        assert extractor.features_dim == features.shape[1]
+        assert torch.isfinite(features).all()
+    finally:
+        env.close()
+
+
+def test_extractor_rejects_other_spaces():
+    with pytest.raises(ValueError, match="Dict space"):
+        EgocentricGoalExtractor(gym.spaces.Box(-1, 1, (4,)))
+
+
+def test_hyperparameter_files_may_name_the_extractor_and_nothing_else():
+    kwargs = parse_zoo_value("dict(features_extractor_class=EgocentricGoalExtractor)")
+    assert kwargs["features_extractor_class"] is EgocentricGoalExtractor
+    with pytest.raises(ValueError, match="allowed"):
+        parse_zoo_value("dict(features_extractor_class=FlattenExtractor)")
