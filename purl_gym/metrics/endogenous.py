@@ -17,8 +17,9 @@ Controls are band-limited (eq. 42), :class:`BandLimitedControl`. Two integrators
 Gramian, both vectorised over batches of configurations:
 
 * ``"dop853"`` (default) / ``"rk4"``: a fixed-step explicit Runge-Kutta method (the Butcher
-  tableau of scipy's DOP853, order 8, or the classical RK4) on the trajectory and the Lyapunov
-  equation together;
+  tableau of scipy's DOP853, order 8, or the classical RK4): the trajectory first, then the
+  variational system along it, every step's transition and Gramian at once
+  (:func:`_rk_variational`);
 * ``"quadrature"``, for :class:`~purl_gym.metrics.systems.UnicycleSystem` (kinematic
   systems): the closed-form transition matrix of spec section 8.5 with the trajectory and the
   Gramian by composite Gauss-Legendre quadrature. ``"auto"`` picks it where it applies.
@@ -53,8 +54,11 @@ __all__ = [
 METHODS = ("auto", "dop853", "rk4", "quadrature")
 DEFAULT_STEP = {"dop853": 0.05, "rk4": 0.0025}
 """Default step sizes (s). On the MK robot's compliance mobility at T = 7, DOP853 at h = 0.05
-and RK4 at h = 0.0025 agree with a tight ``solve_ivp`` to about 2e-6 (``purl-gym bench
-measures``); RK4 at h = 0.01 is off by 5e-4."""
+agrees with a tight ``solve_ivp`` to 2.4e-7 (``purl-gym bench measures``)."""
+_CHUNK_STAGES = 1 << 12
+"""Stage points (batch x steps x stages) linearised at once by the Runge-Kutta Gramian pass.
+A chunk's stage arrays (2 MiB of ``A(t)`` for an 8-state system) then stay in the CPU cache:
+on the MK robot's batch of 256 this is 2.5x faster per configuration than chunks of 2^15."""
 QUADRATURE_NODES = 8
 """Gauss-Legendre nodes per quadrature panel."""
 QUADRATURE_PHASE = 0.5
@@ -258,41 +262,69 @@ def _check_weight(weight: object | None, size: int, name: str) -> np.ndarray | N
     return w
 
 
-def _rk_run(
-    rhs: Callable[[np.ndarray, np.ndarray, float], np.ndarray],
-    y0: np.ndarray,
-    control: BandLimitedControl,
-    method: str,
-    steps: int | None,
-    record: int | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-    """Fixed-step explicit Runge-Kutta of ``y' = rhs(y, u(t), t)`` on ``[0, T]``.
-
-    Returns the step times, ``y(T)`` and, when ``record`` is a width, the first ``record``
-    entries of ``y`` at every step (shape ``(..., steps + 1, record)``).
-    """
+def _rk_grid(control: BandLimitedControl, method: str,
+             steps: int | None) -> tuple[np.ndarray, np.ndarray, float, np.ndarray, np.ndarray]:
+    """Tableau ``(a, b)``, step ``h``, step times ``(steps + 1,)`` and stage times
+    ``(steps, s)`` of a fixed-step Runge-Kutta run over ``[0, T]``."""
     a, b, c = _tableau(method)
     if steps is None:
         steps = max(1, math.ceil(control.horizon / DEFAULT_STEP[method] - 1e-9))
     h = control.horizon / steps
     times = np.arange(steps + 1) * h
-    stage_times = times[:-1, None] + c * h  # (steps, s)
-    u_all = control(stage_times)  # (..., steps, s, m)
-    y = y0
-    history = [y[..., :record]] if record else None
-    stages = len(b)
-    ha, hb = h * a, h * b
+    return a, b, h, times, times[:-1, None] + c * h
+
+
+def _rk_advance(
+    rhs: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    y: np.ndarray,
+    u: np.ndarray,
+    ha: np.ndarray,
+    hb: np.ndarray,
+    history: list[np.ndarray] | None = None,
+    record: int = 0,
+    stage_states: np.ndarray | None = None,
+) -> np.ndarray:
+    """Explicit Runge-Kutta steps of ``y' = rhs(y, u)``, one per row of ``u`` (``(..., k, s, m)``:
+    the controls at the stages of ``k`` steps; ``ha = h a``, ``hb = h b``). Appends the first
+    ``record`` entries of ``y`` after every step to ``history`` and writes the stage states
+    into ``stage_states`` (``(..., k, s, size)``) when given. Returns the final ``y``."""
+    stages = len(hb)
     k = np.empty((stages, *y.shape))
     flat = k.reshape(stages, -1)  # stage sums as (1, i) @ (i, size) products: no tensordot
-    for n in range(steps):
+    for n in range(u.shape[-3]):
         for i in range(stages):
             yi = y if i == 0 else y + (ha[i, :i] @ flat[:i]).reshape(y.shape)
-            k[i] = rhs(yi, u_all[..., n, i, :], stage_times[n, i])
+            if stage_states is not None:
+                stage_states[..., n, i, :] = yi
+            k[i] = rhs(yi, u[..., n, i, :])
         y = y + (hb @ flat).reshape(y.shape)
         if history is not None:
             history.append(y[..., :record])
-    recorded = np.stack(history, axis=-2) if history is not None else None
-    return times, y, recorded
+    return y
+
+
+def _stage_map(a_i: np.ndarray, start: np.ndarray, ha: np.ndarray, hb: np.ndarray,
+               forcing: np.ndarray | None = None, lyapunov: bool = False) -> np.ndarray:
+    """One Runge-Kutta step of the linear matrix ODE ``Y' = A Y + F`` (``lyapunov``:
+    ``Y' = A Y + (A Y)^T + F``) from ``start``, for every step of a chunk at once.
+
+    ``a_i`` and ``forcing`` hold ``A`` and ``F`` at the stages, stage first:
+    ``(s, ..., k, n, n)`` and ``(s, ..., k, n, j)``.
+    """
+    stages = len(hb)
+    ks = flat = None
+    for i in range(stages):
+        yi = start if i == 0 else start + (ha[i, :i] @ flat[:i]).reshape(ks.shape[1:])
+        ki = a_i[i] @ yi
+        if lyapunov:
+            ki = ki + np.swapaxes(ki, -1, -2)
+        if forcing is not None:
+            ki = ki + forcing[i]
+        if ks is None:
+            ks = np.empty((stages, *ki.shape))
+            flat = ks.reshape(stages, -1)
+        ks[i] = ki
+    return start + (hb @ flat).reshape(ks.shape[1:])
 
 
 def simulate(
@@ -316,9 +348,10 @@ def simulate(
     _check_steps(steps)
     batch = np.broadcast_shapes(z0.shape[:-1], control.batch_shape)
     y0 = np.broadcast_to(z0, (*batch, system.state_dim)).copy()
-    times, _, states = _rk_run(lambda y, u, _: system.linearize(y, u)[0], y0, control, method,
-                               steps, record=system.state_dim)
-    return times, states
+    a, b, h, times, stage_times = _rk_grid(control, method, steps)
+    history = [y0]
+    _rk_advance(system.field, y0, control(stage_times), h * a, h * b, history, system.state_dim)
+    return times, np.stack(history, axis=-2)
 
 
 def _input_factors(
@@ -354,38 +387,57 @@ def _rk_variational(
     method: str,
     steps: int | None,
 ) -> tuple[np.ndarray, list[np.ndarray], np.ndarray | None]:
-    """Integrate ``z``, the Lyapunov equations ``W' = A W + W A^T + B R^-1 B^T`` and, if
-    asked, the sensitivity ``S' = A S + B E(t)`` to the band-limited coefficients."""
+    """The trajectory, the Gramians ``W' = A W + W A^T + B R^-1 B^T`` and, if asked, the
+    sensitivity ``S' = A S + B E(t)`` to the band-limited coefficients, by Runge-Kutta.
+
+    Two passes over chunks of steps: the trajectory alone (:meth:`ControlAffineSystem.field`,
+    sequential), then ``A`` and ``B`` at all its stages in one batched
+    :meth:`~ControlAffineSystem.linearize` call, the one-step transition ``P_k`` and the
+    one-step Gramian ``G_k`` (and sensitivity ``H_k``) of every step at once, composed as
+    ``W <- P_k W P_k^T + G_k`` (``S <- P_k S + H_k``). The exact flow satisfies the same
+    composition, and ``P_k``, ``G_k``, ``H_k`` carry the method's local error, so the order is
+    that of the method.
+    """
     n, m = system.state_dim, system.input_dim
-    width = 2 * control.harmonics + 1
+    a, b, h, _, stage_times = _rk_grid(control, method, steps)
+    ha, hb, stages = h * a, h * b, len(b)
+    u_all = control(stage_times)  # (..., steps, s, m)
     batch = np.broadcast_shapes(z0.shape[:-1], control.batch_shape)
-    nw = len(factors)
-    size = n + nw * n * n + (n * m * width if sensitivity else 0)
-    y0 = np.zeros((*batch, size))
-    y0[..., :n] = z0
-
-    def rhs(y: np.ndarray, u: np.ndarray, t: float) -> np.ndarray:
-        field, a, b = system.linearize(y[..., :n], u)
-        parts = [field]
-        for k, factor in enumerate(factors):
-            w = y[..., n + k * n * n: n + (k + 1) * n * n].reshape(*batch, n, n)
-            aw = a @ w
-            bf = b if factor is None else b @ factor
-            parts.append((aw + np.swapaxes(aw, -1, -2) + bf @ np.swapaxes(bf, -1, -2))
-                         .reshape(*batch, n * n))  # Lyapunov equation of (23)
+    z = np.broadcast_to(z0, (*batch, n)).copy()
+    grams = [np.zeros((*batch, n, n)) for _ in factors]
+    width = 2 * control.harmonics + 1
+    sens = np.zeros((*batch, n, m * width)) if sensitivity else None
+    total = stage_times.shape[0]
+    chunk = max(1, _CHUNK_STAGES // (stages * max(1, math.prod(batch))))
+    eye = np.eye(n)
+    for first in range(0, total, chunk):
+        u = u_all[..., first:first + chunk, :, :]
+        u = np.broadcast_to(u, (*batch, *u.shape[-3:]))
+        zs = np.empty((*batch, *u.shape[-3:-1], n))
+        z = _rk_advance(system.field, z, u, ha, hb, stage_states=zs)
+        _, a_t, b_t = system.linearize(zs, u)  # (..., k, s, n, n), (..., k, s, n, m)
+        a_i = np.moveaxis(a_t, -3, 0)  # stage first: (s, ..., k, n, n)
+        p_k = _stage_map(a_i, eye, ha, hb)
+        g_k = []
+        for factor in factors:
+            bf = b_t if factor is None else b_t @ factor
+            q_i = np.moveaxis(bf @ np.swapaxes(bf, -1, -2), -3, 0)
+            g_k.append(_stage_map(a_i, np.zeros_like(p_k), ha, hb, q_i, lyapunov=True))  # (23)
         if sensitivity:
-            s = y[..., n + nw * n * n:].reshape(*batch, n, m * width)
-            drive = (b[..., :, :, None] * control.basis(t)).reshape(*b.shape[:-2], n, m * width)
-            parts.append((a @ s + drive).reshape(*batch, n * m * width))
-        return np.concatenate(parts, axis=-1)
-
-    _, y, _ = _rk_run(rhs, y0, control, method, steps)
-    grams = []
-    for k in range(nw):
-        w = y[..., n + k * n * n: n + (k + 1) * n * n].reshape(*batch, n, n)
-        grams.append((w + np.swapaxes(w, -1, -2)) / 2)
-    sens = y[..., n + nw * n * n:].reshape(*batch, n, m * width) if sensitivity else None
-    return y[..., :n], grams, sens
+            basis = control.basis(stage_times[first:first + u.shape[-3]])  # (k, s, L)
+            drive = (b_t[..., :, :, None] * basis[..., None, None, :]).reshape(
+                *b_t.shape[:-2], n, m * width)
+            h_k = _stage_map(a_i, np.zeros((*p_k.shape[:-1], m * width)), ha, hb,
+                             np.moveaxis(drive, -3, 0))
+        for j in range(u.shape[-3]):
+            pj = p_k[..., j, :, :]
+            pt = np.swapaxes(pj, -1, -2)
+            for w, g in zip(grams, g_k, strict=True):
+                w[...] = pj @ w @ pt + g[..., j, :, :]
+            if sensitivity:
+                sens = pj @ sens + h_k[..., j, :, :]
+    grams = [(w + np.swapaxes(w, -1, -2)) / 2 for w in grams]
+    return z, grams, sens
 
 
 @cache

@@ -112,6 +112,14 @@ class ControlAffineSystem(abc.ABC):
         """``f(z) + g(z) u``, shape ``(..., n)``."""
         return self.drift(z) + np.einsum("...ij,...j->...i", self.input_matrix(z), u)
 
+    def field(self, z: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """``f(z) + g(z) u`` on arrays the integrators have already validated, shape ``(..., n)``.
+
+        The Runge-Kutta trajectory pass calls this at every stage; systems whose field is much
+        cheaper than :meth:`linearize` override it.
+        """
+        return self.linearize(z, u)[0]
+
     def linearize(
         self, z: np.ndarray, u: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

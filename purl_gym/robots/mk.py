@@ -111,6 +111,18 @@ class MKParameters:
         return dataclasses.replace(self, **changes)
 
 
+def _solve_inertia_columns(a, b, e, f, r1, r2, r3) -> tuple:
+    """Solve ``[[a, b, e], [b, a, e], [e, e, f]] v = r`` in closed form (floats or arrays).
+
+    The matrix of (40) decouples into ``v1 - v2`` and the 2x2 system of ``(v1 + v2, v3)``.
+    """
+    diff = (r1 - r2) / (a - b)
+    det = (a + b) * f - 2 * e * e
+    pair = r1 + r2
+    total = (f * pair - 2 * e * r3) / det
+    return (total + diff) / 2, (total - diff) / 2, ((a + b) * r3 - e * pair) / det
+
+
 class MKRobot(ControlAffineSystem):
     """The MK robot's dynamics (39)-(41) as a control-affine system with outputs.
 
@@ -157,21 +169,12 @@ class MKRobot(ControlAffineSystem):
 
     @staticmethod
     def _solve_inertia(m: dict[str, np.ndarray], r: np.ndarray) -> np.ndarray:
-        """Solve ``M v = r`` column by column for ``r`` of shape ``(..., 3, k)``, in closed form.
-
-        ``M = [[a, b, e], [b, a, e], [e, e, f]]`` decouples into ``v1 - v2`` and the 2x2
-        system of ``(v1 + v2, v3)``.
-        """
+        """Solve ``M v = r`` column by column for ``r`` of shape ``(..., 3, k)``, in closed form
+        (:func:`_solve_inertia_columns`)."""
         a, b, e, f = (m[k][..., None] for k in "abef")
-        r1, r2, r3 = r[..., 0, :], r[..., 1, :], r[..., 2, :]
-        diff = (r1 - r2) / (a - b)
-        det = (a + b) * f - 2 * e * e
-        pair = r1 + r2
-        total = (f * pair - 2 * e * r3) / det
-        v = np.empty(np.broadcast_shapes(r.shape, (*det.shape[:-1], 3, 1)))
-        v[..., 0, :] = (total + diff) / 2
-        v[..., 1, :] = (total - diff) / 2
-        v[..., 2, :] = ((a + b) * r3 - e * pair) / det
+        v = np.empty(np.broadcast_shapes(r.shape, (*a.shape[:-1], 3, 1)))
+        v[..., 0, :], v[..., 1, :], v[..., 2, :] = _solve_inertia_columns(
+            a, b, e, f, r[..., 0, :], r[..., 1, :], r[..., 2, :])
         return v
 
     def inertia_matrix(self, alpha: np.ndarray | float) -> np.ndarray:
@@ -182,13 +185,31 @@ class MKRobot(ControlAffineSystem):
         return np.stack([np.stack([a, b, e], -1), np.stack([b, a, e], -1),
                          np.stack([e, e, f], -1)], -2)
 
+    def _generalized_forces(self, s, c, e1, e2, e3) -> tuple:
+        """``C(alpha, eta)`` of eq. (41) entry by entry, for floats or arrays alike.
+
+        ``C1 = -P (2 e2 + e3) w - Q e3 w - S e3^2 + kap1 e1``, ``C2`` symmetric,
+        ``C3 = -P (R + l cos alpha) / R w^2 - S e3^2 + m_c l g d^2 / R sin alpha``, with
+        ``w = e2 - e1``, ``P = m_c l sin alpha``, ``Q = 2 m_c l^2 / R sin alpha cos alpha`` and
+        ``S = m_c l d^2 / R^2 sin alpha``.
+        """
+        p = self.params
+        mcl, d2, r2 = p.m_c * p.ell, p.d**2, p.R**2
+        w = e2 - e1
+        pw = mcl * s * w
+        qe3 = 2 * mcl * p.ell / p.R * s * c * e3
+        se3 = mcl * d2 / r2 * s * e3
+        return (-pw * (2 * e2 + e3) - qe3 * w - se3 * e3 + 4 * d2 * p.k1 / r2 * e1,
+                pw * (2 * e1 + e3) + qe3 * w - se3 * e3 + 4 * d2 * p.k2 / r2 * e2,
+                -pw * (p.R + p.ell * c) / p.R * w - se3 * e3 + mcl * p.g * d2 / p.R * s)
+
     def _forces(self, s: np.ndarray, c: np.ndarray, eta: np.ndarray) -> dict[str, np.ndarray]:
         """``C(alpha, eta)`` of eq. (41) with its derivatives d/dalpha and d/deta."""
         p = self.params
         e1, e2, e3 = eta[..., 0], eta[..., 1], eta[..., 2]
         w = e2 - e1
         mcl, d2, r2 = p.m_c * p.ell, p.d**2, p.R**2
-        # C1 = -P (2 e2 + e3) w - Q e3 w - S e3^2 + kap1 e1, C2 symmetric, C3 below (41)
+        # P, Q, S of _generalized_forces and their d/dalpha
         big_p, dp = mcl * s, mcl * c
         big_q, dq = 2 * mcl * p.ell / p.R * s * c, 2 * mcl * p.ell / p.R * (c * c - s * s)
         big_s, ds = mcl * d2 / r2 * s, mcl * d2 / r2 * c
@@ -198,9 +219,7 @@ class MKRobot(ControlAffineSystem):
         shape = w.shape
         forces, d_alpha, d_eta = np.empty((*shape, 3)), np.empty((*shape, 3)), np.empty((*shape, 3, 3))
         pw, qe3, se3 = big_p * w, big_q * e3, big_s * e3
-        forces[..., 0] = -pw * (2 * e2 + e3) - qe3 * w - se3 * e3 + kap1 * e1
-        forces[..., 1] = pw * (2 * e1 + e3) + qe3 * w - se3 * e3 + kap2 * e2
-        forces[..., 2] = -pw * lever * w - se3 * e3 + grav * s
+        forces[..., 0], forces[..., 1], forces[..., 2] = self._generalized_forces(s, c, e1, e2, e3)
         d_alpha[..., 0] = -dp * (2 * e2 + e3) * w - dq * e3 * w - ds * e3**2
         d_alpha[..., 1] = dp * (2 * e1 + e3) * w + dq * e3 * w - ds * e3**2
         d_alpha[..., 2] = (-dp * lever + big_p * p.ell * s / p.R) * w**2 - ds * e3**2 + grav * c
@@ -269,6 +288,35 @@ class MKRobot(ControlAffineSystem):
         g[..., 5:, :] = sens[..., 4:]
         return field, a, g
 
+    def field(self, z: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The vector field of (39)-(40) alone, without the derivatives :meth:`linearize` adds:
+        what the trajectory pass of the Runge-Kutta integrator calls at every stage."""
+        p = self.params
+        one = z.ndim == 1 and u.ndim == 1
+        if one:  # one configuration: Python floats, several times faster than numpy scalars
+            _, _, phi1, phi2, alpha, e1, e2, e3 = z.tolist()
+            u1, u2 = u.tolist()
+            sin, cos = math.sin, math.cos
+        else:
+            phi1, phi2, alpha, e1, e2, e3 = (z[..., i] for i in range(2, 8))
+            u1, u2 = u[..., 0], u[..., 1]
+            sin, cos = np.sin, np.cos
+        theta = p.R / (2 * p.d) * (phi2 - phi1)
+        s, c = sin(alpha), cos(alpha)
+        m = self._inertia(s, c)
+        c1, c2, c3 = self._generalized_forces(s, c, e1, e2, e3)
+        b0 = 2 * p.d**2 / p.R
+        eta123 = e1 + e2 + e3
+        values = (eta123 * cos(theta), eta123 * sin(theta), 2 / p.R * e1, 2 / p.R * e2, e3 / p.R,
+                  *_solve_inertia_columns(m["a"], m["b"], m["e"], m["f"], b0 * u1 - c1,
+                                          b0 * u2 - c2, -c3))
+        if one:
+            return np.array(values)
+        out = np.empty(np.broadcast_shapes(z.shape, (*u.shape[:-1], 8)))
+        for i, value in enumerate(values):
+            out[..., i] = value
+        return out
+
     def drift(self, z: np.ndarray) -> np.ndarray:
         return self.linearize(self.check_state(z), np.zeros(2))[0]
 
@@ -276,7 +324,7 @@ class MKRobot(ControlAffineSystem):
         return self.linearize(self.check_state(z), np.zeros(2))[2]
 
     def vector_field(self, z: np.ndarray, u: np.ndarray) -> np.ndarray:
-        return self.linearize(self.check_state(z), self.check_input(u))[0]
+        return self.field(self.check_state(z), self.check_input(u))
 
     def state_jacobian(self, z: np.ndarray, u: np.ndarray) -> np.ndarray:
         return self.linearize(self.check_state(z), self.check_input(u))[1]
@@ -393,7 +441,7 @@ failures, so the search ends."""
 
 
 def mk_steps(horizon: float) -> int:
-    """Runge-Kutta (DOP853) steps used for the MK robot: ``h = 0.05`` s up to T = 7 (2e-6
+    """Runge-Kutta (DOP853) steps used for the MK robot: ``h = 0.05`` s up to T = 7 (2.4e-7
     relative error at T = 7), then ``h = 0.0125`` s, where the robot has sped up. Near-spin
     motions at T >= 12 need finer steps still: :func:`maximise_mobility` halves the step until
     its optimum is resolved."""
