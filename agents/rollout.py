@@ -106,15 +106,18 @@ def run_episode(policy: Any, env: gym.Env, seed: int, episode: int = 0,
 
 def run_episodes(policy: Any, env_id: str | Callable[[], gym.Env], episodes: int, seed: int,
                  env_kwargs: dict[str, Any] | None = None, progress: bool = True,
-                 options: dict[str, Any] | None = None) -> list[EpisodeRecord]:
-    """Run ``episodes`` seeded episodes (seeds ``seed, seed + 1, ...``) in a fresh env."""
+                 options: dict[str, Any] | None = None,
+                 recorder: Any | None = None) -> list[EpisodeRecord]:
+    """Run ``episodes`` seeded episodes (seeds ``seed, seed + 1, ...``) in a fresh env (made
+    from ``env_id``, or returned by it when it is a callable), closed at the end;
+    ``recorder`` as in :func:`run_episode`."""
     from tqdm.auto import tqdm
 
     if episodes < 1:
         raise ValueError(f"episodes must be positive, got {episodes}")
     env = gym.make(env_id, **(env_kwargs or {})) if isinstance(env_id, str) else env_id()
     try:
-        return [run_episode(policy, env, seed + i, i, options)
+        return [run_episode(policy, env, seed + i, i, options, recorder)
                 for i in tqdm(range(episodes), desc="episodes", disable=not progress,
                               leave=False)]
     finally:

@@ -90,7 +90,7 @@ def add_demonstrations(model: Any, env_id: str, episodes: int, seed: int,
     import gymnasium as gym
 
     from agents.policies import load_policy
-    from agents.rollout import run_episode
+    from agents.rollout import run_episodes
 
     if episodes < 1:
         raise ValueError(f"episodes must be positive, got {episodes}")
@@ -99,11 +99,11 @@ def add_demonstrations(model: Any, env_id: str, episodes: int, seed: int,
     env = gym.make(env_id, **(env_kwargs or {}))
     try:
         policy = load_policy("planner", env)
-        recorder = _ReplayRecorder(model.replay_buffer)
-        records = [run_episode(policy, env, seed + DEMONSTRATION_SEED + i, i, recorder=recorder)
-                   for i in range(episodes)]
-    finally:
+    except BaseException:
         env.close()
+        raise
+    records = run_episodes(policy, lambda: env, episodes, seed + DEMONSTRATION_SEED,
+                           progress=False, recorder=_ReplayRecorder(model.replay_buffer))
     return float(np.mean([r.success for r in records]))
 
 
