@@ -12,20 +12,21 @@ import yaml
 from stable_baselines3 import SAC, HerReplayBuffer
 
 from agents.benchmark import run_benchmark, write_outputs
+from agents.features import EgocentricGoalExtractor
 from agents.policies import load_policy, policy_env_kwargs
 from agents.rollout import run_episode, run_episodes, summarize
 from agents.train import DEMONSTRATION_SEED, add_demonstrations, load_hyperparams, train
 from purl_gym.cli import main
 
-TINY = {"buffer_size": 2000, "batch_size": 32, "learning_starts": 260,  # > one episode (HER)
-        "policy_kwargs": {"net_arch": [32, 32]}}
+TINY = {"buffer_size": 2000, "batch_size": 32, "learning_starts": 260}  # > one episode (HER)
 
 
 def tiny_hyperparams(env_id: str, algo: str) -> dict:
+    """The shipped hyperparameters (features extractor included) on tiny networks and buffers."""
     params = load_hyperparams(env_id, algo)
+    params["policy_kwargs"] = {**params["policy_kwargs"], "net_arch": [32, 32]}
     if algo == "ppo":
-        return {**params, "n_envs": 2, "n_steps": 64, "batch_size": 64, "n_epochs": 1,
-                "policy_kwargs": {"net_arch": [32, 32]}}
+        return {**params, "n_envs": 2, "n_steps": 64, "batch_size": 64, "n_epochs": 1}
     return {**params, **TINY}
 
 
@@ -54,8 +55,13 @@ def test_each_algorithm_family_trains_end_to_end(tmp_path, env_id, algo, her):
     for spec in (f"model:{out / 'model.zip'}", f"{algo}:{checkpoint}"):
         assert policy_env_kwargs(spec) == {"control_type": config["env_kwargs"]["control_type"]}
     assert policy_env_kwargs("planner") == {}
-    # The saved model is usable through the common policy loader.
+    # The saved model is usable through the common policy loader, egocentric features included.
+    assert config["hyperparams"]["policy_kwargs"]["features_extractor_class"] == \
+        "EgocentricGoalExtractor"
     policy = load_policy(f"model:{out / 'model.zip'}", env_id)
+    extractor = policy.policy.features_extractor if algo == "ppo" else \
+        policy.actor.features_extractor
+    assert isinstance(extractor, EgocentricGoalExtractor)
     records = run_episodes(policy, env_id, 1, seed=0, env_kwargs=config["env_kwargs"],
                            progress=False)
     assert records[0].steps > 0
