@@ -15,22 +15,13 @@ import gymnasium as gym
 import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
-from purl_gym.envs import ROBOT_OBSERVATION_FIELDS
+from purl_gym.envs import observation_slices
 
 __all__ = ["HEADING_SLICE", "EgocentricGoalExtractor", "egocentric_goal"]
 
-
-def _heading_slice() -> slice:
-    start = 0
-    for name, size in ROBOT_OBSERVATION_FIELDS.items():
-        if name == "heading_cos_sin":
-            return slice(start, start + size)
-        start += size
-    raise KeyError("heading_cos_sin")
-
-
-HEADING_SLICE = _heading_slice()
-"""Where ``cos theta, sin theta`` of the platform sit in every task's ``observation``."""
+HEADING_SLICE = observation_slices("reach")["heading_cos_sin"]
+"""Where ``cos theta, sin theta`` of the platform sit in every task's ``observation`` (every
+task's observation starts with the same robot fields)."""
 
 
 def egocentric_goal(observation: torch.Tensor, achieved_goal: torch.Tensor,

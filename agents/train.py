@@ -122,18 +122,17 @@ def parse_zoo_value(text: str) -> Any:
     import ast
 
     tree = ast.parse(text, mode="eval")
+    names = {"__builtins__": {}, "dict": dict}
     for node in ast.walk(tree):
         if isinstance(node, ast.Call):
             if not (isinstance(node.func, ast.Name) and node.func.id == "dict") or node.args:
                 raise ValueError(f"only dict(key=value, ...) calls are allowed, got {text!r}")
-        elif isinstance(node, ast.Name) and node.id not in ("dict", *_NAMES):
+        elif isinstance(node, ast.Name) and node.id in _NAMES:
+            module, _, attr = _NAMES[node.id].rpartition(".")
+            names[node.id] = getattr(importlib.import_module(module), attr)
+        elif isinstance(node, ast.Name) and node.id != "dict":
             raise ValueError(f"unknown name in hyperparameters: {node.id!r} in {text!r}; "
                              f"allowed: {sorted(_NAMES)}")
-    names = {"__builtins__": {}, "dict": dict}
-    for name in ast.walk(tree):
-        if isinstance(name, ast.Name) and name.id in _NAMES:
-            module, _, attr = _NAMES[name.id].rpartition(".")
-            names[name.id] = getattr(importlib.import_module(module), attr)
     return eval(compile(tree, "<hyperparams>", "eval"), names)
 
 

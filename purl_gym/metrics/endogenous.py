@@ -281,12 +281,11 @@ def _rk_advance(
     ha: np.ndarray,
     hb: np.ndarray,
     history: list[np.ndarray] | None = None,
-    record: int = 0,
     stage_states: np.ndarray | None = None,
 ) -> np.ndarray:
     """Explicit Runge-Kutta steps of ``y' = rhs(y, u)``, one per row of ``u`` (``(..., k, s, m)``:
-    the controls at the stages of ``k`` steps; ``ha = h a``, ``hb = h b``). Appends the first
-    ``record`` entries of ``y`` after every step to ``history`` and writes the stage states
+    the controls at the stages of ``k`` steps; ``ha = h a``, ``hb = h b``). Appends ``y``
+    after every step to ``history`` and writes the stage states
     into ``stage_states`` (``(..., k, s, size)``) when given. Returns the final ``y``."""
     stages = len(hb)
     k = np.empty((stages, *y.shape))
@@ -299,7 +298,7 @@ def _rk_advance(
             k[i] = rhs(yi, u[..., n, i, :])
         y = y + (hb @ flat).reshape(y.shape)
         if history is not None:
-            history.append(y[..., :record])
+            history.append(y)
     return y
 
 
@@ -350,7 +349,7 @@ def simulate(
     y0 = np.broadcast_to(z0, (*batch, system.state_dim)).copy()
     a, b, h, times, stage_times = _rk_grid(control, method, steps)
     history = [y0]
-    _rk_advance(system.field, y0, control(stage_times), h * a, h * b, history, system.state_dim)
+    _rk_advance(system.field, y0, control(stage_times), h * a, h * b, history)
     return times, np.stack(history, axis=-2)
 
 

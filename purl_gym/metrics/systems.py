@@ -115,10 +115,10 @@ class ControlAffineSystem(abc.ABC):
     def field(self, z: np.ndarray, u: np.ndarray) -> np.ndarray:
         """``f(z) + g(z) u`` on arrays the integrators have already validated, shape ``(..., n)``.
 
-        The Runge-Kutta trajectory pass calls this at every stage; systems whose field is much
-        cheaper than :meth:`linearize` override it.
+        The Runge-Kutta trajectory pass calls this at every stage; systems with a cheaper
+        unchecked field override it.
         """
-        return self.linearize(z, u)[0]
+        return self.vector_field(z, u)
 
     def linearize(
         self, z: np.ndarray, u: np.ndarray
