@@ -279,12 +279,19 @@ class PlanProblem:
         )
         self._coupled = tuple(sorted({k for _, _, terms in self._links for k, _ in terms}))
         """Shape joints (q2.. as indices 0..) that move the point of action."""
+        self._link_pairs = tuple(
+            tuple((i + 1, k + 1, ci * ck) for i, ci in terms for k, ck in terms if k <= i)
+            for _, _, terms in self._links
+        )
+        """Per link, the lower-triangle Hessian entries ``(a, b, c_a c_b)`` its elevation couples."""
         self._d1 = p.d1
         self._target = tuple(float(v) for v in self.goal - self.platform_start[:3])
         self._wp = tuple(float(w) for w in self.weights_m[:3])
         self._goal_z = float(self.goal[2])
         self._lift = None if self.lift_range is None else tuple(map(float, self.lift_range))
         self._ref = (float(self.platform_start[3]), *map(float, self.q_ref))
+        self._start = tuple(map(float, self.platform_start))
+        self._unplanned = tuple(map(float, self.arm_start[n:]))
         self._diag = (float(self.weights_m[3]), *map(float, self.weights_t))
 
     # ------------------------------------------------------------------ set-up
@@ -371,13 +378,24 @@ class PlanProblem:
         only. Scalar code for one point (the solvers' inner loop; :meth:`cost` is the batched form
         built on :mod:`purl_gym.kinematics`).
 
-        Returns ``(F, dF, (dP_x, dP_y, dP_z), s, X_m,f - X_m,i, d2F or None)`` over the
-        variables ``(beta, q2..)``.
+        With ``u = W_p (X_t,d - X_m,i - P)``, ``u_along = u . (cos beta, sin beta)`` and
+        ``u_across = u . (-sin beta, cos beta)`` the derivatives are, for shape joints ``a, b``::
+
+            dF/dbeta   = -2 rho u_across
+            dF/dq_a    = -2 u_along rho_a - g_z h_a,               g_z = 2 u_z + 2 mu s
+            d2F/dbeta2 = 2 rho (rho (w_x sin^2 + w_y cos^2) + u_along)
+            d2F/dbeta dq_a = 2 rho_a (rho (w_y - w_x) sin cos - u_across)
+            d2F/dq_a dq_b  = 2 (w_x cos^2 + w_y sin^2) rho_a rho_b + 2 (w_z + mu [s != 0]) h_a h_b
+                             + sum_j (2 u_along L_j cos phi_j + g_z L_j sin phi_j) c_ja c_jb
+
+        where ``c_ja`` is the coefficient of ``q_a`` in link ``j``'s elevation ``phi_j``.
+
+        Returns ``(F, dF, s, X_m,f - X_m,i, d2F or None)`` over the variables ``(beta, q2..)``.
         """
         m = 1 + len(shape)
         rho, h = 0.0, self._d1
         rho_q, h_q = [0.0] * m, [0.0] * m  # d rho / d q_k, d h / d q_k at index k + 1
-        link_terms = []
+        links = []
         for length, phi0, terms in self._links:
             phi = phi0
             for k, c in terms:
@@ -388,11 +406,8 @@ class PlanProblem:
             for k, c in terms:
                 rho_q[k + 1] -= ls * c
                 h_q[k + 1] += lc * c
-            link_terms.append((lc, ls, terms))
+            links.append((lc, ls))
         cb, sb = math.cos(beta), math.sin(beta)
-        jx = [-rho * sb] + [r * cb for r in rho_q[1:]]  # d/d beta: e_z x P
-        jy = [rho * cb] + [r * sb for r in rho_q[1:]]
-        jz = h_q
         tx, ty, tz = self._target
         dx, dy, dz = tx - rho * cb, ty - rho * sb, tz - h  # X_m,f - X_m,i by (25)
         wx, wy, wz = self._wp
@@ -402,41 +417,59 @@ class PlanProblem:
             lift = self._goal_z - h
             excess = min(lift - self._lift[0], 0.0) + max(lift - self._lift[1], 0.0)
         value = ux * dx + uy * dy + uz * dz + LIFT_PENALTY * excess * excess
-        pen = 2.0 * LIFT_PENALTY * excess  # d(mu s^2) = -pen dh
-        grad = [-2.0 * (ux * jx[a] + uy * jy[a] + uz * jz[a]) - pen * jz[a] for a in range(m)]
-        if not hessian:
-            return value, grad, (jx, jy, jz), excess, (dx, dy, dz), None
-        along, across = ux * cb + uy * sb, -ux * sb + uy * cb
-        curv = [[0.0] * m for _ in range(m)]  # u . d^2 P / dv^2
-        second_h = [[0.0] * m for _ in range(m)]  # d^2 h / dv^2
-        curv[0][0] = -rho * along
+        along, across = ux * cb + uy * sb, uy * cb - ux * sb
+        g_z = 2.0 * uz + 2.0 * LIFT_PENALTY * excess  # d(mu s^2) = -2 mu s dh
+        grad = [-2.0 * rho * across]
         for a in range(1, m):
-            curv[0][a] = curv[a][0] = rho_q[a] * across
-        for lc, ls, terms in link_terms:
-            for i, ci in terms:
-                for k, ck in terms:
-                    curv[i + 1][k + 1] -= (lc * along + ls * uz) * ci * ck
-                    second_h[i + 1][k + 1] -= ls * ci * ck
+            grad.append(-2.0 * along * rho_q[a] - g_z * h_q[a])
+        if not hessian:
+            return value, grad, excess, (dx, dy, dz), None
+        c2, s2, cs = cb * cb, sb * sb, cb * sb
+        reach_weight = 2.0 * (wx * c2 + wy * s2)
+        height_weight = 2.0 * (wz + (LIFT_PENALTY if excess != 0.0 else 0.0))
+        mixed = rho * (wy - wx) * cs - across
         hess = [[0.0] * m for _ in range(m)]
-        for a in range(m):
-            for b in range(a, m):
-                entry = 2.0 * (wx * jx[a] * jx[b] + wy * jy[a] * jy[b] + wz * jz[a] * jz[b]
-                               - curv[a][b])
-                if excess != 0.0:  # d^2 (mu s^2) with ds = -dh
-                    entry += 2.0 * LIFT_PENALTY * jz[a] * jz[b] - pen * second_h[a][b]
-                hess[a][b] = hess[b][a] = entry
-        return value, grad, (jx, jy, jz), excess, (dx, dy, dz), hess
+        hess[0][0] = 2.0 * rho * (rho * (wx * s2 + wy * c2) + along)
+        for a in range(1, m):
+            row = hess[a]
+            row[0] = hess[0][a] = 2.0 * rho_q[a] * mixed
+            ra, ha = reach_weight * rho_q[a], height_weight * h_q[a]
+            for b in range(1, a + 1):
+                row[b] = ra * rho_q[b] + ha * h_q[b]
+        for (lc, ls), pairs in zip(links, self._link_pairs, strict=True):
+            kappa = 2.0 * along * lc + g_z * ls
+            for a, b, sign in pairs:
+                hess[a][b] += sign * kappa
+        for a in range(2, m):
+            row = hess[a]
+            for b in range(1, a):
+                hess[b][a] = row[b]
+        return value, grad, excess, (dx, dy, dz), hess
+
+    def _jacobian(self, z: Sequence[float]) -> np.ndarray:
+        """``d P / d (beta, q2..q_nt)`` at ``z`` (3 x n_t): the point of action's Jacobian."""
+        beta, shape = z[0] + z[1], z[2:]
+        rho, m = 0.0, len(z) - 1
+        rho_q, h_q = [0.0] * m, [0.0] * m
+        for length, phi0, terms in self._links:
+            phi = phi0 + sum(c * shape[k] for k, c in terms)
+            rho += length * math.cos(phi)
+            for k, c in terms:
+                rho_q[k + 1] -= length * math.sin(phi) * c
+                h_q[k + 1] += length * math.cos(phi) * c
+        cb, sb = math.cos(beta), math.sin(beta)
+        return np.array([[-rho * sb, *(r * cb for r in rho_q[1:])],
+                         [rho * cb, *(r * sb for r in rho_q[1:])], h_q])
 
     def _model(self, z: Sequence[float], hessian: bool) -> tuple:
         """Cost (29), gradient (23) and optionally the exact Hessian over the full ``z``.
 
         ``z = (theta, q1, q2..)`` maps to the position variables ``(beta, q2..)`` with
         ``beta = theta + q1``; the heading and arm rows add ``w_theta (theta - theta_i)^2`` and
-        ``(q - q_ref)^T W_t (q - q_ref)``.
+        ``(q - q_ref)^T W_t (q - q_ref)``. Returns ``(L, dL, s, X_m,f - X_m,i, d2L or None)``.
         """
         m = len(z)
-        out = self._position(z[0] + z[1], z[2:], hessian)
-        value, dpos = out[0], out[1]
+        value, dpos, excess, dp, hpos = self._position(z[0] + z[1], z[2:], hessian)
         ref, diag = self._ref, self._diag
         grad = [dpos[0], dpos[0], *dpos[1:]]  # (23): -2 (SP, SP, R J_v)^T W_p dp + penalty
         cost = value
@@ -445,13 +478,12 @@ class PlanProblem:
             cost += diag[a] * dev * dev
             grad[a] += 2.0 * diag[a] * dev  # (23): 2 (w_theta dtheta, W_t dq)
         if not hessian:
-            return cost, grad, out[2], out[3], out[4], None
+            return cost, grad, excess, dp, None
         index = [0, 0, *range(1, m - 1)]
-        hpos = out[5]
         hess = [[hpos[index[a]][index[b]] for b in range(m)] for a in range(m)]
         for a in range(m):
             hess[a][a] += 2.0 * diag[a]
-        return cost, grad, out[2], out[3], out[4], hess
+        return cost, grad, excess, dp, hess
 
     def cost_and_gradient(self, z: np.ndarray) -> tuple[float, np.ndarray]:
         """Cost (29) and its analytic gradient (23) at one decision vector ``z``."""
@@ -460,7 +492,7 @@ class PlanProblem:
 
     def cost_gradient_hessian(self, z: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
         """Cost (29), gradient (23) and the exact Hessian at one decision vector ``z``."""
-        cost, grad, _, _, _, hess = self._model(np.asarray(z, float).tolist(), True)
+        cost, grad, _, _, hess = self._model(np.asarray(z, float).tolist(), True)
         return cost, np.array(grad), np.array(hess)
 
     def gauss_newton_hessian(self, z: np.ndarray) -> np.ndarray:
@@ -468,8 +500,9 @@ class PlanProblem:
 
         ``G = d(X_m,f, theta)/dz``; the penalty term is added where the lift penalty is active.
         """
-        _, _, jac, excess, _, _ = self._model(np.asarray(z, float).tolist(), False)
-        jp = np.array(jac)[:, [0, 0, *range(1, self.n)]]  # columns (theta, q1, q2..)
+        z = np.asarray(z, float).tolist()
+        excess = self._model(z, False)[2]
+        jp = self._jacobian(z)[:, [0, 0, *range(1, self.n)]]  # columns (theta, q1, q2..)
         hess = 2.0 * (jp.T * self.weights_m[:3]) @ jp + 2.0 * np.diag(self._diag)
         if excess != 0.0:
             hess += 2.0 * LIFT_PENALTY * np.outer(jp[2], jp[2])
@@ -595,6 +628,8 @@ class _Run:
     step: float | None = None
     backtracks: int = 0
     gradient_norm: float = math.nan
+    displacement: tuple[float, float, float] | None = None
+    """``X_m,f - X_m,i`` of (25) at ``z``, where the solver has it at hand."""
 
 
 def _solve_gradient(problem: PlanProblem, tol: float, max_iter: int, step: float | None) -> _Run:
@@ -649,32 +684,37 @@ def _solve_gradient(problem: PlanProblem, tol: float, max_iter: int, step: float
     return run
 
 
-def _cholesky_solve(matrix: list[list[float]], rhs: list[float]) -> list[float] | None:
-    """Solve ``matrix x = rhs`` by Cholesky; ``None`` when ``matrix`` is not positive definite."""
+def _cholesky_solve(matrix: list[list[float]], rhs: list[float],
+                    shift: float = 0.0) -> list[float] | None:
+    """Solve ``(matrix + shift I) x = rhs`` by Cholesky; ``None`` when that is not positive definite."""
     size = len(rhs)
-    low = [[0.0] * size for _ in range(size)]
+    low: list[list[float]] = []
     for i in range(size):
-        row_i = low[i]
-        for j in range(i + 1):
+        row_i, source = [], matrix[i]
+        for j in range(i):
             row_j = low[j]
-            acc = matrix[i][j]
+            acc = source[j]
             for k in range(j):
                 acc -= row_i[k] * row_j[k]
-            if i == j:
-                if acc <= 0.0:
-                    return None
-                row_i[i] = math.sqrt(acc)
-            else:
-                row_i[j] = acc / row_j[j]
+            row_i.append(acc / row_j[j])
+        acc = source[i] + shift
+        for v in row_i:
+            acc -= v * v
+        if acc <= 0.0:
+            return None
+        row_i.append(math.sqrt(acc))
+        low.append(row_i)
     x = list(rhs)
     for i in range(size):  # forward substitution, L y = rhs
+        row_i, acc = low[i], x[i]
         for k in range(i):
-            x[i] -= low[i][k] * x[k]
-        x[i] /= low[i][i]
+            acc -= row_i[k] * x[k]
+        x[i] = acc / row_i[i]
     for i in reversed(range(size)):  # back substitution, L^T x = y
+        acc = x[i]
         for k in range(i + 1, size):
-            x[i] -= low[k][i] * x[k]
-        x[i] /= low[i][i]
+            acc -= low[k][i] * x[k]
+        x[i] = acc / low[i][i]
     return x
 
 
@@ -699,53 +739,47 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
     lower, upper = problem.lower.tolist(), problem.upper.tolist()
     ref, diag = problem._ref, problem._diag
     w_theta, w_1 = diag[0], diag[1]
-    coupled = problem._coupled
-    shape = [min(max(ref[k + 2], lower[k + 2]), upper[k + 2]) for k in range(n - 1)]
-    constant = sum(diag[k + 2] * (shape[k] - ref[k + 2]) ** 2
-                   for k in range(n - 1) if k not in coupled)
-
-    def split(beta: float) -> tuple[float, float, float, float, float]:
-        q1 = (w_theta * (beta - ref[0]) + w_1 * ref[1]) / (w_theta + w_1)
-        clipped = not lower[1] <= q1 <= upper[1]
-        q1 = min(max(q1, lower[1]), upper[1])
-        theta = beta - q1
-        value = w_theta * (theta - ref[0]) ** 2 + w_1 * (q1 - ref[1]) ** 2
-        curvature = 2.0 * w_theta if clipped else 2.0 * w_theta * w_1 / (w_theta + w_1)
-        return theta, q1, value, 2.0 * w_theta * (theta - ref[0]), curvature
+    # Every link's elevation sums a leading run of q2, q3, q4, so the coupled shape joints are
+    # the first len(coupled) of them: y = (beta, q2..) holds exactly the variables that move P.
+    m = 1 + len(problem._coupled)
+    fixed = {k: min(max(ref[k], lower[k]), upper[k]) for k in range(m + 1, n + 1)}  # by z index
+    constant = sum(diag[k] * (v - ref[k]) ** 2 for k, v in fixed.items())
+    held = list(fixed.values())
+    arm_ref, arm_weight = ref[1:m + 1], [0.0, *diag[2:m + 1]]  # index i: y[i] = q_{i+1}
+    share, waist = w_theta / (w_theta + w_1), (lower[1], upper[1])
+    split_curvature = 2.0 * w_theta * w_1 / (w_theta + w_1)
+    position = problem._position
+    bounds = [(-math.inf, math.inf), *zip(lower[2:m + 1], upper[2:m + 1], strict=True)]
 
     def reduced(y: list[float]) -> tuple:
-        for i, k in enumerate(coupled):
-            shape[k] = y[i + 1]
-        value, dpos, _, _, _, hpos = problem._position(y[0], shape, True)
-        theta, q1, s_value, s_grad, s_curv = split(y[0])
-        cost = value + s_value + constant
-        grad = [dpos[0] + s_grad]
-        index = [0]
-        for i, k in enumerate(coupled):
-            dev = y[i + 1] - ref[k + 2]
-            cost += diag[k + 2] * dev * dev
-            grad.append(dpos[k + 1] + 2.0 * diag[k + 2] * dev)
-            index.append(k + 1)
-        hess = [[hpos[a][b] for b in index] for a in index]
-        hess[0][0] += s_curv
-        for i, k in enumerate(coupled):
-            hess[i + 1][i + 1] += 2.0 * diag[k + 2]
-        # full gradient of the waist row (the heading row equals grad[0])
-        g_q1 = dpos[0] + 2.0 * w_1 * (q1 - ref[1])
-        if (q1 <= lower[1] and g_q1 > 0.0) or (q1 >= upper[1] and g_q1 < 0.0):
+        cost, grad, _, dp, hess = position(y[0], y[1:], True)
+        q1 = ref[1] + share * (y[0] - ref[0] - ref[1])  # the split minimising the quadratic
+        if waist[0] <= q1 <= waist[1]:
+            hess[0][0] += split_curvature
+        else:
+            q1 = min(max(q1, waist[0]), waist[1])
+            hess[0][0] += 2.0 * w_theta
+        dtheta, dq1 = y[0] - q1 - ref[0], q1 - ref[1]
+        g_q1 = grad[0] + 2.0 * w_1 * dq1  # full gradient of the waist row
+        if (q1 <= waist[0] and g_q1 > 0.0) or (q1 >= waist[1] and g_q1 < 0.0):
             g_q1 = 0.0
-        return cost, grad, hess, [theta, q1, *shape], g_q1
+        cost += w_theta * dtheta * dtheta + w_1 * dq1 * dq1 + constant
+        grad[0] += 2.0 * w_theta * dtheta  # the heading row
+        for i in range(1, m):
+            dev = y[i] - arm_ref[i]
+            cost += arm_weight[i] * dev * dev
+            grad[i] += 2.0 * arm_weight[i] * dev
+            hess[i][i] += 2.0 * arm_weight[i]
+        return cost, grad, hess, [y[0] - q1, q1, *y[1:], *held], g_q1, dp
 
-    bounds = [(-math.inf, math.inf)] + [(lower[k + 2], upper[k + 2]) for k in coupled]
     z_start = problem.z0.tolist()
-    y = [z_start[0] + z_start[1]] + [z_start[k + 2] for k in coupled]
-    cost, grad, hess, z, g_q1 = reduced(y)
-    run = _Run(problem.z0.copy(), 0, [cost], [problem.z0.copy()], False, "", 1)
+    y = [z_start[0] + z_start[1], *z_start[2:m + 1]]
+    cost, grad, hess, z, g_q1, dp = reduced(y)
+    run = _Run(problem.z0.copy(), 0, [cost], [z_start], False, "", 1)
     if z != z_start:  # the eliminations moved the start: record it as the first iterate
         run.history.insert(0, problem._model(z_start, False)[0])
-        run.trace.append(np.array(z))
+        run.trace.append(z)
         run.evaluations += 1
-    m = len(y)
     while True:
         free = [a for a in range(m) if not ((y[a] <= bounds[a][0] and grad[a] > 0.0)
                                             or (y[a] >= bounds[a][1] and grad[a] < 0.0))]
@@ -757,14 +791,11 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
             run.reason = f"max_iter = {max_iter} reached with ||grad L|| = {gnorm:.2e}"
             break
         run.iterations += 1
-        sub = [[hess[a][b] for b in free] for a in free]
+        sub = hess if len(free) == m else [[hess[a][b] for b in free] for a in free]
         neg_g = [-grad[a] for a in free]
-        shift, scale = 0.0, max(abs(sub[i][i]) for i in range(len(free)))
-        while (direction := _cholesky_solve(sub, neg_g)) is None:  # shift to positive definite
-            new_shift = max(4.0 * shift, 1e-3 * scale)
-            for i in range(len(free)):
-                sub[i][i] += new_shift - shift
-            shift = new_shift
+        shift = 0.0
+        while (direction := _cholesky_solve(sub, neg_g, shift)) is None:  # shift to pos. definite
+            shift = max(4.0 * shift, 1e-3 * max(abs(sub[i][i]) for i in range(len(free))))
         length = math.sqrt(sum(d * d for d in direction))
         t = min(1.0, _MAX_NEWTON_STEP / length) if length > 0.0 else 1.0
         while True:
@@ -783,11 +814,12 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
         if run.reason:
             break
         y = trial
-        cost, grad, hess, z, g_q1 = trial_out
+        cost, grad, hess, z, g_q1, dp = trial_out
         run.history.append(cost)
-        run.trace.append(np.array(z))
+        run.trace.append(z)
     run.z = np.array(z)
     run.gradient_norm = gnorm
+    run.displacement = dp
     return run
 
 
@@ -830,8 +862,8 @@ def implied_weights(problem: PlanProblem, z: Sequence[float] | np.ndarray) -> tu
     from scipy.optimize import nnls
 
     z = _vector(z, 1 + problem.n, "z")
-    _, _, jac, _, dp, _ = problem._model(z.tolist(), False)
-    jp = np.array(jac)[:, [0, 0, *range(1, problem.n)]]
+    dp = problem._model(z.tolist(), False)[3]
+    jp = problem._jacobian(z.tolist())[:, [0, 0, *range(1, problem.n)]]
     system = np.zeros((1 + problem.n, 4))
     system[:, :3] = -2.0 * (jp * np.array(dp)[:, None]).T  # (23): -2 (SP, R J_v)^T W_p dp
     system[0, 3] = 2.0 * (z[0] - problem.platform_start[3])
@@ -883,18 +915,22 @@ def solve(
         run = _solve_fast(problem, tol, max_iter)
     else:
         run = _solve_scipy(problem, tol, max_iter)
-    dp = problem._model(run.z.tolist(), False)[4]  # X_m,f - X_m,i, eq. (25)
-    platform = np.array([*(problem.platform_start[:3] + dp), run.z[0]])
+    z = run.z.tolist()
+    dp = run.displacement or problem._model(z, False)[3]  # X_m,f - X_m,i, eq. (25)
+    x, y, lift, _ = problem._start
+    platform = np.array([x + dp[0], y + dp[1], lift + dp[2], z[0]])
     converged, reason = run.converged, run.reason
     violation = 0.0
     if problem.lift_range is not None:
-        violation = float(abs(platform[2] - np.clip(platform[2], *problem.lift_range)))
+        low, high = problem._lift
+        violation = float(max(low - platform[2], platform[2] - high, 0.0))
         if violation > LIFT_TOLERANCE:
             converged = False
             reason = (f"planned lift height {platform[2]:.4f} m lies {violation:.4f} m outside "
                       f"the lift range {problem.lift_range}; {reason}")
     return PlanResult(
-        platform=platform, arm=problem.arm(run.z), converged=converged, reason=reason,
+        platform=platform, arm=np.array([*z[1:], *problem._unplanned]), converged=converged,
+        reason=reason,
         iterations=run.iterations, cost=run.history[-1], cost_history=np.array(run.history),
         gradient_norm=run.gradient_norm, solver=solver, weights_m=problem.weights_m,
         weights_t=problem.weights_t, step=run.step, armijo_backtracks=run.backtracks,
