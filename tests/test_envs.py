@@ -449,6 +449,31 @@ def test_bench_env_command(capsys):
     assert out["panda_gym"] is None
 
 
+def test_bench_timing_steps_a_bullet_clients_own_world():
+    """panda-gym steps through a BulletClient, which binds its client id only to built-ins: the
+    timed stepSimulation must still step that client's world, not the default client's."""
+    from pybullet_utils.bullet_client import BulletClient
+
+    from purl_gym.commands.bench_env import _timed_step_simulation
+
+    other = pb.connect(pb.DIRECT)  # takes the lowest free id, so the BulletClient's is not it
+    client = BulletClient(pb.DIRECT)
+    try:
+        client.setGravity(0, 0, -9.81)
+        ball = client.createMultiBody(1.0, client.createCollisionShape(pb.GEOM_SPHERE, radius=0.1),
+                                      basePosition=(0, 0, 1))
+        totals = [0.0, 0]
+        with _timed_step_simulation(totals, [client]):
+            for _ in range(10):
+                client.stepSimulation()
+        assert totals[1] == 10 and totals[0] > 0
+        assert client.getBasePositionAndOrientation(ball)[0][2] < 1.0
+        assert "stepSimulation" not in vars(client)  # the plain call is back
+    finally:
+        client.disconnect()
+        pb.disconnect(other)
+
+
 @pytest.mark.parametrize("env_id", ["PurlReachDense-v0", "PurlNavigateDense-v0", "PurlPickAndPlaceDense-v0"])
 def test_batched_compute_reward_is_bitwise_the_step_reward(env_id):
     env = gym.make(env_id)

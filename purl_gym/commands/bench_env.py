@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import platform
 import statistics
 import time
+from collections.abc import Sequence
 from contextlib import contextmanager
 
 DESCRIPTION = """\
@@ -16,7 +18,8 @@ stepSimulation are timed, so env and physics are measured on the same states in 
 run. Times are CPU times of this thread (time.thread_time), so other load on a shared
 machine does not count; wall-clock rates are in the --json output too. A ratio of 1.15 means
 the env adds 15 % on top of the physics. Resets happen outside the timed region. Medians over
---repeats.
+--repeats, which go round-robin over all ids (and panda-gym), so a shared machine's drift
+during the run affects them alike.
 
 When panda-gym is installed, PandaPickAndPlace-v3 is measured the same way in the same run.
 Targets: ratio <= 1.2; steps per second >= panda-gym's on the same machine.
@@ -37,9 +40,14 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 @contextmanager
-def _timed_step_simulation(totals: list[float]):
+def _timed_step_simulation(totals: list[float], bullet_clients: Sequence = ()):
     """Replace ``pybullet.stepSimulation`` by a version that adds its CPU time to ``totals[0]``
-    and counts its calls in ``totals[1]``."""
+    and counts its calls in ``totals[1]``.
+
+    A ``pybullet_utils`` ``BulletClient`` (panda-gym steps through one) adds its client id only
+    to built-in functions, so the replacement would step the default client instead of its
+    own; each client in ``bullet_clients`` gets the timed call with its id bound.
+    """
     import pybullet
 
     real = pybullet.stepSimulation
@@ -53,10 +61,20 @@ def _timed_step_simulation(totals: list[float]):
         return out
 
     pybullet.stepSimulation = timed
+    for client in bullet_clients:
+        client.stepSimulation = functools.partial(timed, physicsClientId=client._client)
     try:
         yield
     finally:
         pybullet.stepSimulation = real
+        for client in bullet_clients:
+            del client.stepSimulation
+
+
+def _bullet_clients(env) -> list:
+    """The ``BulletClient`` an env steps through, if any (panda-gym's ``sim.physics_client``)."""
+    client = getattr(getattr(env.unwrapped, "sim", None), "physics_client", None)
+    return [] if client is None else [client]
 
 
 def _instrument_cost(samples: int = 20000) -> float:
@@ -107,39 +125,50 @@ def _rollout(env, actions, seed: int) -> tuple[float, float]:
     return spent_cpu, spent_wall
 
 
-def measure(env_id: str, steps: int, repeats: int, seed: int, **kwargs) -> dict:
-    """Median steps per second and physics-floor ratio of one env configuration."""
+def measure(subjects: list[tuple[str, dict]], steps: int, repeats: int, seed: int) -> list[dict]:
+    """Median steps per second and physics-floor ratio of each ``(env id, make kwargs)``.
+
+    The repeats go round-robin over all subjects (every env is made once, up front), so a
+    shared machine that speeds up or slows down during the run affects every subject alike.
+    """
     import gymnasium as gym
     import numpy as np
 
-    env = gym.make(env_id, **kwargs)
+    envs, action_sets = [], []
     try:
-        rng = np.random.default_rng(seed)
-        low, high = env.action_space.low, env.action_space.high
-        actions = rng.uniform(low, high, (steps, *env.action_space.shape)).astype(env.action_space.dtype)
-        _rollout(env, actions[: min(50, steps)], seed)  # warm-up
-        rates, wall_rates, ratios, floors = [], [], [], []
-        substeps = 0
+        for env_id, kwargs in subjects:
+            env = gym.make(env_id, **kwargs)
+            envs.append(env)
+            rng = np.random.default_rng(seed)
+            space = env.action_space
+            action_sets.append(rng.uniform(space.low, space.high, (steps, *space.shape))
+                               .astype(space.dtype))
+            _rollout(env, action_sets[-1][: min(50, steps)], seed)  # warm-up
         overhead = _instrument_cost()
+        samples: list[list[tuple[float, float, float, list]]] = [[] for _ in subjects]
         for _ in range(repeats):
-            spent, wall = _rollout(env, actions, seed)
-            totals = [0.0, 0]
-            with _timed_step_simulation(totals):
-                timed_spent, _ = _rollout(env, actions, seed)
-            rates.append(steps / spent)
-            wall_rates.append(steps / wall)
-            ratios.append((timed_spent - overhead * totals[1]) / totals[0])
-            floors.append(steps / totals[0])
-            substeps = totals[1] // steps
-        return {"id": env_id, **kwargs, "steps": steps, "repeats": repeats,
-                "substeps_per_step": substeps,
-                "steps_per_second": statistics.median(rates),
-                "wall_steps_per_second": statistics.median(wall_rates),
-                "floor_steps_per_second": statistics.median(floors),
-                "ratio": statistics.median(ratios),
-                "ratio_range": [min(ratios), max(ratios)]}
+            for env, actions, sample in zip(envs, action_sets, samples, strict=True):
+                spent, wall = _rollout(env, actions, seed)
+                totals = [0.0, 0]
+                with _timed_step_simulation(totals, _bullet_clients(env)):
+                    timed_spent, _ = _rollout(env, actions, seed)
+                sample.append((spent, wall, timed_spent, totals))
     finally:
-        env.close()
+        for env in envs:
+            env.close()
+    results = []
+    for (env_id, kwargs), sample in zip(subjects, samples, strict=True):
+        ratios = [(timed - overhead * totals[1]) / totals[0] for _, _, timed, totals in sample]
+        results.append({
+            "id": env_id, **kwargs, "steps": steps, "repeats": repeats,
+            "substeps_per_step": sample[0][3][1] // steps,
+            "steps_per_second": statistics.median(steps / spent for spent, *_ in sample),
+            "wall_steps_per_second": statistics.median(steps / wall for _, wall, *_ in sample),
+            "floor_steps_per_second": statistics.median(steps / t[0] for *_, t in sample),
+            "ratio": statistics.median(ratios),
+            "ratio_range": [min(ratios), max(ratios)],
+        })
+    return results
 
 
 def run(args: argparse.Namespace) -> dict:
@@ -151,17 +180,12 @@ def run(args: argparse.Namespace) -> dict:
     unknown = [i for i in ids if i not in purl_gym.ENV_IDS]
     if unknown:
         raise ValueError(f"unknown ids {unknown}; registered: {list(purl_gym.ENV_IDS)}")
+    analytic = [i for i in ids if not i.startswith("Purl")]
+    if analytic:
+        raise ValueError(f"{analytic} do not run on PyBullet, so they have no physics floor; "
+                         "bench env measures the Purl* ids")
     models = ("kinematic", "wheels") if args.base_model == "both" else (args.base_model,)
-    results = []
-    print(f"{'id':<26}{'base model':<12}{'steps/s':>9}{'floor/s':>9}{'ratio':>8}   (CPU time)")
-    for env_id in ids:
-        variants = models if env_id.startswith("Purl") else (None,)
-        for model in variants:
-            kwargs = {"base_model": model} if model else {}
-            r = measure(env_id, args.steps, args.repeats, args.seed, **kwargs)
-            results.append(r)
-            print(f"{env_id:<26}{model or '-':<12}{r['steps_per_second']:>9.0f}"
-                  f"{r['floor_steps_per_second']:>9.0f}{r['ratio']:>8.3f}")
+    subjects = [(env_id, {"base_model": model}) for env_id in ids for model in models]
     panda = None
     if not args.no_panda:
         try:
@@ -169,9 +193,14 @@ def run(args: argparse.Namespace) -> dict:
         except ImportError:
             print(f"{PANDA_ID}: panda-gym is not installed (pip install panda-gym); skipped")
         else:
-            panda = measure(PANDA_ID, args.steps, args.repeats, args.seed)
-            print(f"{PANDA_ID:<26}{'-':<12}{panda['steps_per_second']:>9.0f}"
-                  f"{panda['floor_steps_per_second']:>9.0f}{panda['ratio']:>8.3f}")
+            subjects.append((PANDA_ID, {}))
+    results = measure(subjects, args.steps, args.repeats, args.seed)
+    if subjects[-1][0] == PANDA_ID:
+        panda = results.pop()
+    print(f"{'id':<26}{'base model':<12}{'steps/s':>9}{'floor/s':>9}{'ratio':>8}   (CPU time)")
+    for r in [*results, *([panda] if panda else [])]:
+        print(f"{r['id']:<26}{r.get('base_model', '-'):<12}{r['steps_per_second']:>9.0f}"
+              f"{r['floor_steps_per_second']:>9.0f}{r['ratio']:>8.3f}")
     worst = max(r["ratio"] for r in results)
     slowest = min(r["steps_per_second"] for r in results)
     print(f"largest ratio {worst:.3f} (target <= 1.2)"
