@@ -120,7 +120,7 @@ class Simulation:
     def step(self) -> None:
         """Advance the physics by ``substeps`` time steps."""
         for _ in range(self.substeps):
-            pb.stepSimulation(physicsClientId=self.client)
+            pb.stepSimulation(self.client)  # by position: see Purl2Robot.state
 
     def save_state(self) -> int:
         """Snapshot the whole world in memory (positions, velocities, contacts)."""

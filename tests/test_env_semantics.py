@@ -238,8 +238,8 @@ def test_wheel_pid_is_the_papers_incremental_pid(monkeypatch):
     rates, torques = [], []
     real_states, real_set = pb.getJointStates, pb.setJointMotorControlArray
 
-    def states(body, joints, **kw):
-        out = real_states(body, joints, **kw)
+    def states(body, joints, *args, **kw):
+        out = real_states(body, joints, *args, **kw)
         if list(joints) == robot._wheels:
             rates.append([s[1] for s in out])
         return out

@@ -279,7 +279,7 @@ class Purl2Robot:
 
         This is :class:`~purl_gym.control.IncrementalPID` unrolled into scalar arithmetic for
         the two wheels (same operations in the same order, so the same numbers); its state is
-        written back to :attr:`wheel_pid` at the end.
+        written back to :attr:`wheel_pid` at the end. Arguments by position, as in :meth:`state`.
         """
         pid, body, cid, wheels = self.wheel_pid, self.body, self._cid, self._wheels
         n0, n1, n2 = (float(v) for v in pid.nu)
@@ -292,21 +292,23 @@ class Purl2Robot:
             pb.stepSimulation
         torque_mode = pb.TORQUE_CONTROL
         for _ in range(self.sim.substeps):
-            s_r, s_l = get_states(body, wheels, physicsClientId=cid)
+            s_r, s_l = get_states(body, wheels, cid)
             e_r, e_l = t_r - s_r[1], t_l - s_l[1]
             m_r = min(max(m_r + (n0 * e_r + n1 * e1_r + n2 * e2_r), -lim_r), lim_r)
             m_l = min(max(m_l + (n0 * e_l + n1 * e1_l + n2 * e2_l), -lim_l), lim_l)
             e2_r, e1_r, e2_l, e1_l = e1_r, e_r, e1_l, e_l
             set_motors(body, wheels, torque_mode, forces=(m_r, m_l), physicsClientId=cid)
-            step(physicsClientId=cid)
+            step(cid)
         pid.output = np.array([m_r, m_l])
         pid._e1, pid._e2 = np.array([e1_r, e1_l]), np.array([e2_r, e2_l])
 
     # ------------------------------------------------------------------ read-out
     def state(self) -> RobotState:
         """Read the current :class:`~purl_gym.robots.state.RobotState`."""
+        # The per-step PyBullet calls pass their arguments by position: keyword parsing costs
+        # about 0.5 us a call, a tenth of a small call.
         cid, body = self._cid, self.body
-        js = pb.getJointStates(body, self._read, physicsClientId=cid)
+        js = pb.getJointStates(body, self._read, cid)
         q = [s[0] for s in js]
         dq = [s[1] for s in js]
         if self.base_model == "kinematic":
@@ -315,8 +317,8 @@ class Purl2Robot:
             base_z, base_zd = 0.0, 0.0
             self._planar_read = (x, y, theta)  # reused by the next apply_command
         else:
-            com, orn = pb.getBasePositionAndOrientation(body, physicsClientId=cid)
-            lin, ang = pb.getBaseVelocity(body, physicsClientId=cid)
+            com, orn = pb.getBasePositionAndOrientation(body, cid)
+            lin, ang = pb.getBaseVelocity(body, cid)
             # Rotation matrix of the quaternion (x, y, z, w), and R @ com_offset.
             qx, qy, qz, qw = orn
             r00, r01, r02 = 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)
@@ -335,8 +337,7 @@ class Purl2Robot:
             thetad = wz
             self.base_height, self.base_up = base_z, r22
         nu = math.cos(theta) * xd + math.sin(theta) * yd  # eq. (4): J_p^+ = J_p^T
-        link = pb.getLinkState(body, self._tool, computeLinkVelocity=1,
-                               computeForwardKinematics=1, physicsClientId=cid)
+        link = pb.getLinkState(body, self._tool, 1, 1, cid)  # with velocity and forward kinematics
         self.gripper_velocity = dq[6] + dq[7]
         return RobotState(
             platform_pose=np.array([x, y, base_z + q[0], theta]),
