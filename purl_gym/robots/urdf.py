@@ -250,8 +250,10 @@ def _arm(p: RobotParameters) -> str:
         body = (_inertial(p.finger_mass, _box_inertia(p.finger_mass, *finger), centre)
                 + _shape("visual", _box(*finger), centre, color=_COLORS["gripper"])
                 + _shape("collision", _box(*finger), centre))
-        contact = "<contact><lateral_friction value=\"1.5\"/><spinning_friction value=\"0.01\"/>" \
-                  "</contact>"
+        # Coulomb friction only: a finger face touches the cube at several points, whose lateral
+        # friction already resists a twist; torsional (spinning) friction rows would add about
+        # a tenth to the physics of a step with the cube held, for no change in the grasps.
+        contact = "<contact><lateral_friction value=\"1.5\"/></contact>"
         out += _link(name, body, contact)
         out += _joint(f"{name}_joint", "prismatic", "palm", name, axis=(sign, 0, 0),
                       limit=(0.0, p.finger_travel, p.finger_force, 0.2))

@@ -282,8 +282,6 @@ class ObjectTask(Task):
         super().build(sim, robot)
         self.object = sim.create_box((CUBE_SIZE,) * 3, PARKED, mass=CUBE_MASS,
                                      color=(0.85, 0.12, 0.10, 1.0), lateral_friction=1.0)
-        pb.changeDynamics(self.object, -1, spinningFriction=0.001, rollingFriction=0.0,
-                          physicsClientId=sim.client)
 
     def start(self, episode: Episode) -> None:
         super().start(episode)
