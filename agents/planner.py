@@ -278,7 +278,9 @@ class PlanProblem:
             for length, coef in elevations if length > 0
         )
         self._coupled = tuple(sorted({k for _, _, terms in self._links for k, _ in terms}))
-        """Shape joints (q2.. as indices 0..) that move the point of action."""
+        """Shape joints (q2.. as indices 0..) that move the point of action: a leading run, since
+        each link's elevation sums q2 up to its own joint (the fast solver relies on it)."""
+        assert self._coupled == tuple(range(len(self._coupled)))
         self._link_pairs = tuple(
             tuple((i + 1, k + 1, ci * ck) for i, ci in terms for k, ck in terms if k <= i)
             for _, _, terms in self._links
@@ -739,8 +741,8 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
     lower, upper = problem.lower.tolist(), problem.upper.tolist()
     ref, diag = problem._ref, problem._diag
     w_theta, w_1 = diag[0], diag[1]
-    # Every link's elevation sums a leading run of q2, q3, q4, so the coupled shape joints are
-    # the first len(coupled) of them: y = (beta, q2..) holds exactly the variables that move P.
+    # The coupled shape joints are the leading run q2..q_m (PlanProblem._coupled), so
+    # y = (beta, q2..q_m) holds exactly the variables that move the point of action.
     m = 1 + len(problem._coupled)
     fixed = {k: min(max(ref[k], lower[k]), upper[k]) for k in range(m + 1, n + 1)}  # by z index
     constant = sum(diag[k] * (v - ref[k]) ** 2 for k, v in fixed.items())
