@@ -751,7 +751,7 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
     share, waist = w_theta / (w_theta + w_1), (lower[1], upper[1])
     split_curvature = 2.0 * w_theta * w_1 / (w_theta + w_1)
     position = problem._position
-    bounds = [(-math.inf, math.inf), *zip(lower[2:m + 1], upper[2:m + 1], strict=True)]
+    lows, highs = [-math.inf, *lower[2:m + 1]], [math.inf, *upper[2:m + 1]]  # bounds of y
 
     def reduced(y: list[float]) -> tuple:
         cost, grad, _, dp, hess = position(y[0], y[1:], True)
@@ -783,9 +783,9 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
         run.trace.append(z)
         run.evaluations += 1
     while True:
-        free = [a for a in range(m) if not ((y[a] <= bounds[a][0] and grad[a] > 0.0)
-                                            or (y[a] >= bounds[a][1] and grad[a] < 0.0))]
-        gnorm = math.sqrt(g_q1 * g_q1 + sum(grad[a] * grad[a] for a in free))
+        free = [a for a in range(m) if not ((y[a] <= lows[a] and grad[a] > 0.0)
+                                            or (y[a] >= highs[a] and grad[a] < 0.0))]
+        gnorm = math.hypot(g_q1, *[grad[a] for a in free])
         if gnorm < tol:
             run.converged, run.reason = True, f"||grad L|| = {gnorm:.2e} < {tol:g}"
             break
@@ -798,15 +798,16 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
         shift = 0.0
         while (direction := _cholesky_solve(sub, neg_g, shift)) is None:  # shift to pos. definite
             shift = max(4.0 * shift, 1e-3 * max(abs(sub[i][i]) for i in range(len(free))))
-        length = math.sqrt(sum(d * d for d in direction))
+        length = math.hypot(*direction)
         t = min(1.0, _MAX_NEWTON_STEP / length) if length > 0.0 else 1.0
         while True:
             trial = list(y)
             for i, a in enumerate(free):
-                trial[a] = min(max(y[a] + t * direction[i], bounds[a][0]), bounds[a][1])
+                v = y[a] + t * direction[i]
+                trial[a] = lows[a] if v < lows[a] else highs[a] if v > highs[a] else v
             trial_out = reduced(trial)
             run.evaluations += 1
-            decrease = sum(grad[a] * (trial[a] - y[a]) for a in free)
+            decrease = sum([grad[a] * (trial[a] - y[a]) for a in free])
             if trial_out[0] <= cost + ARMIJO_SIGMA * decrease + _ROUNDING * abs(cost):
                 break
             t *= 0.5
