@@ -395,20 +395,7 @@ class PlanProblem:
         Returns ``(F, dF, s, X_m,f - X_m,i, d2F or None)`` over the variables ``(beta, q2..)``.
         """
         m = 1 + len(shape)
-        rho, h = 0.0, self._d1
-        rho_q, h_q = [0.0] * m, [0.0] * m  # d rho / d q_k, d h / d q_k at index k + 1
-        links = []
-        for length, phi0, terms in self._links:
-            phi = phi0
-            for k, c in terms:
-                phi += c * shape[k]
-            lc, ls = length * math.cos(phi), length * math.sin(phi)
-            rho += lc
-            h += ls
-            for k, c in terms:
-                rho_q[k + 1] -= ls * c
-                h_q[k + 1] += lc * c
-            links.append((lc, ls))
+        rho, h, rho_q, h_q, links = self._chain(shape)
         cb, sb = math.cos(beta), math.sin(beta)
         tx, ty, tz = self._target
         dx, dy, dz = tx - rho * cb, ty - rho * sb, tz - h  # X_m,f - X_m,i by (25)
@@ -448,18 +435,31 @@ class PlanProblem:
                 hess[b][a] = row[b]
         return value, grad, excess, (dx, dy, dz), hess
 
+    def _chain(self, shape: Sequence[float]) -> tuple:
+        """Reach ``rho`` and height ``h`` of the arm chain, their derivatives over the shape
+        joints (index ``k + 1`` for ``q_{k+2}``, index 0 left for ``beta``) and every link's
+        ``(L cos phi, L sin phi)``."""
+        m = 1 + len(shape)
+        rho, h = 0.0, self._d1
+        rho_q, h_q = [0.0] * m, [0.0] * m
+        links = []
+        for length, phi0, terms in self._links:
+            phi = phi0
+            for k, c in terms:
+                phi += c * shape[k]
+            lc, ls = length * math.cos(phi), length * math.sin(phi)
+            rho += lc
+            h += ls
+            for k, c in terms:
+                rho_q[k + 1] -= ls * c
+                h_q[k + 1] += lc * c
+            links.append((lc, ls))
+        return rho, h, rho_q, h_q, links
+
     def _jacobian(self, z: Sequence[float]) -> np.ndarray:
         """``d P / d (beta, q2..q_nt)`` at ``z`` (3 x n_t): the point of action's Jacobian."""
-        beta, shape = z[0] + z[1], z[2:]
-        rho, m = 0.0, len(z) - 1
-        rho_q, h_q = [0.0] * m, [0.0] * m
-        for length, phi0, terms in self._links:
-            phi = phi0 + sum(c * shape[k] for k, c in terms)
-            rho += length * math.cos(phi)
-            for k, c in terms:
-                rho_q[k + 1] -= length * math.sin(phi) * c
-                h_q[k + 1] += length * math.cos(phi) * c
-        cb, sb = math.cos(beta), math.sin(beta)
+        rho, _, rho_q, h_q, _ = self._chain(z[2:])
+        cb, sb = math.cos(z[0] + z[1]), math.sin(z[0] + z[1])
         return np.array([[-rho * sb, *(r * cb for r in rho_q[1:])],
                          [rho * cb, *(r * sb for r in rho_q[1:])], h_q])
 
