@@ -303,8 +303,9 @@ class ObjectTask(Task):
     def read_object(self) -> tuple:
         """Read and cache the cube's position, orientation and velocities (one step's worth)."""
         cid = self.sim.client
-        pos, orn = pb.getBasePositionAndOrientation(self.object, physicsClientId=cid)
-        lin, ang = pb.getBaseVelocity(self.object, physicsClientId=cid)
+        # Arguments by position, as in Purl2Robot.state (keyword parsing is slow).
+        pos, orn = pb.getBasePositionAndOrientation(self.object, cid)
+        lin, ang = pb.getBaseVelocity(self.object, cid)
         self._object_state = (pos, orn, lin, ang)
         return self._object_state
 
