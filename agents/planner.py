@@ -687,8 +687,16 @@ def _solve_gradient(problem: PlanProblem, tol: float, max_iter: int, step: float
 
 
 def _cholesky_solve(matrix: list[list[float]], rhs: list[float],
-                    shift: float = 0.0) -> list[float] | None:
-    """Solve ``(matrix + shift I) x = rhs`` by Cholesky; ``None`` when that is not positive definite."""
+                    shift: float = 0.0) -> tuple[list[float] | None, float]:
+    """Solve ``(matrix + shift I) x = rhs`` by Cholesky.
+
+    Returns ``(x, 0)``, or ``(None, deficit)`` when ``matrix + shift I`` is not positive
+    definite; then every shift below ``shift + deficit`` fails too. At the failing pivot, with
+    ``A = matrix + shift I`` and its leading block ``[[C, b], [b^T, d]]`` (``C`` positive
+    definite), the Schur complement ``p = d - b^T C^-1 b <= 0`` is ``v^T A v`` for
+    ``v = (-C^-1 b, 1)``, so the Rayleigh quotient gives ``lambda_min(A) <= p / |v|^2 =
+    -deficit`` (eigenvalue interlacing carries it from the block to ``A``).
+    """
     size = len(rhs)
     low: list[list[float]] = []
     for i in range(size):
@@ -703,7 +711,12 @@ def _cholesky_solve(matrix: list[list[float]], rhs: list[float],
         for v in row_i:
             acc -= v * v
         if acc <= 0.0:
-            return None
+            back = row_i  # L^-1 b; C^-1 b = L^-T (L^-1 b) by back substitution
+            for j in reversed(range(i)):
+                for k in range(j + 1, i):
+                    back[j] -= low[k][j] * back[k]
+                back[j] /= low[j][j]
+            return None, -acc / (1.0 + sum([v * v for v in back]))
         row_i.append(math.sqrt(acc))
         low.append(row_i)
     x = list(rhs)
@@ -717,7 +730,7 @@ def _cholesky_solve(matrix: list[list[float]], rhs: list[float],
         for k in range(i + 1, size):
             acc -= low[k][i] * x[k]
         x[i] = acc / low[i][i]
-    return x
+    return x, 0.0
 
 
 def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
@@ -732,10 +745,11 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
       reference, clipped to their limits.
 
     Each step solves ``(H_ff + tau I) d = -g_f`` with the exact Hessian on the variables not held
-    by an active limit (``tau = 0`` where ``H_ff`` is positive definite), then backtracks along
-    the projected arc, from a first step of at most :data:`_MAX_NEWTON_STEP`, until the Armijo
-    condition holds. The stop rule is the same as for the other solvers: the projected gradient
-    of the full cost (29) below ``tol``.
+    by an active limit (``tau = 0`` where ``H_ff`` is positive definite, otherwise the first of
+    ``tau_k = 4^k 10^-3 max |diag H_ff|`` that makes it so, skipping the ``tau_k`` that a failed
+    factorisation already rules out), then backtracks along the projected arc, from a first step
+    of at most :data:`_MAX_NEWTON_STEP`, until the Armijo condition holds. The stop rule is the
+    same as for the other solvers: the projected gradient of the full cost (29) below ``tol``.
     """
     n = problem.n
     lower, upper = problem.lower.tolist(), problem.upper.tolist()
@@ -795,9 +809,14 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
         run.iterations += 1
         sub = hess if len(free) == m else [[hess[a][b] for b in free] for a in free]
         neg_g = [-grad[a] for a in free]
+        direction, deficit = _cholesky_solve(sub, neg_g)
         shift = 0.0
-        while (direction := _cholesky_solve(sub, neg_g, shift)) is None:  # shift to pos. definite
-            shift = max(4.0 * shift, 1e-3 * max(abs(sub[i][i]) for i in range(len(free))))
+        while direction is None:  # shift to positive definite by 4^k * floor, skipping shifts
+            needed = shift + deficit  # that are known to fail
+            floor = 1e-3 * max(abs(sub[i][i]) for i in range(len(free)))
+            while shift <= needed:
+                shift = max(4.0 * shift, floor)
+            direction, deficit = _cholesky_solve(sub, neg_g, shift)
         length = math.hypot(*direction)
         t = min(1.0, _MAX_NEWTON_STEP / length) if length > 0.0 else 1.0
         while True:

@@ -10,6 +10,7 @@ import pytest
 from agents.planner import (
     MobilityWeighting,
     PlanProblem,
+    _cholesky_solve,
     arm_height_range,
     implied_weights,
     plan,
@@ -187,6 +188,28 @@ def test_any_number_of_planned_joints_and_a_tomm_reference(geometry, planned):
     np.testing.assert_array_equal(results[1].arm[planned:], problem.arm_start[planned:])
     if planned == 5:  # q5 does not move the point of action: it goes to its reference
         assert results[1].arm[4] == pytest.approx(math.radians(20))
+
+
+def test_newton_system_solver_against_numpy_and_its_failure_bound():
+    """The fast solver's Cholesky solves (A + shift I) x = b as numpy does; where A + shift I is
+    not positive definite, the deficit it reports is a true bound: lambda_min <= -deficit."""
+    rng = np.random.default_rng(4)
+    failures = 0
+    for _ in range(400):
+        size = int(rng.integers(1, 6))
+        half = rng.normal(size=(size, size))
+        matrix = half + half.T + rng.uniform(-1.0, 4.0) * np.eye(size)
+        rhs, shift = rng.normal(size=size), float(rng.uniform(0.0, 2.0))
+        x, deficit = _cholesky_solve(matrix.tolist(), rhs.tolist(), shift)
+        lam = np.linalg.eigvalsh(matrix)[0] + shift
+        if x is None:
+            failures += 1
+            assert 0.0 <= deficit <= -lam + 1e-12
+        else:
+            assert lam > 0 and deficit == 0.0
+            np.testing.assert_allclose(x, np.linalg.solve(matrix + shift * np.eye(size), rhs),
+                                       rtol=1e-8, atol=1e-10)
+    assert 50 < failures < 350  # both branches exercised
 
 
 def test_solvers_agree_with_an_active_joint_limit():
