@@ -282,20 +282,23 @@ class Purl2Robot:
         written back to :attr:`wheel_pid` at the end. Arguments by position, as in :meth:`state`.
         """
         pid, body, cid, wheels = self.wheel_pid, self.body, self._cid, self._wheels
-        n0, n1, n2 = (float(v) for v in pid.nu)
-        lim_r, lim_l = (float(v) for v in pid.limit)
-        m_r, m_l = (float(v) for v in pid.output)
-        e1_r, e1_l = (float(v) for v in pid._e1)
-        e2_r, e2_l = (float(v) for v in pid._e2)
+        n0, n1, n2 = pid.nu.tolist()
+        lim_r, lim_l = pid.limit.tolist()
+        m_r, m_l = pid.output.tolist()
+        e1_r, e1_l = pid._e1.tolist()
+        e2_r, e2_l = pid._e2.tolist()
         t_r, t_l = self._wheel_target
         get_states, set_motors, step = pb.getJointStates, pb.setJointMotorControlArray, \
             pb.stepSimulation
         torque_mode = pb.TORQUE_CONTROL
         for _ in range(self.sim.substeps):
-            s_r, s_l = get_states(body, wheels, cid)
-            e_r, e_l = t_r - s_r[1], t_l - s_l[1]
-            m_r = min(max(m_r + (n0 * e_r + n1 * e1_r + n2 * e2_r), -lim_r), lim_r)
-            m_l = min(max(m_l + (n0 * e_l + n1 * e1_l + n2 * e2_l), -lim_l), lim_l)
+            (_, rate_r, _, _), (_, rate_l, _, _) = get_states(body, wheels, cid)
+            e_r, e_l = t_r - rate_r, t_l - rate_l
+            m_r += n0 * e_r + n1 * e1_r + n2 * e2_r  # eq. (39)
+            m_l += n0 * e_l + n1 * e1_l + n2 * e2_l
+            # The clamp by comparisons: min/max calls cost more than the PID arithmetic.
+            m_r = -lim_r if m_r < -lim_r else lim_r if m_r > lim_r else m_r
+            m_l = -lim_l if m_l < -lim_l else lim_l if m_l > lim_l else m_l
             e2_r, e1_r, e2_l, e1_l = e1_r, e_r, e1_l, e_l
             set_motors(body, wheels, torque_mode, forces=(m_r, m_l), physicsClientId=cid)
             step(cid)
