@@ -24,7 +24,9 @@ Three solvers minimise the same cost from the same start ``z0 = (theta_m,i, q_t,
     (projected gradient when a joint limit is active).
 ``fast``
     Projected Newton on the exact Hessian of the same cost, shifted to positive definite where
-    it is not, with Armijo backtracking; same stop rule.
+    it is not, with Armijo backtracking; same stop rule. Cost, gradient, Hessian and the Newton
+    solve run as straight-line code generated for the problem's arm geometry
+    (:mod:`agents.planner_kernel`).
 ``scipy``
     :func:`scipy.optimize.minimize` (L-BFGS-B with the joint limits as bounds) on the same cost
     and analytic gradient, the reference.
@@ -34,11 +36,12 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from agents.planner_kernel import cholesky_kernel, packed, position_kernel
 from purl_gym.kinematics import arm_jacobian, arm_position, as_array, ee_position
 from purl_gym.metrics.mobility import mobility_weights
 from purl_gym.parameters import RobotParameters, get_parameters
@@ -281,12 +284,7 @@ class PlanProblem:
         """Shape joints (q2.. as indices 0..) that move the point of action: a leading run, since
         each link's elevation sums q2 up to its own joint (the fast solver relies on it)."""
         assert self._coupled == tuple(range(len(self._coupled)))
-        self._link_pairs = tuple(
-            tuple((i + 1, k + 1, ci * ck) for i, ci in terms for k, ck in terms if k <= i)
-            for _, _, terms in self._links
-        )
-        """Per link, the lower-triangle Hessian entries ``(a, b, c_a c_b)`` its elevation couples."""
-        self._d1 = p.d1
+        self._d1 = float(p.d1)
         self._target = tuple(float(v) for v in self.goal - self.platform_start[:3])
         self._wp = tuple(float(w) for w in self.weights_m[:3])
         self._goal_z = float(self.goal[2])
@@ -295,6 +293,25 @@ class PlanProblem:
         self._start = tuple(map(float, self.platform_start))
         self._unplanned = tuple(map(float, self.arm_start[n:]))
         self._diag = (float(self.weights_m[3]), *map(float, self.weights_t))
+        self._position = self._position_kernel()
+
+    def _position_kernel(self) -> Callable:
+        """The position term of (29) and the lift penalty over ``y = (beta, coupled shape
+        joints)``: :func:`~agents.planner_kernel.position_kernel` for this problem's chain."""
+        factory = position_kernel(tuple(terms for _, _, terms in self._links),
+                                  len(self._coupled), self._lift is not None)
+        return factory([float(length) for length, _, _ in self._links],
+                       [float(phi0) for _, phi0, _ in self._links], self._d1, self._target,
+                       self._wp, self._lift, self._goal_z, LIFT_PENALTY)
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["_position"]  # compiled code: rebuilt on unpickling
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._position = self._position_kernel()
 
     # ------------------------------------------------------------------ set-up
     def _mobile_weights(self, weights: WeightsLike) -> np.ndarray:
@@ -370,71 +387,6 @@ class PlanProblem:
                 + LIFT_PENALTY * self.lift_excess(z) ** 2)
         return float(cost) if cost.ndim == 0 else cost
 
-    def _position(self, beta: float, shape: Sequence[float], hessian: bool) -> tuple:
-        """Position term of (29) and the lift penalty as a function of ``(beta, q2..q_nt)``.
-
-        The heading and the waist act about the same axis (spec 4.7): with ``beta = theta + q1``
-        the point of action is ``P = R(theta) f(q) = (rho cos beta, rho sin beta, h)``, where
-        ``(rho, h - d1) = sum_j L_j (cos phi_j, sin phi_j)`` are the arm's reach and height, so
-        ``F = (X_t,d - X_m,i - P)^T W_p (...) + mu s^2`` depends on ``beta`` and the shape joints
-        only. Scalar code for one point (the solvers' inner loop; :meth:`cost` is the batched form
-        built on :mod:`purl_gym.kinematics`).
-
-        With ``u = W_p (X_t,d - X_m,i - P)``, ``u_along = u . (cos beta, sin beta)`` and
-        ``u_across = u . (-sin beta, cos beta)`` the derivatives are, for shape joints ``a, b``::
-
-            dF/dbeta   = -2 rho u_across
-            dF/dq_a    = -2 u_along rho_a - g_z h_a,               g_z = 2 u_z + 2 mu s
-            d2F/dbeta2 = 2 rho (rho (w_x sin^2 + w_y cos^2) + u_along)
-            d2F/dbeta dq_a = 2 rho_a (rho (w_y - w_x) sin cos - u_across)
-            d2F/dq_a dq_b  = 2 (w_x cos^2 + w_y sin^2) rho_a rho_b + 2 (w_z + mu [s != 0]) h_a h_b
-                             + sum_j (2 u_along L_j cos phi_j + g_z L_j sin phi_j) c_ja c_jb
-
-        where ``c_ja`` is the coefficient of ``q_a`` in link ``j``'s elevation ``phi_j``.
-
-        Returns ``(F, dF, s, X_m,f - X_m,i, d2F or None)`` over the variables ``(beta, q2..)``.
-        """
-        m = 1 + len(shape)
-        rho, h, rho_q, h_q, links = self._chain(shape)
-        cb, sb = math.cos(beta), math.sin(beta)
-        tx, ty, tz = self._target
-        dx, dy, dz = tx - rho * cb, ty - rho * sb, tz - h  # X_m,f - X_m,i by (25)
-        wx, wy, wz = self._wp
-        ux, uy, uz = wx * dx, wy * dy, wz * dz
-        excess = 0.0
-        if self._lift is not None:
-            lift = self._goal_z - h
-            excess = min(lift - self._lift[0], 0.0) + max(lift - self._lift[1], 0.0)
-        value = ux * dx + uy * dy + uz * dz + LIFT_PENALTY * excess * excess
-        along, across = ux * cb + uy * sb, uy * cb - ux * sb
-        g_z = 2.0 * uz + 2.0 * LIFT_PENALTY * excess  # d(mu s^2) = -2 mu s dh
-        grad = [-2.0 * rho * across]
-        for a in range(1, m):
-            grad.append(-2.0 * along * rho_q[a] - g_z * h_q[a])
-        if not hessian:
-            return value, grad, excess, (dx, dy, dz), None
-        c2, s2, cs = cb * cb, sb * sb, cb * sb
-        reach_weight = 2.0 * (wx * c2 + wy * s2)
-        height_weight = 2.0 * (wz + (LIFT_PENALTY if excess != 0.0 else 0.0))
-        mixed = rho * (wy - wx) * cs - across
-        hess = [[0.0] * m for _ in range(m)]
-        hess[0][0] = 2.0 * rho * (rho * (wx * s2 + wy * c2) + along)
-        for a in range(1, m):
-            row = hess[a]
-            row[0] = hess[0][a] = 2.0 * rho_q[a] * mixed
-            ra, ha = reach_weight * rho_q[a], height_weight * h_q[a]
-            for b in range(1, a + 1):
-                row[b] = ra * rho_q[b] + ha * h_q[b]
-        for (lc, ls), pairs in zip(links, self._link_pairs, strict=True):
-            kappa = 2.0 * along * lc + g_z * ls
-            for a, b, sign in pairs:
-                hess[a][b] += sign * kappa
-        for a in range(2, m):
-            row = hess[a]
-            for b in range(1, a):
-                hess[b][a] = row[b]
-        return value, grad, excess, (dx, dy, dz), hess
-
     def _chain(self, shape: Sequence[float]) -> tuple:
         """Reach ``rho`` and height ``h`` of the arm chain, their derivatives over the shape
         joints (index ``k + 1`` for ``q_{k+2}``, index 0 left for ``beta``) and every link's
@@ -466,14 +418,16 @@ class PlanProblem:
     def _model(self, z: Sequence[float], hessian: bool) -> tuple:
         """Cost (29), gradient (23) and optionally the exact Hessian over the full ``z``.
 
-        ``z = (theta, q1, q2..)`` maps to the position variables ``(beta, q2..)`` with
-        ``beta = theta + q1``; the heading and arm rows add ``w_theta (theta - theta_i)^2`` and
+        ``z = (theta, q1, q2..)`` maps to the position variables ``(beta, coupled q2..)`` with
+        ``beta = theta + q1`` (the joints that do not move the point of action add nothing to
+        the position term); the heading and arm rows add ``w_theta (theta - theta_i)^2`` and
         ``(q - q_ref)^T W_t (q - q_ref)``. Returns ``(L, dL, s, X_m,f - X_m,i, d2L or None)``.
         """
-        m = len(z)
-        value, dpos, excess, dp, hpos = self._position(z[0] + z[1], z[2:], hessian)
+        m, coupled = len(z), len(self._coupled)
+        value, dpos, excess, dp, hpos = self._position([z[0] + z[1], *z[2:2 + coupled]], hessian)
         ref, diag = self._ref, self._diag
-        grad = [dpos[0], dpos[0], *dpos[1:]]  # (23): -2 (SP, SP, R J_v)^T W_p dp + penalty
+        # (23): -2 (SP, SP, R J_v)^T W_p dp + penalty; zero for the uncoupled joints
+        grad = [dpos[0], *dpos, *[0.0] * (m - 2 - coupled)]
         cost = value
         for a in range(m):
             dev = z[a] - ref[a]
@@ -481,8 +435,9 @@ class PlanProblem:
             grad[a] += 2.0 * diag[a] * dev  # (23): 2 (w_theta dtheta, W_t dq)
         if not hessian:
             return cost, grad, excess, dp, None
-        index = [0, 0, *range(1, m - 1)]
-        hess = [[hpos[index[a]][index[b]] for b in range(m)] for a in range(m)]
+        index = [0, 0, *range(1, coupled + 1)] + [None] * (m - 2 - coupled)
+        hess = [[0.0 if a is None or b is None else hpos[packed(max(a, b), min(a, b))]
+                 for b in index] for a in index]
         for a in range(m):
             hess[a][a] += 2.0 * diag[a]
         return cost, grad, excess, dp, hess
@@ -686,53 +641,6 @@ def _solve_gradient(problem: PlanProblem, tol: float, max_iter: int, step: float
     return run
 
 
-def _cholesky_solve(matrix: list[list[float]], rhs: list[float],
-                    shift: float = 0.0) -> tuple[list[float] | None, float]:
-    """Solve ``(matrix + shift I) x = rhs`` by Cholesky.
-
-    Returns ``(x, 0)``, or ``(None, deficit)`` when ``matrix + shift I`` is not positive
-    definite; then every shift below ``shift + deficit`` fails too. At the failing pivot, with
-    ``A = matrix + shift I`` and its leading block ``[[C, b], [b^T, d]]`` (``C`` positive
-    definite), the Schur complement ``p = d - b^T C^-1 b <= 0`` is ``v^T A v`` for
-    ``v = (-C^-1 b, 1)``, so the Rayleigh quotient gives ``lambda_min(A) <= p / |v|^2 =
-    -deficit`` (eigenvalue interlacing carries it from the block to ``A``).
-    """
-    size = len(rhs)
-    low: list[list[float]] = []
-    for i in range(size):
-        row_i, source = [], matrix[i]
-        for j in range(i):
-            row_j = low[j]
-            acc = source[j]
-            for k in range(j):
-                acc -= row_i[k] * row_j[k]
-            row_i.append(acc / row_j[j])
-        acc = source[i] + shift
-        for v in row_i:
-            acc -= v * v
-        if acc <= 0.0:
-            back = row_i  # L^-1 b; C^-1 b = L^-T (L^-1 b) by back substitution
-            for j in reversed(range(i)):
-                for k in range(j + 1, i):
-                    back[j] -= low[k][j] * back[k]
-                back[j] /= low[j][j]
-            return None, -acc / (1.0 + sum([v * v for v in back]))
-        row_i.append(math.sqrt(acc))
-        low.append(row_i)
-    x = list(rhs)
-    for i in range(size):  # forward substitution, L y = rhs
-        row_i, acc = low[i], x[i]
-        for k in range(i):
-            acc -= row_i[k] * x[k]
-        x[i] = acc / row_i[i]
-    for i in reversed(range(size)):  # back substitution, L^T x = y
-        acc = x[i]
-        for k in range(i + 1, size):
-            acc -= low[k][i] * x[k]
-        x[i] = acc / low[i][i]
-    return x, 0.0
-
-
 def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
     """Projected Newton on the reduced variables ``(beta, coupled shape joints)``.
 
@@ -746,10 +654,11 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
 
     Each step solves ``(H_ff + tau I) d = -g_f`` with the exact Hessian on the variables not held
     by an active limit (``tau = 0`` where ``H_ff`` is positive definite, otherwise the first of
-    ``tau_k = 4^k 10^-3 max |diag H_ff|`` that makes it so, skipping the ``tau_k`` that a failed
-    factorisation already rules out), then backtracks along the projected arc, from a first step
-    of at most :data:`_MAX_NEWTON_STEP`, until the Armijo condition holds. The stop rule is the
-    same as for the other solvers: the projected gradient of the full cost (29) below ``tol``.
+    ``tau_k = 4^k 10^-3 max |diag H_ff|`` that makes it so), then backtracks along the projected
+    arc, from a first step of at most :data:`_MAX_NEWTON_STEP`, until the Armijo condition
+    holds. The stop rule is the same as for the other solvers: the projected gradient of the
+    full cost (29) below ``tol``. The cost and the Newton system are the straight-line kernels
+    of :mod:`agents.planner_kernel`; the Hessian is packed by lower rows.
     """
     n = problem.n
     lower, upper = problem.lower.tolist(), problem.upper.tolist()
@@ -758,48 +667,61 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
     # The coupled shape joints are the leading run q2..q_m (PlanProblem._coupled), so
     # y = (beta, q2..q_m) holds exactly the variables that move the point of action.
     m = 1 + len(problem._coupled)
-    fixed = {k: min(max(ref[k], lower[k]), upper[k]) for k in range(m + 1, n + 1)}  # by z index
-    constant = sum(diag[k] * (v - ref[k]) ** 2 for k, v in fixed.items())
-    held = list(fixed.values())
-    arm_ref, arm_weight = ref[1:m + 1], [0.0, *diag[2:m + 1]]  # index i: y[i] = q_{i+1}
-    share, waist = w_theta / (w_theta + w_1), (lower[1], upper[1])
+    held = [min(max(ref[k], lower[k]), upper[k]) for k in range(m + 1, n + 1)]  # z[m+1:]
+    constant = sum([diag[k] * (v - ref[k]) ** 2 for k, v in enumerate(held, m + 1)])
+    shape = [(i, packed(i, i), ref[i + 1], diag[i + 1], lower[i + 1], upper[i + 1])
+             for i in range(1, m)]
+    """Per shape variable ``y[i] = q_{i+1}``: its diagonal entry, reference, weight, limits."""
+    share, waist_low, waist_high = w_theta / (w_theta + w_1), lower[1], upper[1]
     split_curvature = 2.0 * w_theta * w_1 / (w_theta + w_1)
-    position = problem._position
-    lows, highs = [-math.inf, *lower[2:m + 1]], [math.inf, *upper[2:m + 1]]  # bounds of y
+    position, solve_all = problem._position, cholesky_kernel(m)
 
     def reduced(y: list[float]) -> tuple:
-        cost, grad, _, dp, hess = position(y[0], y[1:], True)
+        cost, grad, _, dp, hess = position(y, True)
         q1 = ref[1] + share * (y[0] - ref[0] - ref[1])  # the split minimising the quadratic
-        if waist[0] <= q1 <= waist[1]:
-            hess[0][0] += split_curvature
+        if waist_low <= q1 <= waist_high:
+            hess[0] += split_curvature
         else:
-            q1 = min(max(q1, waist[0]), waist[1])
-            hess[0][0] += 2.0 * w_theta
+            q1 = waist_low if q1 < waist_low else waist_high
+            hess[0] += 2.0 * w_theta
         dtheta, dq1 = y[0] - q1 - ref[0], q1 - ref[1]
         g_q1 = grad[0] + 2.0 * w_1 * dq1  # full gradient of the waist row
-        if (q1 <= waist[0] and g_q1 > 0.0) or (q1 >= waist[1] and g_q1 < 0.0):
+        if (q1 <= waist_low and g_q1 > 0.0) or (q1 >= waist_high and g_q1 < 0.0):
             g_q1 = 0.0
         cost += w_theta * dtheta * dtheta + w_1 * dq1 * dq1 + constant
         grad[0] += 2.0 * w_theta * dtheta  # the heading row
-        for i in range(1, m):
-            dev = y[i] - arm_ref[i]
-            cost += arm_weight[i] * dev * dev
-            grad[i] += 2.0 * arm_weight[i] * dev
-            hess[i][i] += 2.0 * arm_weight[i]
-        return cost, grad, hess, [y[0] - q1, q1, *y[1:], *held], g_q1, dp
+        for i, d, q_ref, weight, _, _ in shape:
+            dev = y[i] - q_ref
+            cost += weight * dev * dev
+            grad[i] += 2.0 * weight * dev
+            hess[d] += 2.0 * weight
+        return cost, grad, hess, q1, g_q1, dp
+
+    def decision(y: list[float], q1: float) -> list[float]:
+        return [y[0] - q1, q1, *y[1:], *held]
 
     z_start = problem.z0.tolist()
     y = [z_start[0] + z_start[1], *z_start[2:m + 1]]
-    cost, grad, hess, z, g_q1, dp = reduced(y)
-    run = _Run(problem.z0.copy(), 0, [cost], [z_start], False, "", 1)
+    cost, grad, hess, q1, g_q1, dp = reduced(y)
+    z = decision(y, q1)
+    run = _Run(problem.z0, 0, [cost], [z_start], False, "", 1)
     if z != z_start:  # the eliminations moved the start: record it as the first iterate
         run.history.insert(0, problem._model(z_start, False)[0])
         run.trace.append(z)
         run.evaluations += 1
+    everything = list(range(m))
     while True:
-        free = [a for a in range(m) if not ((y[a] <= lows[a] and grad[a] > 0.0)
-                                            or (y[a] >= highs[a] and grad[a] < 0.0))]
-        gnorm = math.hypot(g_q1, *[grad[a] for a in free])
+        # Variables held by an active limit (the gradient pushes into it) stay where they are.
+        blocked = [i for i, _, _, _, low, high in shape
+                   if (y[i] <= low and grad[i] > 0.0) or (y[i] >= high and grad[i] < 0.0)]
+        if blocked:
+            free = [a for a in everything if a not in blocked]
+            g_free = [grad[a] for a in free]
+            sub = [hess[packed(a, b)] for i, a in enumerate(free) for b in free[:i + 1]]
+            solve_free = cholesky_kernel(len(free))
+        else:
+            free, g_free, sub, solve_free = everything, grad, hess, solve_all
+        gnorm = math.hypot(g_q1, *g_free)
         if gnorm < tol:
             run.converged, run.reason = True, f"||grad L|| = {gnorm:.2e} < {tol:g}"
             break
@@ -807,26 +729,25 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
             run.reason = f"max_iter = {max_iter} reached with ||grad L|| = {gnorm:.2e}"
             break
         run.iterations += 1
-        sub = hess if len(free) == m else [[hess[a][b] for b in free] for a in free]
-        neg_g = [-grad[a] for a in free]
-        direction, deficit = _cholesky_solve(sub, neg_g)
+        neg_g = [-g for g in g_free]
         shift = 0.0
-        while direction is None:  # shift to positive definite by 4^k * floor, skipping shifts
-            needed = shift + deficit  # that are known to fail
-            floor = 1e-3 * max(abs(sub[i][i]) for i in range(len(free)))
-            while shift <= needed:
-                shift = max(4.0 * shift, floor)
-            direction, deficit = _cholesky_solve(sub, neg_g, shift)
+        while (direction := solve_free(sub, neg_g, shift)) is None:  # shift to pos. definite
+            shift = max(4.0 * shift,
+                        1e-3 * max([abs(sub[packed(i, i)]) for i in range(len(free))]))
         length = math.hypot(*direction)
-        t = min(1.0, _MAX_NEWTON_STEP / length) if length > 0.0 else 1.0
+        t = _MAX_NEWTON_STEP / length if length > _MAX_NEWTON_STEP else 1.0
         while True:
             trial = list(y)
-            for i, a in enumerate(free):
-                v = y[a] + t * direction[i]
-                trial[a] = lows[a] if v < lows[a] else highs[a] if v > highs[a] else v
+            for a, d in zip(free, direction, strict=True):
+                trial[a] += t * d
+            for i, _, _, _, low, high in shape:
+                v = trial[i]
+                if v < low or v > high:
+                    trial[i] = low if v < low else high
+            # Armijo along the projected arc: the linear decrease g^T (trial - y).
+            decrease = sum([g * (trial[a] - y[a]) for a, g in zip(free, g_free, strict=True)])
             trial_out = reduced(trial)
             run.evaluations += 1
-            decrease = sum([grad[a] * (trial[a] - y[a]) for a in free])
             if trial_out[0] <= cost + ARMIJO_SIGMA * decrease + _ROUNDING * abs(cost):
                 break
             t *= 0.5
@@ -836,10 +757,10 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
         if run.reason:
             break
         y = trial
-        cost, grad, hess, z, g_q1, dp = trial_out
+        cost, grad, hess, q1, g_q1, dp = trial_out
         run.history.append(cost)
-        run.trace.append(z)
-    run.z = np.array(z)
+        run.trace.append(decision(y, q1))
+    run.z = np.array(decision(y, q1))
     run.gradient_norm = gnorm
     run.displacement = dp
     return run

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -10,13 +11,13 @@ import pytest
 from agents.planner import (
     MobilityWeighting,
     PlanProblem,
-    _cholesky_solve,
     arm_height_range,
     implied_weights,
     plan,
     reconstruct_platform,
     solve,
 )
+from agents.planner_kernel import cholesky_kernel, packed, position_kernel
 from purl_gym.kinematics import ee_position
 from purl_gym.parameters import get_parameters
 
@@ -190,26 +191,43 @@ def test_any_number_of_planned_joints_and_a_tomm_reference(geometry, planned):
         assert results[1].arm[4] == pytest.approx(math.radians(20))
 
 
-def test_newton_system_solver_against_numpy_and_its_failure_bound():
-    """The fast solver's Cholesky solves (A + shift I) x = b as numpy does; where A + shift I is
-    not positive definite, the deficit it reports is a true bound: lambda_min <= -deficit."""
-    rng = np.random.default_rng(4)
-    failures = 0
-    for _ in range(400):
-        size = int(rng.integers(1, 6))
+@pytest.mark.parametrize("size", [1, 2, 3, 4, 5])
+def test_cholesky_kernel_against_numpy(size):
+    """The generated Cholesky solves (A + shift I) x = b as numpy does, and refuses exactly the
+    shifted matrices that are not positive definite."""
+    rng = np.random.default_rng(size)
+    solve_packed = cholesky_kernel(size)
+    rows = [(i, j) for i in range(size) for j in range(i + 1)]
+    refused = 0
+    for _ in range(200):
         half = rng.normal(size=(size, size))
         matrix = half + half.T + rng.uniform(-1.0, 4.0) * np.eye(size)
         rhs, shift = rng.normal(size=size), float(rng.uniform(0.0, 2.0))
-        x, deficit = _cholesky_solve(matrix.tolist(), rhs.tolist(), shift)
+        x = solve_packed([matrix[i, j] for i, j in rows], rhs.tolist(), shift)
         lam = np.linalg.eigvalsh(matrix)[0] + shift
         if x is None:
-            failures += 1
-            assert 0.0 <= deficit <= -lam + 1e-12
+            refused += 1
+            assert lam <= 1e-12
         else:
-            assert lam > 0 and deficit == 0.0
+            assert lam > 0
             np.testing.assert_allclose(x, np.linalg.solve(matrix + shift * np.eye(size), rhs),
                                        rtol=1e-8, atol=1e-10)
-    assert 50 < failures < 350  # both branches exercised
+    assert 10 < refused < 190  # both branches exercised
+    assert [packed(i, j) for i, j in rows] == list(range(len(rows)))
+
+
+def test_position_kernel_is_compiled_once_per_arm_geometry():
+    """Problems with the same chain share one compiled function (the numbers differ); another
+    geometry gets its own, and the generated source is straight-line code."""
+    a, b = fig11_problem(), fig11_problem(weights="identity", lift_limits=True)
+    c = fig11_problem(weights="identity")
+    assert a._position.__code__ is c._position.__code__
+    assert a._position.__code__ is not b._position.__code__  # with the lift penalty
+    d = PlanProblem((0, 0, 1.0, 0), np.zeros(5), (1.0, 0.5, 1.2), "purl2", planned_joints=5)
+    assert d._position.__code__ not in (a._position.__code__, b._position.__code__)
+    factory = position_kernel(tuple(terms for _, _, terms in d._links), 3, True)
+    assert "for " not in factory.source and factory.source.count("cos(") == 4
+    assert pickle.loads(pickle.dumps(d)).cost_and_gradient(d.z0)[0] == d.cost_and_gradient(d.z0)[0]
 
 
 def test_solvers_agree_with_an_active_joint_limit():
