@@ -387,33 +387,26 @@ class PlanProblem:
                 + LIFT_PENALTY * self.lift_excess(z) ** 2)
         return float(cost) if cost.ndim == 0 else cost
 
-    def _chain(self, shape: Sequence[float]) -> tuple:
-        """Reach ``rho`` and height ``h`` of the arm chain, their derivatives over the shape
-        joints (index ``k + 1`` for ``q_{k+2}``, index 0 left for ``beta``) and every link's
-        ``(L cos phi, L sin phi)``."""
-        m = 1 + len(shape)
-        rho, h = 0.0, self._d1
-        rho_q, h_q = [0.0] * m, [0.0] * m
-        links = []
+    def _jacobian(self, z: Sequence[float]) -> np.ndarray:
+        """``d P / d (beta, q2..q_nt)`` at ``z`` (3 x n_t): the point of action's Jacobian.
+
+        ``rho = sum_j L_j cos phi_j`` and ``h = d1 + sum_j L_j sin phi_j`` over the links of the
+        chain (spec 2.3), differentiated through the elevations ``phi_j``.
+        """
+        shape = z[2:]
+        rho, rho_q, h_q = 0.0, [0.0] * len(shape), [0.0] * len(shape)
         for length, phi0, terms in self._links:
             phi = phi0
             for k, c in terms:
                 phi += c * shape[k]
             lc, ls = length * math.cos(phi), length * math.sin(phi)
             rho += lc
-            h += ls
             for k, c in terms:
-                rho_q[k + 1] -= ls * c
-                h_q[k + 1] += lc * c
-            links.append((lc, ls))
-        return rho, h, rho_q, h_q, links
-
-    def _jacobian(self, z: Sequence[float]) -> np.ndarray:
-        """``d P / d (beta, q2..q_nt)`` at ``z`` (3 x n_t): the point of action's Jacobian."""
-        rho, _, rho_q, h_q, _ = self._chain(z[2:])
+                rho_q[k] -= ls * c
+                h_q[k] += lc * c
         cb, sb = math.cos(z[0] + z[1]), math.sin(z[0] + z[1])
-        return np.array([[-rho * sb, *(r * cb for r in rho_q[1:])],
-                         [rho * cb, *(r * sb for r in rho_q[1:])], h_q])
+        return np.array([[-rho * sb, *(r * cb for r in rho_q)],
+                         [rho * cb, *(r * sb for r in rho_q)], [0.0, *h_q]])
 
     def _model(self, z: Sequence[float], hessian: bool) -> tuple:
         """Cost (29), gradient (23) and optionally the exact Hessian over the full ``z``.
