@@ -17,7 +17,7 @@ sits at :func:`packed` ``(i, j) = i (i + 1) / 2 + j``.
 The position term (spec 4.7). The heading and the waist act about the same axis: with
 ``beta = theta + q1`` the point of action is ``P = (rho cos beta, rho sin beta, h)``, where
 ``(rho, h - d1) = sum_j L_j (cos phi_j, sin phi_j)`` are the arm's reach and height and
-``phi_j = phi0_j + sum_a c_ja q_a`` is link ``j``'s elevation. So
+``phi_j = phi0_j + sum_a c_ja q_a`` is link ``j``'s elevation. So::
 
     F = (X_t,d - X_m,i - P)^T W_p (X_t,d - X_m,i - P) + mu s^2
 
