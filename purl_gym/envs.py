@@ -37,6 +37,7 @@ import copy
 import math
 import time
 from collections.abc import Mapping, Sequence
+from operator import mul, sub
 from typing import Any, ClassVar, NamedTuple
 
 import gymnasium as gym
@@ -45,7 +46,7 @@ import pybullet as pb
 from gymnasium import spaces
 
 from purl_gym.parameters import RobotParameters, get_parameters
-from purl_gym.rewards import RewardTerm, make_reward_terms
+from purl_gym.rewards import RewardTerm, as_values, make_reward_terms
 from purl_gym.robots.purl2 import BASE_MODELS, WHEEL_CONTROLS, Purl2Robot
 from purl_gym.robots.state import RobotState
 from purl_gym.scenarios import get_scenario
@@ -692,12 +693,14 @@ class PurlEnv(gym.Env):
         return state.platform_pose.tolist() + state.arm_position.tolist()
 
     def _accumulate(self, state: RobotState) -> None:
+        # map() over the lists: the same float operations in the same order as a comprehension,
+        # at a third of its cost (this runs every step).
         q = self._configuration(state)
-        dq = [a - b for a, b in zip(q, self._q_prev, strict=True)]
+        dq = list(map(sub, q, self._q_prev))
         dq[3] = (dq[3] + math.pi) % (2 * math.pi) - math.pi  # heading increment, wrapped
         self._heading += dq[3]
         self._path_length += math.hypot(dq[0], dq[1])
-        self._joint_cost += sum(v * v for v in dq)
+        self._joint_cost += sum(map(mul, dq, dq))
         self._q_prev = q
 
     def _contacts(self) -> ContactSummary:
@@ -756,13 +759,13 @@ class PurlEnv(gym.Env):
     def _info(self, state: RobotState, contacts: ContactSummary, action: list[float],
               clipped: bool, obs: dict[str, np.ndarray]) -> dict[str, Any]:
         q, q0 = self._q_prev, self._q0
-        dq0 = [a - b for a, b in zip(q, q0, strict=True)]
+        dq0 = list(map(sub, q, q0))
         dq0[3] = self._heading - q0[3]
         info: dict[str, Any] = {
             "platform_path_length": self._path_length,
             "joint_displacement_cost": self._joint_cost,
-            "configuration_displacement": sum(v * v for v in dq0),
-            "action_cost": sum(v * v for v in action) / 9.0,
+            "configuration_displacement": sum(map(mul, dq0, dq0)),
+            "action_cost": sum(map(mul, action, action)) / 9.0,
             "action_clipped": clipped,
             "collision": float(contacts.collision),
             "physics_failure": False,
@@ -784,10 +787,10 @@ class PurlEnv(gym.Env):
         return info
 
     # ------------------------------------------------------------------ reward
-    def _terms(self, achieved_goal, desired_goal, info) -> tuple[dict[str, np.ndarray], dict]:
+    def _terms(self, achieved_goal, desired_goal, info) -> tuple[dict[str, np.ndarray | float], dict]:
         evaluation = self.task.evaluate(achieved_goal, desired_goal, info)
-        values = {name: term.weight * np.asarray(term.reward(achieved_goal, desired_goal, info,
-                                                             evaluation), dtype=float)
+        values = {name: term.weight * as_values(term.reward(achieved_goal, desired_goal, info,
+                                                            evaluation))
                   for name, term in zip(self._term_names, self.reward_terms, strict=True)}
         return values, evaluation
 

@@ -30,6 +30,7 @@ __all__ = [
     "GoalDistance",
     "RewardTerm",
     "Success",
+    "as_values",
     "info_values",
     "make_reward_terms",
     "register_reward_term",
@@ -38,8 +39,20 @@ __all__ = [
 Info = Mapping[str, Any] | Sequence[Mapping[str, Any]] | np.ndarray
 
 
-def info_values(info: Info, key: str) -> np.ndarray:
-    """Read ``key`` from one ``info`` dict or from a batch (list / object array) of them.
+def as_values(x: Any) -> np.ndarray | float:
+    """``x`` as float values: a Python float for one scalar, else a float array.
+
+    ``step`` evaluates one goal pair per call, where numpy's per-call cost would exceed the
+    arithmetic; Python floats are the same IEEE doubles, so both paths give the same numbers.
+    """
+    if isinstance(x, float | int):  # bool and numpy's float64 included
+        return float(x)
+    return np.asarray(x, dtype=float)
+
+
+def info_values(info: Info, key: str) -> np.ndarray | float:
+    """Read ``key`` from one ``info`` dict (a float, see :func:`as_values`) or from a batch
+    (list / object array) of them (an array).
 
     Raises
     ------
@@ -48,7 +61,7 @@ def info_values(info: Info, key: str) -> np.ndarray:
     """
     try:
         if isinstance(info, Mapping):
-            return np.asarray(info[key], dtype=float)
+            return as_values(info[key])
         return np.asarray([i[key] for i in np.ravel(np.asarray(info, dtype=object))], dtype=float)
     except KeyError:
         raise KeyError(f"info has no {key!r}: the reward term that reads it was not measured "
@@ -101,7 +114,7 @@ class GoalDistance(RewardTerm):
     name = "goal_distance"
 
     def reward(self, achieved_goal, desired_goal, info, evaluation):
-        return -np.asarray(evaluation["distance"], dtype=float)
+        return -as_values(evaluation["distance"])
 
 
 class Success(RewardTerm):
@@ -110,7 +123,7 @@ class Success(RewardTerm):
     name = "success"
 
     def reward(self, achieved_goal, desired_goal, info, evaluation):
-        return np.asarray(evaluation["success"], dtype=float) - 1.0
+        return as_values(evaluation["success"]) - 1.0
 
 
 class ActionCost(RewardTerm):

@@ -244,10 +244,10 @@ def test_wheel_pid_is_the_papers_incremental_pid(monkeypatch):
             rates.append([s[1] for s in out])
         return out
 
-    def set_motors(body, joints, mode, **kw):
-        if mode == pb.TORQUE_CONTROL:
-            torques.append(list(kw["forces"]))
-        return real_set(body, joints, mode, **kw)
+    def set_motors(body, joints, mode, *args, **kw):
+        if mode == pb.TORQUE_CONTROL:  # forces is the sixth argument
+            torques.append(list(args[2] if len(args) > 2 else kw["forces"]))
+        return real_set(body, joints, mode, *args, **kw)
 
     monkeypatch.setattr(pb, "getJointStates", states)
     monkeypatch.setattr(pb, "setJointMotorControlArray", set_motors)

@@ -191,11 +191,10 @@ class Purl2Robot:
 
     # ------------------------------------------------------------------ control
     def _set_position_motors(self, velocities: list[float]) -> None:
-        pb.setJointMotorControlArray(
-            self.body, self._position_joints, pb.POSITION_CONTROL,
-            targetPositions=self._targets, targetVelocities=velocities,
-            forces=self._forces, positionGains=self._gains,
-            velocityGains=self._vgains, physicsClientId=self._cid)
+        # By position (targets, velocities, forces, gains, client), as in _step_wheel_pid.
+        pb.setJointMotorControlArray(self.body, self._position_joints, pb.POSITION_CONTROL,
+                                     self._targets, velocities, self._forces, self._gains,
+                                     self._vgains, self._cid)
 
     def apply_command(self, nu: float, omega: float, lift_rate: float, arm_rates: np.ndarray,
                       gripper_opening: float) -> None:
@@ -290,7 +289,9 @@ class Purl2Robot:
         t_r, t_l = self._wheel_target
         get_states, set_motors, step = pb.getJointStates, pb.setJointMotorControlArray, \
             pb.stepSimulation
-        torque_mode = pb.TORQUE_CONTROL
+        # Positional arguments are parsed faster than keywords; torque control reads the
+        # forces only, the target and gain entries are placeholders.
+        torque_mode, zeros = pb.TORQUE_CONTROL, (0.0, 0.0)
         for _ in range(self.sim.substeps):
             (_, rate_r, _, _), (_, rate_l, _, _) = get_states(body, wheels, cid)
             e_r, e_l = t_r - rate_r, t_l - rate_l
@@ -300,7 +301,7 @@ class Purl2Robot:
             m_r = -lim_r if m_r < -lim_r else lim_r if m_r > lim_r else m_r
             m_l = -lim_l if m_l < -lim_l else lim_l if m_l > lim_l else m_l
             e2_r, e1_r, e2_l, e1_l = e1_r, e_r, e1_l, e_l
-            set_motors(body, wheels, torque_mode, forces=(m_r, m_l), physicsClientId=cid)
+            set_motors(body, wheels, torque_mode, zeros, zeros, (m_r, m_l), zeros, zeros, cid)
             step(cid)
         pid.output = np.array([m_r, m_l])
         pid._e1, pid._e2 = np.array([e1_r, e1_l]), np.array([e2_r, e2_l])
@@ -311,9 +312,7 @@ class Purl2Robot:
         # The per-step PyBullet calls pass their arguments by position: keyword parsing costs
         # about 0.5 us a call, a tenth of a small call.
         cid, body = self._cid, self.body
-        js = pb.getJointStates(body, self._read, cid)
-        q = [s[0] for s in js]
-        dq = [s[1] for s in js]
+        q, dq, _, _ = zip(*pb.getJointStates(body, self._read, cid), strict=True)
         if self.base_model == "kinematic":
             x, y, theta = q[10:13]
             xd, yd, thetad = dq[10:13]

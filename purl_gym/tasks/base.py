@@ -36,7 +36,6 @@ __all__ = [
     "ObjectTask",
     "Task",
     "goal_distance",
-    "info_flag",
     "is_single_pair",
     "placement_reachable",
     "wrap_angle",
@@ -84,13 +83,6 @@ def goal_distance(achieved_goal: np.ndarray, desired_goal: np.ndarray) -> np.nda
     d = np.asarray(desired_goal, dtype=float)
     dx, dy, dz = a[..., 0] - d[..., 0], a[..., 1] - d[..., 1], a[..., 2] - d[..., 2]
     return np.sqrt(dx * dx + dy * dy + dz * dz)
-
-
-def info_flag(info, key: str) -> np.ndarray | float:
-    """``info[key]`` as a float for one info dict, else :func:`~purl_gym.rewards.info_values`."""
-    if isinstance(info, Mapping) and key in info:
-        return float(info[key])
-    return info_values(info, key)
 
 
 @dataclass
@@ -331,8 +323,8 @@ class ObjectTask(Task):
 
     def evaluate(self, achieved_goal, desired_goal, info):
         distance = goal_distance(achieved_goal, desired_goal)
-        released = info_flag(info, "object_released") > 0.5
-        at_rest = info_flag(info, "object_speed") < self.rest_speed
+        released = info_values(info, "object_released") > 0.5
+        at_rest = info_values(info, "object_speed") < self.rest_speed
         return {"success": (distance < self.distance_threshold) & released & at_rest,
                 "distance": distance}
 

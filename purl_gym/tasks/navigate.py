@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pybullet as pb
 
-from purl_gym.rewards import RewardTerm, register_reward_term
+from purl_gym.rewards import RewardTerm, as_values, register_reward_term
 from purl_gym.robots.state import RobotState
 from purl_gym.tasks.base import PARKED, Episode, Task, is_single_pair
 
@@ -32,7 +32,7 @@ class HeadingError(RewardTerm):
     name = "heading_error"
 
     def reward(self, achieved_goal, desired_goal, info, evaluation):
-        return -np.asarray(evaluation["heading_error"], dtype=float)
+        return -as_values(evaluation["heading_error"])
 
 
 class NavigateTask(Task):
