@@ -449,6 +449,29 @@ def test_bench_env_command(capsys):
     assert out["panda_gym"] is None
 
 
+def test_bench_env_repeats_cover_different_episodes(monkeypatch):
+    """Each repeat replays its own actions from its own episode seeds, the plain and the timed
+    rollout of a repeat the same ones."""
+    from purl_gym.commands import bench_env
+
+    seen = []
+    real = bench_env._rollout
+
+    def spy(env, actions, seed):
+        seen.append((seed, actions.tobytes()))
+        return real(env, actions, seed)
+
+    monkeypatch.setattr(bench_env, "_rollout", spy)
+    (r,) = bench_env.measure([("PurlReach-v0", {"base_model": "kinematic"})], steps=10, repeats=2,
+                             seed=5)
+    _warm_up, *timed = seen
+    assert [s for s, _ in timed] == [5, 5, 5 + bench_env.SEED_STRIDE, 5 + bench_env.SEED_STRIDE]
+    assert timed[0][1] == timed[1][1] and timed[2][1] == timed[3][1] and timed[0][1] != timed[2][1]
+    assert r["first_episode_seeds"] == [5, 5 + bench_env.SEED_STRIDE]
+    lo, hi = r["steps_per_second_range"]
+    assert lo <= r["steps_per_second"] <= hi
+
+
 def test_bench_timing_steps_a_bullet_clients_own_world():
     """panda-gym steps through a BulletClient, which binds its client id only to built-ins: the
     timed stepSimulation must still step that client's world, not the default client's."""

@@ -19,13 +19,17 @@ run. Times are CPU times of this thread (time.thread_time), so other load on a s
 machine does not count; wall-clock rates are in the --json output too. A ratio of 1.15 means
 the env adds 15 % on top of the physics. Resets happen outside the timed region. Medians over
 --repeats, which go round-robin over all ids (and panda-gym), so a shared machine's drift
-during the run affects them alike.
+during the run affects them alike. Repeat r draws its own actions and starts its episodes at
+seed S + 1000 r, so the figures cover several episodes of each id rather than one: where
+random actions leave an object decides the physics cost of a whole episode.
 
 When panda-gym is installed, PandaPickAndPlace-v3 is measured the same way in the same run.
 Targets: ratio <= 1.2; steps per second >= panda-gym's on the same machine.
 """
 
 PANDA_ID = "PandaPickAndPlace-v3"
+SEED_STRIDE = 1000
+"""Offset between the first episode seeds of successive repeats."""
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -130,6 +134,9 @@ def measure(subjects: list[tuple[str, dict]], steps: int, repeats: int, seed: in
 
     The repeats go round-robin over all subjects (every env is made once, up front), so a
     shared machine that speeds up or slows down during the run affects every subject alike.
+    Repeat ``r`` uses the actions of ``default_rng(seed + r)`` and episode seeds from
+    ``seed + SEED_STRIDE * r`` on, the same for every subject; within a repeat the plain and
+    the timed rollout replay the same episodes.
     """
     import gymnasium as gym
     import numpy as np
@@ -139,19 +146,20 @@ def measure(subjects: list[tuple[str, dict]], steps: int, repeats: int, seed: in
         for env_id, kwargs in subjects:
             env = gym.make(env_id, **kwargs)
             envs.append(env)
-            rng = np.random.default_rng(seed)
             space = env.action_space
-            action_sets.append(rng.uniform(space.low, space.high, (steps, *space.shape))
-                               .astype(space.dtype))
-            _rollout(env, action_sets[-1][: min(50, steps)], seed)  # warm-up
+            action_sets.append([np.random.default_rng(seed + r).uniform(
+                space.low, space.high, (steps, *space.shape)).astype(space.dtype)
+                for r in range(repeats)])
+            _rollout(env, action_sets[-1][0][: min(50, steps)], seed)  # warm-up
         overhead = _instrument_cost()
         samples: list[list[tuple[float, float, float, list]]] = [[] for _ in subjects]
-        for _ in range(repeats):
+        for r in range(repeats):
+            episode_seed = seed + SEED_STRIDE * r
             for env, actions, sample in zip(envs, action_sets, samples, strict=True):
-                spent, wall = _rollout(env, actions, seed)
+                spent, wall = _rollout(env, actions[r], episode_seed)
                 totals = [0.0, 0]
                 with _timed_step_simulation(totals, _bullet_clients(env)):
-                    timed_spent, _ = _rollout(env, actions, seed)
+                    timed_spent, _ = _rollout(env, actions[r], episode_seed)
                 sample.append((spent, wall, timed_spent, totals))
     finally:
         for env in envs:
@@ -162,7 +170,10 @@ def measure(subjects: list[tuple[str, dict]], steps: int, repeats: int, seed: in
         results.append({
             "id": env_id, **kwargs, "steps": steps, "repeats": repeats,
             "substeps_per_step": sample[0][3][1] // steps,
+            "first_episode_seeds": [seed + SEED_STRIDE * r for r in range(repeats)],
             "steps_per_second": statistics.median(steps / spent for spent, *_ in sample),
+            "steps_per_second_range": [min(steps / spent for spent, *_ in sample),
+                                       max(steps / spent for spent, *_ in sample)],
             "wall_steps_per_second": statistics.median(steps / wall for _, wall, *_ in sample),
             "floor_steps_per_second": statistics.median(steps / t[0] for *_, t in sample),
             "ratio": statistics.median(ratios),
