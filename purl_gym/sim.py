@@ -93,7 +93,11 @@ class Simulation:
             pb.configureDebugVisualizer(pb.COV_ENABLE_GUI, 0, physicsClientId=self.client)
         pb.setGravity(0, 0, -9.81, physicsClientId=self.client)
         pb.setTimeStep(timestep, physicsClientId=self.client)
-        pb.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=self.client)
+        # Pyramidal friction (two independent Coulomb rows per contact, as in MuJoCo's default
+        # cone="pyramidal") instead of PyBullet's default cone: about a tenth less physics for
+        # the wheeled base, with the same success rates of the planner policy (docs/environments.md).
+        pb.setPhysicsEngineParameter(deterministicOverlappingPairs=1, enableConeFriction=0,
+                                     physicsClientId=self.client)
         # 100 m square: the environments' observation bounds (+-50 m) stay on the floor.
         self.plane = self.create_box((100.0, 100.0, 0.1), (0, 0, -0.05), mass=0.0,
                                      color=(0.86, 0.86, 0.82, 1.0))

@@ -130,7 +130,9 @@ def _polar(obs) -> tuple[float, float, float]:
 def test_navigate_lyapunov_function_decreases_and_the_platform_converges(base_model):
     """V (32) from the observation: in the kinematic base it never increases (float32 rounding
     of the observation aside) while the law acts; the terminal region (e < 5 mm) only turns on
-    the spot. With wheels (slip) the platform converges all the same."""
+    the spot. With wheels (slip) the platform converges all the same. V is judged where the
+    law acts: the polar angles alpha and theta are undefined at e = 0, and a platform that
+    stops a millimetre past the goal has both near pi."""
     env = gym.make("PurlNavigate-v0", base_model=base_model)
     policy = PlannerPolicy(env.unwrapped)
     for name, seed in _navigate_starts().items():
@@ -146,10 +148,10 @@ def test_navigate_lyapunov_function_decreases_and_the_platform_converges(base_mo
         v, e = np.array(values), np.array(distances)
         # arrived: within the regulator's tolerances (1 cm, 0.03 rad) or their hysteresis band
         assert info["is_success"] and info["distance"] < 0.02 and info["heading_error"] < 0.06, name
-        assert v[-1] < 1e-3 * v[0], name
+        law = e > 0.005
+        assert v[law][-1] < 1e-3 * v[0], name
         if base_model == "kinematic":
-            law = e[:-1] > 0.005
-            assert np.max(np.diff(v)[law]) <= 1e-6, name
+            assert np.max(np.diff(v)[law[:-1]]) <= 1e-6, name
     env.close()
 
 
