@@ -152,9 +152,9 @@ def measure(subjects: list[tuple[str, dict]], steps: int, repeats: int, seed: in
                 for r in range(repeats)])
             _rollout(env, action_sets[-1][0][: min(50, steps)], seed)  # warm-up
         overhead = _instrument_cost()
+        episode_seeds = [seed + SEED_STRIDE * r for r in range(repeats)]
         samples: list[list[tuple[float, float, float, list]]] = [[] for _ in subjects]
-        for r in range(repeats):
-            episode_seed = seed + SEED_STRIDE * r
+        for r, episode_seed in enumerate(episode_seeds):
             for env, actions, sample in zip(envs, action_sets, samples, strict=True):
                 spent, wall = _rollout(env, actions[r], episode_seed)
                 totals = [0.0, 0]
@@ -167,13 +167,13 @@ def measure(subjects: list[tuple[str, dict]], steps: int, repeats: int, seed: in
     results = []
     for (env_id, kwargs), sample in zip(subjects, samples, strict=True):
         ratios = [(timed - overhead * totals[1]) / totals[0] for _, _, timed, totals in sample]
+        rates = [steps / spent for spent, *_ in sample]
         results.append({
             "id": env_id, **kwargs, "steps": steps, "repeats": repeats,
             "substeps_per_step": sample[0][3][1] // steps,
-            "first_episode_seeds": [seed + SEED_STRIDE * r for r in range(repeats)],
-            "steps_per_second": statistics.median(steps / spent for spent, *_ in sample),
-            "steps_per_second_range": [min(steps / spent for spent, *_ in sample),
-                                       max(steps / spent for spent, *_ in sample)],
+            "first_episode_seeds": list(episode_seeds),
+            "steps_per_second": statistics.median(rates),
+            "steps_per_second_range": [min(rates), max(rates)],
             "wall_steps_per_second": statistics.median(steps / wall for _, wall, *_ in sample),
             "floor_steps_per_second": statistics.median(steps / t[0] for *_, t in sample),
             "ratio": statistics.median(ratios),
