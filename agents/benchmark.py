@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.rollout import EpisodeRecord, summarize
+from purl_gym_agents.rollout import EpisodeRecord, summarize
 
 __all__ = ["BACKENDS", "Cell", "run_benchmark", "write_outputs"]
 
@@ -46,8 +46,8 @@ def _run_chunk(cell: Cell, seeds: Sequence[int], first_episode: int) -> list[dic
 
     torch.set_num_threads(1)
     import purl_gym  # noqa: F401  (registers the ids in a fresh worker)
-    from agents.policies import load_policy, policy_env_kwargs
-    from agents.rollout import run_episode
+    from purl_gym_agents.policies import load_policy, policy_env_kwargs
+    from purl_gym_agents.rollout import run_episode
 
     env = gym.make(cell.env_id, base_model=cell.base_model, **policy_env_kwargs(cell.policy))
     try:
@@ -94,7 +94,7 @@ def run_benchmark(
         raise ValueError(f"unknown base models {bad}; expected 'kinematic' and/or 'wheels'")
     if episodes < 1 or workers < 1:
         raise ValueError("episodes and workers must be positive")
-    from agents.policies import parse_policy_spec
+    from purl_gym_agents.policies import parse_policy_spec
 
     for spec in policies:  # fail fast on malformed specs, before any worker starts
         parse_policy_spec(spec)

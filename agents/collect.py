@@ -79,8 +79,8 @@ def collect_dataset(policy_spec: str, env_id: str, episodes: int, name: str, see
     import minari
     from tqdm.auto import tqdm
 
-    from agents.policies import load_policy
-    from agents.rollout import run_episode
+    from purl_gym_agents.policies import load_policy
+    from purl_gym_agents.rollout import run_episode
 
     if episodes < 1:
         raise ValueError(f"episodes must be positive, got {episodes}")

@@ -50,8 +50,8 @@ def _draw_robot(ax: object, platform: np.ndarray, arm: np.ndarray, params: Robot
 def _fig10(out: pathlib.Path) -> pathlib.Path:
     import matplotlib.pyplot as plt
 
-    from agents.commands.reproduce_scenarios import fig10_plan
-    from agents.planner import PlanProblem
+    from purl_gym_agents.commands.reproduce_scenarios import fig10_plan
+    from purl_gym_agents.planner import PlanProblem
     from purl_gym.scenarios import get_scenario
 
     s = get_scenario("fig10")
@@ -94,7 +94,7 @@ def _fig10(out: pathlib.Path) -> pathlib.Path:
 def _configurations(out: pathlib.Path, name: str, results: dict[str, object]) -> pathlib.Path:
     import matplotlib.pyplot as plt
 
-    from agents.planner import PlanProblem
+    from purl_gym_agents.planner import PlanProblem
     from purl_gym.scenarios import get_scenario
 
     s = get_scenario(name)
@@ -125,7 +125,7 @@ def _configurations(out: pathlib.Path, name: str, results: dict[str, object]) ->
 def _experiments(out: pathlib.Path) -> pathlib.Path:
     import matplotlib.pyplot as plt
 
-    from agents.commands.reproduce_scenarios import experiment_runs
+    from purl_gym_agents.commands.reproduce_scenarios import experiment_runs
 
     runs = {f"{name}: {label}": run for name in ("exp1", "exp2")
             for label, run in experiment_runs(name).items()}
@@ -156,7 +156,7 @@ def _experiments(out: pathlib.Path) -> pathlib.Path:
 def _posture(out: pathlib.Path) -> pathlib.Path:
     import matplotlib.pyplot as plt
 
-    from agents.posture_controller import FAST_GAINS, RECOMMENDED_GAINS, simulate_posture
+    from purl_gym_agents.posture_controller import FAST_GAINS, RECOMMENDED_GAINS, simulate_posture
 
     starts = {"goal behind": ((1.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
               "sideways": ((0.0, 1.0, 0.0), (0.0, 0.0, 0.0)),
@@ -197,7 +197,7 @@ def make_figures(out_dir: pathlib.Path) -> list[pathlib.Path]:
     import matplotlib
 
     matplotlib.use("Agg")
-    from agents.commands.reproduce_scenarios import fig11_plans, fig12_plans
+    from purl_gym_agents.commands.reproduce_scenarios import fig11_plans, fig12_plans
 
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

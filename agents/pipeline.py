@@ -7,14 +7,14 @@ Spec ``purl2-paper.md`` section 6, "Use in the scheme":
    and the arm hold their start values. The phase ends when the distance ``e`` falls below
    ``handover_fraction`` times the arm's reach.
 2. **Plan.** At the hand-over state the mobility weights (30) are evaluated and the planner
-   (:mod:`agents.planner`) computes the optimal final configuration.
+   (:mod:`purl_gym_agents.planner`) computes the optimal final configuration.
 3. **Converge.** The posture controller drives the platform to the planned pose
    ``(x_m,f, y_m,f, theta_m,f)``; meanwhile the lift and the arm are interpolated from their
    hand-over values to the plan by the progress ``s = 1 - sqrt(V / V_0)`` of the controller's
    Lyapunov function (monotone, since ``V`` never increases).
 
 On a measured robot (a policy in the environments) phase 2 ends on arrival within a position
-and heading tolerance instead (:class:`~agents.posture_controller.PostureRegulator`), and a
+and heading tolerance instead (:class:`~purl_gym_agents.posture_controller.PostureRegulator`), and a
 task may plan its own way at the hand-over (the ``planner`` argument), e.g. with a reference
 posture that keeps the platform clear of a table.
 
@@ -31,8 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from agents.planner import PlanProblem, PlanResult, WeightsLike, solve
-from agents.posture_controller import (
+from purl_gym_agents.planner import PlanProblem, PlanResult, WeightsLike, solve
+from purl_gym_agents.posture_controller import (
     RECOMMENDED_GAINS,
     PostureCommand,
     PostureGains,
@@ -73,13 +73,13 @@ class SchemeConfig:
         ``sqrt(2 a (e - handover distance)) + handover_speed / 2`` (scaling ``(nu, omega)``
         together), so the platform arrives at the hand-over nearly at rest.
     weights, reference_arm, arm_weights, planned_joints, lift_limits, solver
-        Passed to the planner (:class:`~agents.planner.PlanProblem`, :func:`~agents.planner.solve`).
+        Passed to the planner (:class:`~purl_gym_agents.planner.PlanProblem`, :func:`~purl_gym_agents.planner.solve`).
     saturate
-        Scale the twist to the wheel-rate limit (:func:`~agents.posture_controller.saturate_twist`).
+        Scale the twist to the wheel-rate limit (:func:`~purl_gym_agents.posture_controller.saturate_twist`).
     v_tol
         Phase 2 ends when the controller's ``V`` falls below ``v_tol``.
     position_tolerance, heading_tolerance, turn_radius
-        The terminal region of phase 2 (:class:`~agents.posture_controller.PostureRegulator`):
+        The terminal region of phase 2 (:class:`~purl_gym_agents.posture_controller.PostureRegulator`):
         with a positive ``position_tolerance`` phase 2 also ends on arrival, and phase ``done``
         returns to ``converge`` when the platform drifts out of twice the tolerances.
     bidirectional
@@ -163,8 +163,8 @@ class TwoPhaseScheme:
         Settings; see :class:`SchemeConfig`.
     planner
         Plans the final configuration from the hand-over state, ``(platform_pose, arm) ->
-        PlanResult``; default: :class:`~agents.planner.PlanProblem` with the config's options,
-        solved by :func:`~agents.planner.solve`.
+        PlanResult``; default: :class:`~purl_gym_agents.planner.PlanProblem` with the config's options,
+        solved by :func:`~purl_gym_agents.planner.solve`.
 
     Examples
     --------
@@ -364,7 +364,7 @@ def run_scheme(
 
     Every period ``dt`` the scheme is stepped (phase changes, lift and arm references); over the
     period the platform follows the continuous closed loop of the posture law toward the current
-    posture goal (:func:`~agents.posture_controller.closed_loop_step`), and the lift and the arm
+    posture goal (:func:`~purl_gym_agents.posture_controller.closed_loop_step`), and the lift and the arm
     move toward their references at most at ``lift_speed_limit`` and ``arm_velocity_limit``. The
     step that crosses the hand-over distance is shortened to the first sample of a grid of
     ``handover_resolution`` (default 1 ms, PURL-II's control period) past the crossing, so the

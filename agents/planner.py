@@ -26,7 +26,7 @@ Three solvers minimise the same cost from the same start ``z0 = (theta_m,i, q_t,
     Projected Newton on the exact Hessian of the same cost, shifted to positive definite where
     it is not, with Armijo backtracking; same stop rule. Cost, gradient, Hessian and the Newton
     solve run as straight-line code generated for the problem's arm geometry
-    (:mod:`agents.planner_kernel`).
+    (:mod:`purl_gym_agents.planner_kernel`).
 ``scipy``
     :func:`scipy.optimize.minimize` (L-BFGS-B with the joint limits as bounds) on the same cost
     and analytic gradient, the reference.
@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from agents.planner_kernel import cholesky_kernel, packed, position_kernel
+from purl_gym_agents.planner_kernel import cholesky_kernel, packed, position_kernel
 from purl_gym.kinematics import arm_jacobian, arm_position, as_array, ee_position
 from purl_gym.metrics.mobility import mobility_weights
 from purl_gym.parameters import RobotParameters, get_parameters
@@ -297,7 +297,7 @@ class PlanProblem:
 
     def _position_kernel(self) -> Callable:
         """The position term of (29) and the lift penalty over ``y = (beta, coupled shape
-        joints)``: :func:`~agents.planner_kernel.position_kernel` for this problem's chain."""
+        joints)``: :func:`~purl_gym_agents.planner_kernel.position_kernel` for this problem's chain."""
         factory = position_kernel(tuple(terms for _, _, terms in self._links),
                                   len(self._coupled), self._lift is not None)
         return factory([float(length) for length, _, _ in self._links],
@@ -651,7 +651,7 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
     arc, from a first step of at most :data:`_MAX_NEWTON_STEP`, until the Armijo condition
     holds. The stop rule is the same as for the other solvers: the projected gradient of the
     full cost (29) below ``tol``. The cost and the Newton system are the straight-line kernels
-    of :mod:`agents.planner_kernel`; the Hessian is packed by lower rows.
+    of :mod:`purl_gym_agents.planner_kernel`; the Hessian is packed by lower rows.
     """
     n = problem.n
     lower, upper = problem.lower.tolist(), problem.upper.tolist()

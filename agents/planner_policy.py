@@ -17,9 +17,9 @@ observation at every step:
 
 ``navigate``
     The Lyapunov posture law (31)-(36) with wheel-limit scaling to the goal posture
-    (:class:`~agents.posture_controller.PostureRegulator`).
+    (:class:`~purl_gym_agents.posture_controller.PostureRegulator`).
 ``reach``
-    The paper's scheme (:class:`~agents.pipeline.TwoPhaseScheme`): the posture law drives to
+    The paper's scheme (:class:`~purl_gym_agents.pipeline.TwoPhaseScheme`): the posture law drives to
     the goal point with the heading set to its bearing, slowing down so the platform stands
     at the hand-over (``e < 0.8 x reach``); the planner fixes the final configuration with the
     mobility weights (30); the platform drives there while the lift and the arm follow the
@@ -58,9 +58,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from agents.pipeline import SchemeConfig, TwoPhaseScheme
-from agents.planner import PlanProblem, PlanResult, solve
-from agents.posture_controller import BRISK_GAINS, PostureRegulator
+from purl_gym_agents.pipeline import SchemeConfig, TwoPhaseScheme
+from purl_gym_agents.planner import PlanProblem, PlanResult, solve
+from purl_gym_agents.posture_controller import BRISK_GAINS, PostureRegulator
 from purl_gym.kinematics import arm_inverse_kinematics, arm_position, whole_body_jacobian
 from purl_gym.metrics.mobility import mobility_weights
 from purl_gym.parameters import RobotParameters

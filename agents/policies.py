@@ -11,10 +11,10 @@ loop. :func:`load_policy` builds one from a short spec string:
 ``random``
     uniform random actions (seeded);
 ``planner``
-    the PURL-II paper's two-phase scheme (:mod:`agents.planner_policy`);
+    the PURL-II paper's two-phase scheme (:mod:`purl_gym_agents.planner_policy`);
 ``sac:PATH``, ``td3:PATH``, ``ddpg:PATH``, ``ppo:PATH``
     a saved SB3 model; ``model:PATH`` reads the algorithm from the ``config.yml`` that
-    :func:`agents.train.train` wrote beside it.
+    :func:`purl_gym_agents.train.train` wrote beside it.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ POLICY_KINDS = ("random", "planner", "sac", "td3", "ddpg", "ppo", "model")
 class RandomPolicy:
     """Uniform random actions from the action space, seeded for reproducible benchmarks.
 
-    :func:`agents.rollout.run_episode` reseeds it with each episode's seed
+    :func:`purl_gym_agents.rollout.run_episode` reseeds it with each episode's seed
     (:meth:`seed_episode`), so its actions do not depend on how episodes are spread over
     workers.
     """
@@ -84,7 +84,7 @@ def parse_policy_spec(spec: str) -> tuple[str, Path | None]:
 
 
 def training_config(path: Path) -> dict[str, Any] | None:
-    """The ``config.yml`` that :func:`agents.train.train` wrote for a model saved at ``path``.
+    """The ``config.yml`` that :func:`purl_gym_agents.train.train` wrote for a model saved at ``path``.
 
     The final model lies beside it, checkpoints and the best model one folder further down;
     None when there is none.
@@ -141,7 +141,7 @@ def load_policy(spec: str, env: gym.Env | str, seed: int | None = None):
             return _sb3_model(kind, path, target)
         if kind == "random":
             return RandomPolicy(target.action_space, seed)
-        from agents.planner_policy import PlannerPolicy
+        from purl_gym_agents.planner_policy import PlannerPolicy
 
         return PlannerPolicy(target.unwrapped)
     finally:

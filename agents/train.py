@@ -31,7 +31,7 @@ __all__ = ["ALGORITHMS", "TrainResult", "add_demonstrations", "load_hyperparams"
            "train"]
 
 ALGORITHMS = ("sac", "td3", "ddpg", "ppo")
-_NAMES = {"EgocentricGoalExtractor": "agents.features.EgocentricGoalExtractor"}
+_NAMES = {"EgocentricGoalExtractor": "purl_gym_agents.features.EgocentricGoalExtractor"}
 """The names a hyperparameter expression may use, and what they stand for."""
 OFF_POLICY = ("sac", "td3", "ddpg")
 # Keys whose values the zoo writes as Python expressions.
@@ -89,8 +89,8 @@ def add_demonstrations(model: Any, env_id: str, episodes: int, seed: int,
     """
     import gymnasium as gym
 
-    from agents.policies import load_policy
-    from agents.rollout import run_episodes
+    from purl_gym_agents.policies import load_policy
+    from purl_gym_agents.rollout import run_episodes
 
     if episodes < 1:
         raise ValueError(f"episodes must be positive, got {episodes}")
@@ -111,7 +111,7 @@ def parse_zoo_value(text: str) -> Any:
     """Evaluate a zoo-style ``"dict(net_arch=[256, 256], ...)"`` string.
 
     Only literals, ``dict``, lists and tuples are allowed, and of names only
-    ``EgocentricGoalExtractor`` (:mod:`agents.features`); no calls other than ``dict``, so a
+    ``EgocentricGoalExtractor`` (:mod:`purl_gym_agents.features`); no calls other than ``dict``, so a
     hyperparameter file cannot run code.
 
     Raises
@@ -166,7 +166,7 @@ def load_hyperparams(env_id: str, algo: str, path: str | Path | None = None) -> 
     if algo not in ALGORITHMS:
         raise ValueError(f"unknown algorithm {algo!r}; expected one of {ALGORITHMS}")
     text = Path(path).read_text() if path else \
-        resources.files("agents").joinpath(f"hyperparams/{algo}.yml").read_text()
+        resources.files("purl_gym_agents").joinpath(f"hyperparams/{algo}.yml").read_text()
     table = yaml.safe_load(text) or {}
     if env_id not in table:
         raise ValueError(f"no {algo} hyperparameters for {env_id!r}; sections: {sorted(table)}")
@@ -327,8 +327,8 @@ def train(
 def evaluate_model(model_path: str | Path, env_id: str, episodes: int, seed: int,
                    env_kwargs: dict[str, Any] | None = None) -> float:
     """Success rate of a saved SB3 model over ``episodes`` seeded episodes (deterministic)."""
-    from agents.policies import load_policy
-    from agents.rollout import run_episodes
+    from purl_gym_agents.policies import load_policy
+    from purl_gym_agents.rollout import run_episodes
 
     policy = load_policy(f"model:{model_path}", env_id)
     records = run_episodes(policy, env_id, episodes, seed, env_kwargs=env_kwargs, progress=False)

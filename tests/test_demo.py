@@ -8,7 +8,7 @@ import json
 import imageio.v3 as iio
 import pytest
 
-from agents.commands import demo
+from purl_gym_agents.commands import demo
 from purl_gym.scenarios import get_scenario
 
 

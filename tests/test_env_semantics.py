@@ -10,7 +10,7 @@ import pybullet as pb
 import pytest
 
 import purl_gym  # noqa: F401
-from agents.posture_controller import FAST_GAINS, posture_controller
+from purl_gym_agents.posture_controller import FAST_GAINS, posture_controller
 from purl_gym import kinematics
 from purl_gym.control import IncrementalPID
 from purl_gym.envs import PurlEnv, split_observation

@@ -10,8 +10,8 @@ import pytest
 import torch
 
 import purl_gym  # noqa: F401  (registers the ids)
-from agents.features import HEADING_SLICE, EgocentricGoalExtractor, egocentric_goal
-from agents.train import parse_zoo_value
+from purl_gym_agents.features import HEADING_SLICE, EgocentricGoalExtractor, egocentric_goal
+from purl_gym_agents.train import parse_zoo_value
 
 
 def _observation(theta: float, size: int = 33) -> torch.Tensor:

@@ -7,10 +7,10 @@ from importlib import resources
 import pytest
 import yaml
 
-from agents.benchmark import _chunks
-from agents.policies import parse_policy_spec
-from agents.rollout import EpisodeRecord, summarize
-from agents.train import ALGORITHMS, load_hyperparams, parse_zoo_value
+from purl_gym_agents.benchmark import _chunks
+from purl_gym_agents.policies import parse_policy_spec
+from purl_gym_agents.rollout import EpisodeRecord, summarize
+from purl_gym_agents.train import ALGORITHMS, load_hyperparams, parse_zoo_value
 
 
 def record(success: bool, steps_to_success: int | None = None, **kw) -> EpisodeRecord:
@@ -32,7 +32,7 @@ def test_zoo_expressions_parse_and_cannot_run_code():
 
 @pytest.mark.parametrize("algo", ALGORITHMS)
 def test_every_hyperparameter_section_loads(algo):
-    table = yaml.safe_load(resources.files("agents").joinpath(f"hyperparams/{algo}.yml").read_text())
+    table = yaml.safe_load(resources.files("purl_gym_agents").joinpath(f"hyperparams/{algo}.yml").read_text())
     assert table, f"{algo}.yml is empty"
     for env_id in table:
         params = load_hyperparams(env_id, algo)

@@ -11,11 +11,11 @@ import pytest
 import yaml
 from stable_baselines3 import SAC, HerReplayBuffer
 
-from agents.benchmark import run_benchmark, write_outputs
-from agents.features import EgocentricGoalExtractor
-from agents.policies import load_policy, policy_env_kwargs
-from agents.rollout import run_episode, run_episodes, summarize
-from agents.train import DEMONSTRATION_SEED, add_demonstrations, load_hyperparams, train
+from purl_gym_agents.benchmark import run_benchmark, write_outputs
+from purl_gym_agents.features import EgocentricGoalExtractor
+from purl_gym_agents.policies import load_policy, policy_env_kwargs
+from purl_gym_agents.rollout import run_episode, run_episodes, summarize
+from purl_gym_agents.train import DEMONSTRATION_SEED, add_demonstrations, load_hyperparams, train
 from purl_gym.cli import main
 
 TINY = {"buffer_size": 2000, "batch_size": 32, "learning_starts": 260}  # > one episode (HER)
@@ -167,7 +167,7 @@ def test_benchmark_rejects_bad_input(envs, policies, match):
 
 def test_minari_dataset_round_trip(tmp_path):
     pytest.importorskip("minari")
-    from agents.collect import collect_dataset
+    from purl_gym_agents.collect import collect_dataset
 
     dataset = collect_dataset("random", "PurlNavigate-v0", episodes=2, name="nav-random",
                               seed=11, data_path=tmp_path, progress=False)

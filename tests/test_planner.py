@@ -8,7 +8,7 @@ import pickle
 import numpy as np
 import pytest
 
-from agents.planner import (
+from purl_gym_agents.planner import (
     MobilityWeighting,
     PlanProblem,
     arm_height_range,
@@ -17,7 +17,7 @@ from agents.planner import (
     reconstruct_platform,
     solve,
 )
-from agents.planner_kernel import cholesky_kernel, packed, position_kernel
+from purl_gym_agents.planner_kernel import cholesky_kernel, packed, position_kernel
 from purl_gym.kinematics import ee_position
 from purl_gym.parameters import get_parameters
 

@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 import purl_gym
-from agents.pipeline import SchemeConfig, TwoPhaseScheme
-from agents.planner import PlanProblem, solve
-from agents.planner_policy import (
+from purl_gym_agents.pipeline import SchemeConfig, TwoPhaseScheme
+from purl_gym_agents.planner import PlanProblem, solve
+from purl_gym_agents.planner_policy import (
     GAINS,
     PlannerPolicy,
     Table,
@@ -27,9 +27,9 @@ from agents.planner_policy import (
     route_clear,
     side_posture,
 )
-from agents.policies import load_policy
-from agents.posture_controller import PostureRegulator, lyapunov, posture_errors
-from agents.rollout import run_episode, run_episodes, summarize
+from purl_gym_agents.policies import load_policy
+from purl_gym_agents.posture_controller import PostureRegulator, lyapunov, posture_errors
+from purl_gym_agents.rollout import run_episode, run_episodes, summarize
 from purl_gym.kinematics import arm_forward_kinematics, arm_position, ee_pose
 from purl_gym.parameters import get_parameters
 from purl_gym.scenarios import SCENARIOS
@@ -331,7 +331,7 @@ def test_scheme_waits_at_the_handover_and_plans_with_the_given_planner():
 
 
 def test_a_scheme_replans_when_the_platform_is_pushed_off_its_way():
-    from agents.planner_policy import Body, Measured, Scheme
+    from purl_gym_agents.planner_policy import Body, Measured, Scheme
 
     body = Body(get_parameters("purl2"), 0.04)
     goal = np.array([1.0, 0.5, 0.9])

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from agents.posture_controller import (
+from purl_gym_agents.posture_controller import (
     FAST_GAINS,
     RECOMMENDED_GAINS,
     PostureGains,

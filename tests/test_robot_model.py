@@ -79,8 +79,11 @@ def test_built_wheel_ships_the_assets(tmp_path):
             assert f"purl_gym/assets/{Path(urdf_path(name, base)).name}" in names
     # Every package of the checkout is in the wheel (a package missing from pyproject's
     # list would install without it).
-    for init in [*REPO.glob("purl_gym/**/__init__.py"), *REPO.glob("agents/**/__init__.py")]:
-        assert str(init.relative_to(REPO)) in names, f"{init.parent.name} missing from the wheel"
+    installed = {"purl_gym": "purl_gym", "agents": "purl_gym_agents"}  # folder -> import name
+    for folder, package in installed.items():
+        for init in REPO.glob(f"{folder}/**/__init__.py"):
+            name = f"{package}/{init.relative_to(REPO / folder).as_posix()}"
+            assert name in names, f"{init.parent.name} missing from the wheel"
 
 
 def test_modified_parameters_have_no_shipped_urdf():

@@ -39,9 +39,9 @@ def _median_ms(fn: Callable[[], object], repeat: int) -> float:
 
 
 def problems() -> dict[str, object]:
-    """The two benchmark problems, as :class:`~agents.planner.PlanProblem` instances."""
-    from agents.pipeline import SchemeConfig, run_scheme
-    from agents.planner import PlanProblem
+    """The two benchmark problems, as :class:`~purl_gym_agents.planner.PlanProblem` instances."""
+    from purl_gym_agents.pipeline import SchemeConfig, run_scheme
+    from purl_gym_agents.planner import PlanProblem
     from purl_gym.scenarios import get_scenario
 
     fig11 = get_scenario("fig11")
@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> dict:
     import numpy as np
     from scipy.optimize import minimize
 
-    from agents.planner import solve
+    from purl_gym_agents.planner import solve
 
     if args.repeat < 1:
         raise ValueError(f"--repeat must be at least 1, got {args.repeat}")

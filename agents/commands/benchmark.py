@@ -46,7 +46,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    from agents.benchmark import run_benchmark, write_outputs
+    from purl_gym_agents.benchmark import run_benchmark, write_outputs
 
     results = run_benchmark(args.envs, args.policies, args.episodes, args.seed,
                             args.base_models, args.workers, args.backend, args.address)

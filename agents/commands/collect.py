@@ -26,7 +26,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    from agents.collect import collect_dataset
+    from purl_gym_agents.collect import collect_dataset
 
     env_kwargs = {"base_model": args.base_model} if args.base_model else {}
     dataset = collect_dataset(args.policy, args.env, args.episodes, args.dataset, args.seed,

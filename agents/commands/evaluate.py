@@ -33,7 +33,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def policy_spec(args: argparse.Namespace) -> str:
-    """The :func:`agents.policies.load_policy` spec of the command line's policy."""
+    """The :func:`purl_gym_agents.policies.load_policy` spec of the command line's policy."""
     if args.policy:
         return args.policy
     return args.model if ":" in args.model.split("/")[0] and not args.model.startswith("/") \
@@ -44,8 +44,8 @@ def run(args: argparse.Namespace) -> dict:
     import gymnasium as gym
 
     import purl_gym
-    from agents.policies import load_policy, policy_env_kwargs
-    from agents.rollout import run_episodes, summarize
+    from purl_gym_agents.policies import load_policy, policy_env_kwargs
+    from purl_gym_agents.rollout import run_episodes, summarize
 
     if args.env not in purl_gym.ENV_IDS:
         raise ValueError(f"unknown environment id {args.env!r}; expected one of {purl_gym.ENV_IDS}")

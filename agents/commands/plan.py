@@ -74,7 +74,7 @@ def _padded(values: tuple[float, ...]) -> list[float]:
 
 
 def run(args: argparse.Namespace) -> dict:
-    from agents.planner import MobilityWeighting, PlanProblem, solve
+    from purl_gym_agents.planner import MobilityWeighting, PlanProblem, solve
 
     x, y, z, theta = args.platform
     arm = _padded(args.arm)

@@ -1,7 +1,7 @@
 """``purl-gym reproduce scenarios``: the PURL-II paper's Figs. 10-12 and experiments, ours beside theirs.
 
 The functions :func:`fig10_plan`, :func:`fig11_plans`, :func:`fig12_plans` and
-:func:`experiment_runs` compute the reproductions; :mod:`agents.figures` draws them.
+:func:`experiment_runs` compute the reproductions; :mod:`purl_gym_agents.figures` draws them.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def _plan(name: str, **kwargs: object) -> object:
-    from agents.planner import plan
+    from purl_gym_agents.planner import plan
     from purl_gym.scenarios import get_scenario
 
     s = get_scenario(name)
@@ -42,7 +42,7 @@ def fig10_plan() -> object:
 
 def fig11_plans() -> dict[str, object]:
     """Fig. 11 under every cost reading: (20), (22), (30) twice, the implied W_m, TOMM."""
-    from agents.planner import MobilityWeighting, PlanProblem, implied_weights
+    from purl_gym_agents.planner import MobilityWeighting, PlanProblem, implied_weights
     from purl_gym.scenarios import get_scenario
 
     s = get_scenario("fig11")
@@ -70,7 +70,7 @@ def fig12_plans() -> dict[str, object]:
 
 def experiment_runs(name: str) -> dict[str, object]:
     """The two-phase scheme on ``exp1`` (mobility weights and the paper's W) or ``exp2``."""
-    from agents.pipeline import SchemeConfig, run_scheme
+    from purl_gym_agents.pipeline import SchemeConfig, run_scheme
     from purl_gym.scenarios import get_scenario
 
     s = get_scenario(name)

@@ -41,7 +41,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> dict:
     from dataclasses import asdict
 
-    from agents.train import load_hyperparams, train
+    from purl_gym_agents.train import load_hyperparams, train
 
     params = load_hyperparams(args.env, args.algo, args.hyperparams)
     result = train(args.env, args.algo, args.out, timesteps=args.timesteps, seed=args.seed,

@@ -1,6 +1,6 @@
 # PPO hyperparameters for purl-gym, rl-baselines3-zoo format (one section per env id).
 # Versioned with the package; `purl-gym train` records the exact values used in config.yml.
-# EgocentricGoalExtractor is agents.features.EgocentricGoalExtractor (the goal in the
+# EgocentricGoalExtractor is purl_gym_agents.features.EgocentricGoalExtractor (the goal in the
 # platform frame); rl-baselines3-zoo evaluates these strings in its own namespace, so
 # there the name must be imported first, or the entry dropped.
 # PPO is meant for the Dense twins (no HER).

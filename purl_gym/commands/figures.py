@@ -8,12 +8,12 @@ import pathlib
 import sys
 
 DESCRIPTION = """Write PNGs that redo the papers' figures with purl-gym's model, from every figure
-provider: agents.figures (the PURL-II paper: Fig. 10 cost landscape and gradient-descent trace,
+provider: purl_gym_agents.figures (the PURL-II paper: Fig. 10 cost landscape and gradient-descent trace,
 Figs. 11-12 optimal configurations, the experiments' two-phase runs, the posture controller's
 convergence) and purl_gym.metrics.figures (the performance-measure figures). A provider that
 cannot be imported or fails is reported and the others still run. Prints each written path."""
 
-PROVIDERS = ("agents.figures", "purl_gym.metrics.figures")
+PROVIDERS = ("purl_gym_agents.figures", "purl_gym.metrics.figures")
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
