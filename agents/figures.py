@@ -50,9 +50,9 @@ def _draw_robot(ax: object, platform: np.ndarray, arm: np.ndarray, params: Robot
 def _fig10(out: pathlib.Path) -> pathlib.Path:
     import matplotlib.pyplot as plt
 
+    from purl_gym.scenarios import get_scenario
     from purl_gym_agents.commands.reproduce_scenarios import fig10_plan
     from purl_gym_agents.planner import PlanProblem
-    from purl_gym.scenarios import get_scenario
 
     s = get_scenario("fig10")
     result = fig10_plan()
@@ -94,8 +94,8 @@ def _fig10(out: pathlib.Path) -> pathlib.Path:
 def _configurations(out: pathlib.Path, name: str, results: dict[str, object]) -> pathlib.Path:
     import matplotlib.pyplot as plt
 
-    from purl_gym_agents.planner import PlanProblem
     from purl_gym.scenarios import get_scenario
+    from purl_gym_agents.planner import PlanProblem
 
     s = get_scenario(name)
     params = get_parameters(s.geometry)

@@ -31,6 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from purl_gym.kinematics import as_array, ee_position
+from purl_gym.parameters import RobotParameters, get_parameters
 from purl_gym_agents.planner import PlanProblem, PlanResult, WeightsLike, solve
 from purl_gym_agents.posture_controller import (
     RECOMMENDED_GAINS,
@@ -40,8 +42,6 @@ from purl_gym_agents.posture_controller import (
     closed_loop_step,
     posture_errors,
 )
-from purl_gym.kinematics import as_array, ee_position
-from purl_gym.parameters import RobotParameters, get_parameters
 
 __all__ = ["PHASES", "Planner", "SchemeCommand", "SchemeConfig", "SchemeRun", "TwoPhaseScheme",
            "run_scheme"]
@@ -73,9 +73,11 @@ class SchemeConfig:
         ``sqrt(2 a (e - handover distance)) + handover_speed / 2`` (scaling ``(nu, omega)``
         together), so the platform arrives at the hand-over nearly at rest.
     weights, reference_arm, arm_weights, planned_joints, lift_limits, solver
-        Passed to the planner (:class:`~purl_gym_agents.planner.PlanProblem`, :func:`~purl_gym_agents.planner.solve`).
+        Passed to the planner (:class:`~purl_gym_agents.planner.PlanProblem`,
+        :func:`~purl_gym_agents.planner.solve`).
     saturate
-        Scale the twist to the wheel-rate limit (:func:`~purl_gym_agents.posture_controller.saturate_twist`).
+        Scale the twist to the wheel-rate limit
+        (:func:`~purl_gym_agents.posture_controller.saturate_twist`).
     v_tol
         Phase 2 ends when the controller's ``V`` falls below ``v_tol``.
     position_tolerance, heading_tolerance, turn_radius

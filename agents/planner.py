@@ -41,10 +41,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from purl_gym_agents.planner_kernel import cholesky_kernel, packed, position_kernel
 from purl_gym.kinematics import arm_jacobian, arm_position, as_array, ee_position
 from purl_gym.metrics.mobility import mobility_weights
 from purl_gym.parameters import RobotParameters, get_parameters
+from purl_gym_agents.planner_kernel import cholesky_kernel, packed, position_kernel
 
 __all__ = [
     "LIFT_PENALTY",

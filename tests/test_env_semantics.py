@@ -10,7 +10,6 @@ import pybullet as pb
 import pytest
 
 import purl_gym  # noqa: F401
-from purl_gym_agents.posture_controller import FAST_GAINS, posture_controller
 from purl_gym import kinematics
 from purl_gym.control import IncrementalPID
 from purl_gym.envs import PurlEnv, split_observation
@@ -18,6 +17,7 @@ from purl_gym.parameters import get_parameters
 from purl_gym.rewards import ActionCost, GoalDistance
 from purl_gym.scenarios import SCENARIOS
 from purl_gym.tasks.base import CUBE_SIZE, placement_reachable
+from purl_gym_agents.posture_controller import FAST_GAINS, posture_controller
 
 ZERO = np.zeros(9, np.float32)
 

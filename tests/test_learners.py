@@ -11,12 +11,12 @@ import pytest
 import yaml
 from stable_baselines3 import SAC, HerReplayBuffer
 
+from purl_gym.cli import main
 from purl_gym_agents.benchmark import run_benchmark, write_outputs
 from purl_gym_agents.features import EgocentricGoalExtractor
 from purl_gym_agents.policies import load_policy, policy_env_kwargs
 from purl_gym_agents.rollout import run_episode, run_episodes, summarize
 from purl_gym_agents.train import DEMONSTRATION_SEED, add_demonstrations, load_hyperparams, train
-from purl_gym.cli import main
 
 TINY = {"buffer_size": 2000, "batch_size": 32, "learning_starts": 260}  # > one episode (HER)
 

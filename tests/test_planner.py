@@ -8,6 +8,8 @@ import pickle
 import numpy as np
 import pytest
 
+from purl_gym.kinematics import ee_position
+from purl_gym.parameters import get_parameters
 from purl_gym_agents.planner import (
     MobilityWeighting,
     PlanProblem,
@@ -18,8 +20,6 @@ from purl_gym_agents.planner import (
     solve,
 )
 from purl_gym_agents.planner_kernel import cholesky_kernel, packed, position_kernel
-from purl_gym.kinematics import ee_position
-from purl_gym.parameters import get_parameters
 
 FIG11 = {"platform_start": (-1.0, -1.0, 1.3, math.radians(60.0)),
          "arm_start": np.radians((18.0, 60.0, 90.0, 0.0, 0.0)), "goal": (1.0, 0.5, 0.7)}

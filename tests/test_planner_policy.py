@@ -15,6 +15,9 @@ import numpy as np
 import pytest
 
 import purl_gym
+from purl_gym.kinematics import arm_forward_kinematics, arm_position, ee_pose
+from purl_gym.parameters import get_parameters
+from purl_gym.scenarios import SCENARIOS
 from purl_gym_agents.pipeline import SchemeConfig, TwoPhaseScheme
 from purl_gym_agents.planner import PlanProblem, solve
 from purl_gym_agents.planner_policy import (
@@ -30,9 +33,6 @@ from purl_gym_agents.planner_policy import (
 from purl_gym_agents.policies import load_policy
 from purl_gym_agents.posture_controller import PostureRegulator, lyapunov, posture_errors
 from purl_gym_agents.rollout import run_episode, run_episodes, summarize
-from purl_gym.kinematics import arm_forward_kinematics, arm_position, ee_pose
-from purl_gym.parameters import get_parameters
-from purl_gym.scenarios import SCENARIOS
 
 TASK_IDS = [i for i in purl_gym.ENV_IDS if i.startswith("Purl")]
 SPARSE_IDS = [i for i in TASK_IDS if "Dense" not in i]

@@ -7,6 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from purl_gym.kinematics import twist_to_wheel_rates
+from purl_gym.parameters import get_parameters
 from purl_gym_agents.posture_controller import (
     FAST_GAINS,
     RECOMMENDED_GAINS,
@@ -21,8 +23,6 @@ from purl_gym_agents.posture_controller import (
     saturate_twist,
     simulate_posture,
 )
-from purl_gym.kinematics import twist_to_wheel_rates
-from purl_gym.parameters import get_parameters
 
 
 def test_errors_in_the_goal_frame():

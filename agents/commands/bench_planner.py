@@ -40,9 +40,9 @@ def _median_ms(fn: Callable[[], object], repeat: int) -> float:
 
 def problems() -> dict[str, object]:
     """The two benchmark problems, as :class:`~purl_gym_agents.planner.PlanProblem` instances."""
+    from purl_gym.scenarios import get_scenario
     from purl_gym_agents.pipeline import SchemeConfig, run_scheme
     from purl_gym_agents.planner import PlanProblem
-    from purl_gym.scenarios import get_scenario
 
     fig11 = get_scenario("fig11")
     exp1 = get_scenario("exp1")

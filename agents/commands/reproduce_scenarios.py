@@ -27,8 +27,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def _plan(name: str, **kwargs: object) -> object:
-    from purl_gym_agents.planner import plan
     from purl_gym.scenarios import get_scenario
+    from purl_gym_agents.planner import plan
 
     s = get_scenario(name)
     options = {"planned_joints": s.planned_joints, "lift_limits": False, **kwargs}
@@ -42,8 +42,8 @@ def fig10_plan() -> object:
 
 def fig11_plans() -> dict[str, object]:
     """Fig. 11 under every cost reading: (20), (22), (30) twice, the implied W_m, TOMM."""
-    from purl_gym_agents.planner import MobilityWeighting, PlanProblem, implied_weights
     from purl_gym.scenarios import get_scenario
+    from purl_gym_agents.planner import MobilityWeighting, PlanProblem, implied_weights
 
     s = get_scenario("fig11")
     reported = s.reported
@@ -70,8 +70,8 @@ def fig12_plans() -> dict[str, object]:
 
 def experiment_runs(name: str) -> dict[str, object]:
     """The two-phase scheme on ``exp1`` (mobility weights and the paper's W) or ``exp2``."""
-    from purl_gym_agents.pipeline import SchemeConfig, run_scheme
     from purl_gym.scenarios import get_scenario
+    from purl_gym_agents.pipeline import SchemeConfig, run_scheme
 
     s = get_scenario(name)
     variants = {"W from (30), e = distance": SchemeConfig(solver="gradient")}
