@@ -58,10 +58,10 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from purl_gym.kinematics import arm_inverse_kinematics, arm_position, whole_body_jacobian
+from purl_gym.kinematics import arm_inverse_kinematics, arm_position, whole_body_jacobian, wrap_angle
 from purl_gym.metrics.mobility import mobility_weights
 from purl_gym.parameters import RobotParameters
-from purl_gym.tasks.base import CUBE_SIZE, TABLE_SIZE, wrap_angle
+from purl_gym.tasks.base import CUBE_SIZE, TABLE_SIZE
 from purl_gym_agents.pipeline import SchemeConfig, TwoPhaseScheme
 from purl_gym_agents.planner import PlanProblem, PlanResult, solve
 from purl_gym_agents.posture_controller import BRISK_GAINS, PostureRegulator

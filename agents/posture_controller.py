@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from purl_gym.kinematics import as_array, twist_to_wheel_rates
+from purl_gym.kinematics import as_array, twist_to_wheel_rates, wrap_angle
 from purl_gym.parameters import RobotParameters, get_parameters
 
 __all__ = [
@@ -83,11 +83,6 @@ heading errors still settle no slower than ``e``, so the pose does not arrive be
 heading."""
 
 
-def _wrap(angle: np.ndarray | float) -> np.ndarray | float:
-    """Wrap to ``[-pi, pi)``."""
-    return (angle + np.pi) % (2.0 * np.pi) - np.pi
-
-
 def _planar(pose: object, name: str) -> np.ndarray:
     """``(x, y, phi)`` from a pose given as ``(x, y, phi)`` or ``(x, y, z, phi)``."""
     arr = as_array(pose, None, name)
@@ -116,7 +111,7 @@ def posture_errors(
     dx, dy = c * rx + s * ry, -s * rx + c * ry  # Rz(-theta_g) (p - g)
     e = np.hypot(dx, dy)
     theta = np.arctan2(-dy, -dx)
-    alpha = _wrap(theta - (p[..., 2] - g[..., 2]))
+    alpha = wrap_angle(theta - (p[..., 2] - g[..., 2]))
     return e, alpha, theta
 
 
@@ -315,7 +310,7 @@ class PostureRegulator:
             pose, goal = pose + half_turn, goal + half_turn
         e, alpha, theta = (float(v) for v in posture_errors(pose, goal))
         phi, goal_heading = float(pose[2]), float(goal[2])
-        heading_error = float(_wrap(goal_heading - phi))
+        heading_error = float(wrap_angle(goal_heading - phi))
         v = float(lyapunov(e, alpha, theta, self.gains))
         tol_e, tol_h = self.position_tolerance, self.heading_tolerance
         self.turning = e < self.turn_radius * (2 if self.turning else 1)

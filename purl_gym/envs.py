@@ -45,6 +45,7 @@ import numpy as np
 import pybullet as pb
 from gymnasium import spaces
 
+from purl_gym.kinematics import wrap_angle
 from purl_gym.parameters import RobotParameters, get_parameters
 from purl_gym.rewards import RewardTerm, as_values, make_reward_terms
 from purl_gym.robots.purl2 import BASE_MODELS, WHEEL_CONTROLS, Purl2Robot
@@ -697,7 +698,7 @@ class PurlEnv(gym.Env):
         # at a third of its cost (this runs every step).
         q = self._configuration(state)
         dq = list(map(sub, q, self._q_prev))
-        dq[3] = (dq[3] + math.pi) % (2 * math.pi) - math.pi  # heading increment, wrapped
+        dq[3] = wrap_angle(dq[3])  # heading increment
         self._heading += dq[3]
         self._path_length += math.hypot(dq[0], dq[1])
         self._joint_cost += sum(map(mul, dq, dq))

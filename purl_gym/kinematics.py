@@ -18,6 +18,8 @@ trailing dimension or a non-finite value raises :class:`ValueError`.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from purl_gym.parameters import RobotParameters, get_parameters
@@ -39,9 +41,17 @@ __all__ = [
     "wheel_rate_jacobian",
     "wheel_rates_to_twist",
     "whole_body_jacobian",
+    "wrap_angle",
 ]
 
 ParamsLike = RobotParameters | str
+
+
+def wrap_angle(angle: np.ndarray | float) -> np.ndarray | float:
+    """Wrap angles to ``[-pi, pi)``: a float for a float (the per-step path), else an array."""
+    if isinstance(angle, float):
+        return (angle + math.pi) % (2.0 * math.pi) - math.pi
+    return (np.asarray(angle, dtype=float) + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def as_array(value: object, size: int | None, name: str) -> np.ndarray:

@@ -38,7 +38,6 @@ __all__ = [
     "goal_distance",
     "is_single_pair",
     "placement_reachable",
-    "wrap_angle",
 ]
 
 CUBE_SIZE = 0.04
@@ -53,11 +52,6 @@ every top height without changing the number of bodies in the world (a saved PyB
 can then be restored on every reset); the floor hides the part below it."""
 PARKED = (0.0, 0.0, -20.0)
 """Where unused tables wait, far below the floor."""
-
-
-def wrap_angle(angle: np.ndarray | float) -> np.ndarray:
-    """Wrap angles to ``[-pi, pi)``."""
-    return (np.asarray(angle, dtype=float) + math.pi) % (2 * math.pi) - math.pi
 
 
 def is_single_pair(achieved_goal, desired_goal) -> bool:
