@@ -9,16 +9,20 @@ import gymnasium as _gym
 
 __version__ = "0.1.0"
 
-# id -> (entry point, max_episode_steps, kwargs)
+MAX_EPISODE_STEPS: dict[str, int] = {"reach": 150, "carry": 500, "pick_and_place": 400,
+                                     "navigate": 250}
+"""Episode length of each task (control steps of 0.04 s), the ids' ``max_episode_steps``."""
+
+_CLASSES = {"reach": "PurlReachEnv", "carry": "PurlCarryEnv",
+            "pick_and_place": "PurlPickAndPlaceEnv", "navigate": "PurlNavigateEnv"}
+_IDS = {"reach": "PurlReach", "carry": "PurlCarry", "pick_and_place": "PurlPickAndPlace",
+        "navigate": "PurlNavigate"}
+
+# id -> (entry point, max_episode_steps, kwargs): sparse and dense reward per task.
 _REGISTRATIONS = {
-    "PurlReach-v0": ("purl_gym.envs:PurlReachEnv", 150, {}),
-    "PurlReachDense-v0": ("purl_gym.envs:PurlReachEnv", 150, {"reward_type": "dense"}),
-    "PurlCarry-v0": ("purl_gym.envs:PurlCarryEnv", 500, {}),
-    "PurlCarryDense-v0": ("purl_gym.envs:PurlCarryEnv", 500, {"reward_type": "dense"}),
-    "PurlPickAndPlace-v0": ("purl_gym.envs:PurlPickAndPlaceEnv", 400, {}),
-    "PurlPickAndPlaceDense-v0": ("purl_gym.envs:PurlPickAndPlaceEnv", 400, {"reward_type": "dense"}),
-    "PurlNavigate-v0": ("purl_gym.envs:PurlNavigateEnv", 250, {}),
-    "PurlNavigateDense-v0": ("purl_gym.envs:PurlNavigateEnv", 250, {"reward_type": "dense"}),
+    f"{_IDS[task]}{suffix}-v0": (f"purl_gym.envs:{_CLASSES[task]}", steps, kwargs)
+    for task, steps in MAX_EPISODE_STEPS.items()
+    for suffix, kwargs in (("", {}), ("Dense", {"reward_type": "dense"}))
 }
 
 for _id, (_entry, _steps, _kwargs) in _REGISTRATIONS.items():
@@ -27,10 +31,10 @@ for _id, (_entry, _steps, _kwargs) in _REGISTRATIONS.items():
 
 # The MK robot's motion-pattern problem (Tables 1-4 of the measures paper), a one-step env.
 if "MKMotionPattern-v0" not in _gym.registry:
-    _gym.register(id="MKMotionPattern-v0", entry_point="purl_gym.mk_env:MKMotionPatternEnv")
+    _gym.register(id="MKMotionPattern-v0", entry_point="purl_gym.envs:MKMotionPatternEnv")
 
 ENV_IDS: tuple[str, ...] = (*_REGISTRATIONS, "MKMotionPattern-v0")
 """Every id registered on import: the eight PURL-II task environments (``Purl*``), then
 ``MKMotionPattern-v0``."""
 
-__all__ = ["ENV_IDS", "__version__"]
+__all__ = ["ENV_IDS", "MAX_EPISODE_STEPS", "__version__"]

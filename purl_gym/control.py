@@ -6,6 +6,8 @@ corrected coefficients (``purl2-paper.md`` section 7).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+
 import numpy as np
 
 __all__ = ["IncrementalPID"]
@@ -62,3 +64,26 @@ class IncrementalPID:
         self.output = np.clip(self.output + delta, -self.limit, self.limit)
         self._e2, self._e1 = self._e1, e.copy()
         return self.output.copy()
+
+    def run(self, targets: Sequence[float], measure: Callable[[], Sequence[float]],
+            actuate: Callable[[list[float]], None], samples: int) -> None:
+        """Close the loop for ``samples`` periods around a plant driven by callables.
+
+        Each period reads the plant with ``measure()``, forms ``e(k) = targets - measure()``,
+        advances the controller exactly as :meth:`__call__` does (the same floating-point
+        operations in the same order, in Python floats: the wheel loop runs this at every
+        physics sub-step) and hands the clamped output ``m(k)`` to ``actuate``, which applies
+        it and advances the plant by one period.
+        """
+        n0, n1, n2 = self.nu.tolist()
+        limits = self.limit.tolist()
+        m, e1, e2 = self.output.tolist(), self._e1.tolist(), self._e2.tolist()
+        channels = range(self.channels)
+        for _ in range(samples):
+            e = [t - y for t, y in zip(targets, measure(), strict=True)]
+            for i in channels:
+                v, lim = m[i] + (n0 * e[i] + n1 * e1[i] + n2 * e2[i]), limits[i]  # eq. (39)
+                m[i] = -lim if v < -lim else lim if v > lim else v
+            e2, e1 = e1, e
+            actuate(m)
+        self.output, self._e1, self._e2 = np.array(m), np.array(e1), np.array(e2)

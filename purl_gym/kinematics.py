@@ -32,6 +32,7 @@ __all__ = [
     "as_array",
     "ee_pose",
     "ee_position",
+    "planar_arm_inverse_kinematics",
     "platform_jacobian",
     "platform_jacobian_pinv",
     "rotation_z",
@@ -270,21 +271,37 @@ def arm_inverse_kinematics(
     psi = as_array(approach_elevation, None, "approach_elevation")
     q5 = as_array(roll, None, "roll")
     q1 = np.arctan2(pos[..., 1], pos[..., 0])
-    # Wrist centre: step back from the tool point along the approach axis.
-    rho = np.hypot(pos[..., 0], pos[..., 1]) - p.d5 * np.cos(psi)
-    zz = pos[..., 2] - p.d1 - p.d5 * np.sin(psi)
-    dist2 = rho**2 + zz**2
-    c3 = (dist2 - p.a2**2 - p.a3**2) / (2 * p.a2 * p.a3)
+    q2, q3, q4, c3, wrist = planar_arm_inverse_kinematics(np.hypot(pos[..., 0], pos[..., 1]),
+                                                          pos[..., 2], psi, p)
     if np.any(np.abs(c3) > 1 + 1e-12):
-        dist = float(np.max(np.sqrt(dist2)))
+        dist = float(np.max(np.hypot(wrist[0], wrist[1])))
         raise ValueError(
             f"position out of reach of the arm: wrist-centre distance {dist:.4f} m from the "
             f"shoulder, reachable range [{abs(p.a2 - p.a3):.4f}, {p.a2 + p.a3:.4f}] m"
         )
+    return np.stack(np.broadcast_arrays(q1, q2, q3, q4, q5), axis=-1)
+
+
+def planar_arm_inverse_kinematics(
+    radial: np.ndarray | float, height: np.ndarray | float, approach_elevation: np.ndarray | float,
+    params: RobotParameters,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray]]:
+    """The shoulder-elbow-wrist part of :func:`arm_inverse_kinematics` in the arm's plane.
+
+    The tool point lies ``radial`` from the waist axis and ``height`` above frame {1}
+    (broadcast against ``approach_elevation``). Returns ``(q2, q3, q4, cos q3, wrist)`` with
+    ``wrist = (radial, height)`` of the wrist centre above the shoulder; the point is
+    reachable where ``|cos q3| <= 1`` (outside, q2..q4 belong to the nearest reachable point).
+    """
+    p, psi = params, approach_elevation
+    # Wrist centre: step back from the tool point along the approach axis.
+    rho = radial - p.d5 * np.cos(psi)
+    zz = height - p.d1 - p.d5 * np.sin(psi)
+    c3 = (rho**2 + zz**2 - p.a2**2 - p.a3**2) / (2 * p.a2 * p.a3)
     q3 = np.arccos(np.clip(c3, -1.0, 1.0))
     q2 = np.arctan2(zz, rho) + np.arctan2(p.a3 * np.sin(q3), p.a2 + p.a3 * np.cos(q3))
     q4 = q2 - q3 - psi
-    return np.stack(np.broadcast_arrays(q1, q2, q3, q4, q5), axis=-1)
+    return q2, q3, q4, c3, (rho, zz)
 
 
 # --------------------------------------------------------------------------- whole body

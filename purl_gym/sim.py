@@ -1,8 +1,11 @@
-"""A thin wrapper around one PyBullet physics client: lifecycle, scene objects, rendering.
+"""A thin wrapper around one PyBullet physics client: lifecycle, bodies, joints, motors,
+contacts and rendering. It is the only module of purl-gym that imports ``pybullet``.
 
 Every call carries this client's id, so many simulations can live in one process.
 ``close()`` disconnects the client and is idempotent; the object also disconnects when it is
-garbage-collected.
+garbage-collected. The methods that run at every control step (joint states, motors, base
+and link states, contacts, stepping) pass PyBullet their arguments by position: keyword
+parsing costs about 0.5 us a call, a tenth of a small call.
 """
 
 from __future__ import annotations
@@ -14,7 +17,17 @@ from collections.abc import Sequence
 import numpy as np
 import pybullet as pb
 
-__all__ = ["Camera", "Simulation"]
+__all__ = ["Camera", "Simulation", "quaternion_from_euler", "rotation_matrix"]
+
+
+def quaternion_from_euler(euler: Sequence[float]) -> tuple[float, float, float, float]:
+    """PyBullet's quaternion ``(x, y, z, w)`` of roll, pitch, yaw angles (rad)."""
+    return pb.getQuaternionFromEuler(euler)
+
+
+def rotation_matrix(quaternion: Sequence[float]) -> np.ndarray:
+    """The 3x3 rotation matrix of a quaternion ``(x, y, z, w)`` (PyBullet's arithmetic)."""
+    return np.asarray(pb.getMatrixFromQuaternion(quaternion)).reshape(3, 3)
 
 
 class Camera:
@@ -124,7 +137,11 @@ class Simulation:
     def step(self) -> None:
         """Advance the physics by ``substeps`` time steps."""
         for _ in range(self.substeps):
-            pb.stepSimulation(self.client)  # by position: see Purl2Robot.state
+            pb.stepSimulation(self.client)
+
+    def step_once(self) -> None:
+        """Advance the physics by one time step (a controller that acts at every sub-step)."""
+        pb.stepSimulation(self.client)
 
     def save_state(self) -> int:
         """Snapshot the whole world in memory (positions, velocities, contacts)."""
@@ -178,11 +195,112 @@ class Simulation:
         pb.resetBasePositionAndOrientation(body, position, orientation, physicsClientId=self.client)
         pb.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
 
-    def body_state(self, body: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Position, quaternion (x, y, z, w), linear and angular velocity of a body."""
-        pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=self.client)
-        lin, ang = pb.getBaseVelocity(body, physicsClientId=self.client)
-        return np.array(pos), np.array(orn), np.array(lin), np.array(ang)
+    def create_visual_box(self, half_extents: Sequence[float], position: Sequence[float],
+                          frame_offset: Sequence[float] = (0.0, 0.0, 0.0),
+                          color: Sequence[float] = (0.1, 0.8, 0.1, 0.7)) -> int:
+        """Create a visual-only box whose shape is offset by ``frame_offset`` from its frame."""
+        vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half_extents,
+                                   visualFramePosition=frame_offset, rgbaColor=color,
+                                   physicsClientId=self.client)
+        return pb.createMultiBody(0.0, -1, vis, position, physicsClientId=self.client)
+
+    def body_state(self, body: int) -> tuple[tuple[float, ...], ...]:
+        """Position, quaternion (x, y, z, w), linear and angular velocity of a body's base
+        (PyBullet places a base by its centre of mass), as tuples of floats."""
+        pos, orn = pb.getBasePositionAndOrientation(body, self.client)
+        lin, ang = pb.getBaseVelocity(body, self.client)
+        return pos, orn, lin, ang
+
+    # ------------------------------------------------------------------ bodies and joints
+    def joint_names(self, body: int) -> tuple[dict[str, int], dict[str, int]]:
+        """``(joint name -> index, child link name -> index)`` of a multibody."""
+        joints, links = {}, {}
+        for j in range(pb.getNumJoints(body, physicsClientId=self.client)):
+            info = pb.getJointInfo(body, j, physicsClientId=self.client)
+            joints[info[1].decode()] = j
+            links[info[12].decode()] = j
+        return joints, links
+
+    def links(self, body: int) -> range:
+        """Link indices of a body, base (-1) included."""
+        return range(-1, pb.getNumJoints(body, physicsClientId=self.client))
+
+    def mass_and_inertia(self, body: int, link: int) -> tuple[float, tuple[float, float, float]]:
+        """Mass (kg) and local inertia diagonal (kg m^2) of a link (-1: the base)."""
+        info = pb.getDynamicsInfo(body, link, physicsClientId=self.client)
+        return info[0], info[2]
+
+    def friction(self, body: int, link: int = -1) -> float:
+        """Lateral friction coefficient of a link (-1: the base)."""
+        return pb.getDynamicsInfo(body, link, physicsClientId=self.client)[1]
+
+    def centre_of_mass_offset(self, body: int) -> tuple[float, float, float]:
+        """Offset of the base's centre of mass from its link frame, in the link frame (m)."""
+        return pb.getDynamicsInfo(body, -1, physicsClientId=self.client)[3]
+
+    def change_dynamics(self, body: int, link: int, **properties: object) -> None:
+        """Set dynamics properties of a link (PyBullet's ``changeDynamics`` keywords)."""
+        pb.changeDynamics(body, link, physicsClientId=self.client, **properties)
+
+    def disable_collision(self, body_a: int, body_b: int, link_a: int, link_b: int) -> None:
+        """Never let ``link_a`` of ``body_a`` collide with ``link_b`` of ``body_b``."""
+        pb.setCollisionFilterPair(body_a, body_b, link_a, link_b, 0, physicsClientId=self.client)
+
+    def reset_joint(self, body: int, joint: int, value: float, velocity: float = 0.0) -> None:
+        """Teleport a joint to ``value`` with ``velocity``."""
+        pb.resetJointState(body, joint, value, velocity, physicsClientId=self.client)
+
+    def joint_states(self, body: int, joints: Sequence[int]) -> list[tuple]:
+        """``(position, velocity, reaction forces, applied torque)`` of each joint."""
+        return pb.getJointStates(body, joints, self.client)
+
+    def link_state(self, body: int, link: int) -> tuple:
+        """PyBullet's link state with velocities, forward kinematics computed now: world
+        position [4], orientation [5], linear velocity [6], angular velocity [7]."""
+        return pb.getLinkState(body, link, 1, 1, self.client)
+
+    # ------------------------------------------------------------------ motors
+    def set_velocity_motors(self, body: int, joints: Sequence[int], forces: Sequence[float],
+                            velocities: Sequence[float] | None = None) -> None:
+        """Velocity motors on ``joints`` with the given force limits; ``velocities=None``
+        leaves the targets at zero (zero forces switch the motors off)."""
+        if velocities is None:
+            pb.setJointMotorControlArray(body, joints, pb.VELOCITY_CONTROL, forces=forces,
+                                         physicsClientId=self.client)
+        else:
+            pb.setJointMotorControlArray(body, joints, pb.VELOCITY_CONTROL,
+                                         targetVelocities=velocities, forces=forces,
+                                         physicsClientId=self.client)
+
+    def set_position_motors(self, body: int, joints: Sequence[int], targets: Sequence[float],
+                            velocities: Sequence[float], forces: Sequence[float],
+                            position_gains: Sequence[float], velocity_gains: Sequence[float]
+                            ) -> None:
+        """Position motors on ``joints``: targets, target velocities, force limits, gains."""
+        pb.setJointMotorControlArray(body, joints, pb.POSITION_CONTROL, targets, velocities,
+                                     forces, position_gains, velocity_gains, self.client)
+
+    def set_torques(self, body: int, joints: Sequence[int], torques: Sequence[float],
+                    _zeros: tuple[float, float] = (0.0, 0.0)) -> None:
+        """Apply ``torques`` to two joints for the next time step (torque control reads the
+        forces only; the target and gain entries are placeholders)."""
+        pb.setJointMotorControlArray(body, joints, pb.TORQUE_CONTROL, _zeros, _zeros, torques,
+                                     _zeros, _zeros, self.client)
+
+    # ------------------------------------------------------------------ contacts
+    def detect_collisions(self) -> None:
+        """Compute the contacts of the current state without stepping."""
+        pb.performCollisionDetection(physicsClientId=self.client)
+
+    def contacts(self, body: int) -> list[tuple[int, int]]:
+        """``(other body, link of body)`` of every contact point of ``body``."""
+        return [(c[2], c[3]) for c in pb.getContactPoints(bodyA=body, physicsClientId=self.client)]
+
+    # ------------------------------------------------------------------ GUI
+    def point_gui_camera(self, camera: Camera) -> None:
+        """Point the GUI's camera (``render_mode="human"``) like ``camera``."""
+        pb.resetDebugVisualizerCamera(camera.distance, camera.yaw, camera.pitch,
+                                      camera.target.tolist(), physicsClientId=self.client)
 
     # ------------------------------------------------------------------ rendering
     def render(self, camera: Camera) -> np.ndarray:

@@ -237,7 +237,7 @@ def test_mk_env_passes_the_checkers_without_warnings():
 
 
 def test_mk_env_rewards_the_chosen_mobility():
-    from purl_gym.mk_env import LOG10_FLOOR, MKMotionPatternEnv
+    from purl_gym.envs.mk_motion_pattern import LOG10_FLOOR, MKMotionPatternEnv
 
     env = MKMotionPatternEnv(table=3, horizon=3.0)
     first, _ = env.reset(seed=5)
@@ -263,14 +263,14 @@ def test_mk_env_rewards_the_chosen_mobility():
                                     dict(kind="velocity"), dict(harmonics=2),
                                     dict(horizon=0.0), dict(reward="exp")])
 def test_mk_env_rejects_bad_options(kwargs):
-    from purl_gym.mk_env import MKMotionPatternEnv
+    from purl_gym.envs.mk_motion_pattern import MKMotionPatternEnv
 
     with pytest.raises(ValueError):
         MKMotionPatternEnv(**kwargs)
 
 
 def test_mk_env_rejects_bad_actions():
-    from purl_gym.mk_env import MKMotionPatternEnv
+    from purl_gym.envs.mk_motion_pattern import MKMotionPatternEnv
 
     env = MKMotionPatternEnv()
     with pytest.raises(ValueError, match="action"):

@@ -80,3 +80,19 @@ def test_wheel_velocity_loop_tracks_a_step_without_steady_state_error():
 def test_bad_sample_time_raises(ts):
     with pytest.raises(ValueError, match="sample_time"):
         IncrementalPID(KP, KI, KD, ts)
+
+
+def test_run_equals_calls_bit_for_bit():
+    """The closed loop of ``run`` (Python floats) and one ``__call__`` per period agree exactly."""
+    rng = np.random.default_rng(2)
+    measured = rng.normal(0.0, 3.0, (40, 2)).tolist()
+    targets = [1.5, -0.5]
+    reference = IncrementalPID(KP, KI, KD, TS, limit=[0.8, 2.0], channels=2)
+    expected = [reference(np.subtract(targets, y)) for y in measured]
+    pid = IncrementalPID(KP, KI, KD, TS, limit=[0.8, 2.0], channels=2)
+    feed, outputs = iter(measured), []
+    pid.run(targets, lambda: next(feed), lambda m: outputs.append(list(m)), len(measured))
+    np.testing.assert_array_equal(outputs, expected)
+    np.testing.assert_array_equal(pid.output, reference.output)
+    assert np.abs(np.array(expected)).max() == 2.0  # the clamp was exercised
+    np.testing.assert_array_equal(pid(np.ones(2)), reference(np.ones(2)))  # same history

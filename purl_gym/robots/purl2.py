@@ -23,14 +23,14 @@ import os
 import tempfile
 
 import numpy as np
-import pybullet as pb
 
 from purl_gym import kinematics
 from purl_gym.control import IncrementalPID
 from purl_gym.parameters import RobotParameters, get_parameters
-from purl_gym.robots.state import RobotState
+from purl_gym.robots.actions import ActionMapping
+from purl_gym.robots.state import ContactSummary, RobotState
 from purl_gym.robots.urdf import build_urdf, urdf_path
-from purl_gym.sim import Simulation
+from purl_gym.sim import Simulation, quaternion_from_euler
 
 __all__ = ["BASE_MODELS", "WHEEL_CONTROLS", "Purl2Robot"]
 
@@ -39,6 +39,8 @@ WHEEL_CONTROLS = ("pid", "motor")
 
 # Continuous PID gains of eq. (37) for the wheel-velocity loop (torque per rad/s of error).
 WHEEL_PID_GAINS = {"kp": 2.0, "ki": 20.0, "kd": 0.0}
+_PLANAR_FORCES = [1e5, 1e5, 1e5, 1.0, 1.0]
+"""Force limits of the kinematic base's planar joints (stiff) and its show-only wheels."""
 
 
 class Purl2Robot:
@@ -55,13 +57,17 @@ class Purl2Robot:
         ``"kinematic"`` or ``"wheels"`` (see the module docstring).
     wheel_control
         ``"pid"`` or ``"motor"``; only used with ``base_model="wheels"``.
-    control_dt
-        Duration of one control step (s), ``sim.timestep * sim.substeps``.
+    physical_params
+        The parameters of the simulated body when they differ from the nominal ``params``
+        that the action mapping and the controllers use (a randomised wheel radius).
+    control_type
+        ``"joints"`` or ``"twist"``: the meaning of actions (:attr:`actions`).
     """
 
     def __init__(self, sim: Simulation, params: RobotParameters | str = "purl2",
                  base_model: str = "kinematic", wheel_control: str = "pid",
-                 physical_params: RobotParameters | None = None) -> None:
+                 physical_params: RobotParameters | None = None,
+                 control_type: str = "joints") -> None:
         if base_model not in BASE_MODELS:
             raise ValueError(f"base_model must be one of {BASE_MODELS}, got {base_model!r}")
         if wheel_control not in WHEEL_CONTROLS:
@@ -71,8 +77,9 @@ class Purl2Robot:
         # The simulated body may differ from the nominal parameters the controllers use.
         self.physical_params = physical_params or self.params
         self.base_model, self.wheel_control = base_model, wheel_control
+        self.actions = ActionMapping(self.params, control_type)
+        """The meaning of actions: :class:`~purl_gym.robots.actions.ActionMapping`."""
         self.control_dt = sim.timestep * sim.substeps
-        self._cid = sim.client
         base = "planar" if base_model == "kinematic" else "floating"
         fixed = base_model == "kinematic"
         try:
@@ -83,12 +90,7 @@ class Purl2Robot:
                 with open(path, "w") as f:
                     f.write(build_urdf(self.physical_params, base))
                 self.body = sim.load_urdf(path, fixed)
-        self.joints: dict[str, int] = {}
-        self.links: dict[str, int] = {}
-        for j in range(pb.getNumJoints(self.body, physicsClientId=self._cid)):
-            info = pb.getJointInfo(self.body, j, physicsClientId=self._cid)
-            self.joints[info[1].decode()] = j
-            self.links[info[12].decode()] = j
+        self.joints, self.links = sim.joint_names(self.body)
         self.links["chassis"] = self.joints["base_yaw"] if base_model == "kinematic" else -1
         self._arm = [self.joints[f"joint{i}"] for i in range(1, 6)]
         self._wheels = [self.joints["wheel_right_joint"], self.joints["wheel_left_joint"]]
@@ -104,7 +106,7 @@ class Purl2Robot:
         self._forces = [p.lift_effort_limit, *p.arm_effort_limit, p.finger_force, p.finger_force]
         self._configure_dynamics()
         # PyBullet places a floating base by its centre of mass, not by its link frame.
-        self._com_offset = np.array(pb.getDynamicsInfo(self.body, -1, physicsClientId=self._cid)[3])
+        self._com_offset = np.array(sim.centre_of_mass_offset(self.body))
         self.wheel_pid = IncrementalPID(**WHEEL_PID_GAINS, sample_time=sim.timestep,
                                         limit=p.wheel_effort_limit, channels=2)
         # Position-target limits of (lift, q1..q5, finger a, finger b), as plain floats: the
@@ -118,13 +120,6 @@ class Purl2Robot:
         self._wheel_target = [0.0, 0.0]
         self._targets = [0.0] * len(self._position_joints)
         self._planar_read = None
-        self.gripper_velocity = 0.0
-        """Rate of change of the finger opening at the last :meth:`state` read (m/s)."""
-        self.base_height = 0.0
-        """Height of the chassis frame above the floor at the last :meth:`state` read (m); 0
-        for the kinematic base."""
-        self.base_up = 1.0
-        """z component of the chassis's up axis at the last :meth:`state` read (1: upright)."""
         self.finger_links = tuple(self._fingers)
         """Link indices of the two fingers."""
         self.ground_links = frozenset(self.links[n] for n in (
@@ -133,68 +128,56 @@ class Purl2Robot:
 
     # ------------------------------------------------------------------ set-up
     def _configure_dynamics(self) -> None:
-        cid, body = self._cid, self.body
+        sim, body = self.sim, self.body
         for j in self.joints.values():
-            pb.changeDynamics(body, j, linearDamping=0.0, angularDamping=0.0, physicsClientId=cid)
+            sim.change_dynamics(body, j, linearDamping=0.0, angularDamping=0.0)
         if self.base_model == "kinematic":
             # The planar joints carry the platform: nothing of it touches the floor.
             for name in ("chassis", "wheel_right", "wheel_left", "caster_front", "caster_rear"):
-                pb.setCollisionFilterPair(body, self.sim.plane, self.links[name], -1, 0,
-                                          physicsClientId=cid)
+                sim.disable_collision(body, sim.plane, self.links[name], -1)
         else:
             # Torque control needs the default velocity motors switched off.
-            pb.setJointMotorControlArray(body, self._wheels, pb.VELOCITY_CONTROL,
-                                         forces=[0.0, 0.0], physicsClientId=cid)
+            sim.set_velocity_motors(body, self._wheels, [0.0, 0.0])
 
     # ------------------------------------------------------------------ reset
     def reset(self, platform_pose: np.ndarray, arm_position: np.ndarray,
               gripper_opening: float) -> None:
         """Place the robot at rest at ``platform_pose = (x, y, z, theta)`` with arm ``q1..q5``."""
         x, y, z, theta = (float(v) for v in platform_pose)
-        cid, body = self._cid, self.body
+        sim, body = self.sim, self.body
         if self.base_model == "kinematic":
             for j, v in zip(self._planar, (x, y, theta), strict=True):
-                pb.resetJointState(body, j, v, 0.0, physicsClientId=cid)
+                sim.reset_joint(body, j, v)
         else:
-            orn = pb.getQuaternionFromEuler((0, 0, theta))
             com = kinematics.rotation_z(theta) @ self._com_offset + (x, y, 0.0)
-            pb.resetBasePositionAndOrientation(body, com, orn, physicsClientId=cid)
-            pb.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0), physicsClientId=cid)
+            sim.set_pose(body, com, quaternion_from_euler((0, 0, theta)))
         for j in self._wheels:
-            pb.resetJointState(body, j, 0.0, 0.0, physicsClientId=cid)
+            sim.reset_joint(body, j, 0.0)
         half = gripper_opening / 2
         targets = [z, *(float(v) for v in arm_position), half, half]
         for j, v in zip(self._position_joints, targets, strict=True):
-            pb.resetJointState(body, j, v, 0.0, physicsClientId=cid)
+            sim.reset_joint(body, j, v)
         self._targets = targets
         self._planar_read = None
         self._unicycle = (x, y, theta)
         self._command = np.zeros(8)
         self._wheel_target = [0.0, 0.0]
         self.wheel_pid.reset()
-        self.gripper_velocity = 0.0
         self._set_position_motors([0.0] * len(targets))
         if self.base_model == "kinematic":
-            pb.setJointMotorControlArray(body, self._planar + self._wheels, pb.VELOCITY_CONTROL,
-                                         targetVelocities=[0.0] * 5,
-                                         forces=[1e5, 1e5, 1e5, 1.0, 1.0], physicsClientId=cid)
+            sim.set_velocity_motors(body, self._planar + self._wheels, _PLANAR_FORCES, [0.0] * 5)
         elif self.wheel_control == "motor":
             # Motor settings are not part of a saved state: set them, or an earlier episode's
             # wheel targets would drive the first step of this one.
-            pb.setJointMotorControlArray(body, self._wheels, pb.VELOCITY_CONTROL,
-                                         targetVelocities=[0.0, 0.0],
-                                         forces=[self.params.wheel_effort_limit] * 2,
-                                         physicsClientId=cid)
+            sim.set_velocity_motors(body, self._wheels, [self.params.wheel_effort_limit] * 2,
+                                    [0.0, 0.0])
         else:
-            pb.setJointMotorControlArray(body, self._wheels, pb.VELOCITY_CONTROL,
-                                         forces=[0.0, 0.0], physicsClientId=cid)
+            sim.set_velocity_motors(body, self._wheels, [0.0, 0.0])
 
     # ------------------------------------------------------------------ control
     def _set_position_motors(self, velocities: list[float]) -> None:
-        # By position (targets, velocities, forces, gains, client), as in _step_wheel_pid.
-        pb.setJointMotorControlArray(self.body, self._position_joints, pb.POSITION_CONTROL,
-                                     self._targets, velocities, self._forces, self._gains,
-                                     self._vgains, self._cid)
+        self.sim.set_position_motors(self.body, self._position_joints, self._targets, velocities,
+                                     self._forces, self._gains, self._vgains)
 
     def apply_command(self, nu: float, omega: float, lift_rate: float, arm_rates: np.ndarray,
                       gripper_opening: float) -> None:
@@ -241,10 +224,8 @@ class Purl2Robot:
         else:
             self._wheel_target = [qdot_r, qdot_l]
             if self.wheel_control == "motor":
-                pb.setJointMotorControlArray(
-                    self.body, self._wheels, pb.VELOCITY_CONTROL,
-                    targetVelocities=self._wheel_target,
-                    forces=[p.wheel_effort_limit] * 2, physicsClientId=self._cid)
+                self.sim.set_velocity_motors(self.body, self._wheels, [p.wheel_effort_limit] * 2,
+                                             self._wheel_target)
 
     def _drive_unicycle(self, nu: float, omega: float, qdot_r: float, qdot_l: float) -> None:
         """Advance the reference unicycle exactly (an arc) and steer the planar joints onto it."""
@@ -256,14 +237,12 @@ class Purl2Robot:
                           th + omega * dt)
         actual = self._planar_read
         if actual is None:
-            actual = [s[0] for s in pb.getJointStates(self.body, self._planar, physicsClientId=self._cid)]
+            actual = [s[0] for s in self.sim.joint_states(self.body, self._planar)]
         # Velocities that land the planar joints on the reference at the step's end.
         ux, uy, uth = self._unicycle
         velocity = [(ux - actual[0]) / dt, (uy - actual[1]) / dt, (uth - actual[2]) / dt]
-        pb.setJointMotorControlArray(
-            self.body, self._planar + self._wheels, pb.VELOCITY_CONTROL,
-            targetVelocities=[*velocity, qdot_r, qdot_l],
-            forces=[1e5, 1e5, 1e5, 1.0, 1.0], physicsClientId=self._cid)
+        self.sim.set_velocity_motors(self.body, self._planar + self._wheels, _PLANAR_FORCES,
+                                     [*velocity, qdot_r, qdot_l])
 
     def step(self) -> None:
         """Run one control step of physics (all sub-steps)."""
@@ -274,53 +253,31 @@ class Purl2Robot:
             self.sim.step()
 
     def _step_wheel_pid(self) -> None:
-        """Sub-steps with the incremental wheel PID, eqs. (38)-(39), at every physics step.
+        """Sub-steps with the incremental wheel PID, eqs. (38)-(39), at every physics step."""
+        sim, body, wheels = self.sim, self.body, self._wheels
 
-        This is :class:`~purl_gym.control.IncrementalPID` unrolled into scalar arithmetic for
-        the two wheels (same operations in the same order, so the same numbers); its state is
-        written back to :attr:`wheel_pid` at the end. Arguments by position, as in :meth:`state`.
-        """
-        pid, body, cid, wheels = self.wheel_pid, self.body, self._cid, self._wheels
-        n0, n1, n2 = pid.nu.tolist()
-        lim_r, lim_l = pid.limit.tolist()
-        m_r, m_l = pid.output.tolist()
-        e1_r, e1_l = pid._e1.tolist()
-        e2_r, e2_l = pid._e2.tolist()
-        t_r, t_l = self._wheel_target
-        get_states, set_motors, step = pb.getJointStates, pb.setJointMotorControlArray, \
-            pb.stepSimulation
-        # Positional arguments are parsed faster than keywords; torque control reads the
-        # forces only, the target and gain entries are placeholders.
-        torque_mode, zeros = pb.TORQUE_CONTROL, (0.0, 0.0)
-        for _ in range(self.sim.substeps):
-            (_, rate_r, _, _), (_, rate_l, _, _) = get_states(body, wheels, cid)
-            e_r, e_l = t_r - rate_r, t_l - rate_l
-            m_r += n0 * e_r + n1 * e1_r + n2 * e2_r  # eq. (39)
-            m_l += n0 * e_l + n1 * e1_l + n2 * e2_l
-            # The clamp by comparisons: min/max calls cost more than the PID arithmetic.
-            m_r = -lim_r if m_r < -lim_r else lim_r if m_r > lim_r else m_r
-            m_l = -lim_l if m_l < -lim_l else lim_l if m_l > lim_l else m_l
-            e2_r, e1_r, e2_l, e1_l = e1_r, e_r, e1_l, e_l
-            set_motors(body, wheels, torque_mode, zeros, zeros, (m_r, m_l), zeros, zeros, cid)
-            step(cid)
-        pid.output = np.array([m_r, m_l])
-        pid._e1, pid._e2 = np.array([e1_r, e1_l]), np.array([e2_r, e2_l])
+        def wheel_rates() -> tuple[float, float]:
+            (_, rate_r, _, _), (_, rate_l, _, _) = sim.joint_states(body, wheels)
+            return rate_r, rate_l
+
+        def drive(torques: list[float]) -> None:
+            sim.set_torques(body, wheels, torques)
+            sim.step_once()
+
+        self.wheel_pid.run(self._wheel_target, wheel_rates, drive, sim.substeps)
 
     # ------------------------------------------------------------------ read-out
     def state(self) -> RobotState:
         """Read the current :class:`~purl_gym.robots.state.RobotState`."""
-        # The per-step PyBullet calls pass their arguments by position: keyword parsing costs
-        # about 0.5 us a call, a tenth of a small call.
-        cid, body = self._cid, self.body
-        q, dq, _, _ = zip(*pb.getJointStates(body, self._read, cid), strict=True)
+        sim, body = self.sim, self.body
+        q, dq, _, _ = zip(*sim.joint_states(body, self._read), strict=True)
         if self.base_model == "kinematic":
             x, y, theta = q[10:13]
             xd, yd, thetad = dq[10:13]
-            base_z, base_zd = 0.0, 0.0
+            base_z, base_zd, base_up = 0.0, 0.0, 1.0
             self._planar_read = (x, y, theta)  # reused by the next apply_command
         else:
-            com, orn = pb.getBasePositionAndOrientation(body, cid)
-            lin, ang = pb.getBaseVelocity(body, cid)
+            com, orn, lin, ang = sim.body_state(body)
             # Rotation matrix of the quaternion (x, y, z, w), and R @ com_offset.
             qx, qy, qz, qw = orn
             r00, r01, r02 = 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)
@@ -336,11 +293,9 @@ class Purl2Robot:
             xd = lin[0] - (wy * rz - wz * ry)
             yd = lin[1] - (wz * rx - wx * rz)
             base_zd = lin[2] - (wx * ry - wy * rx)
-            thetad = wz
-            self.base_height, self.base_up = base_z, r22
+            thetad, base_up = wz, r22
         nu = math.cos(theta) * xd + math.sin(theta) * yd  # eq. (4): J_p^+ = J_p^T
-        link = pb.getLinkState(body, self._tool, 1, 1, cid)  # with velocity and forward kinematics
-        self.gripper_velocity = dq[6] + dq[7]
+        link = sim.link_state(body, self._tool)
         return RobotState(
             platform_pose=np.array([x, y, base_z + q[0], theta]),
             platform_velocity=np.array([nu, base_zd + dq[0], thetad]),
@@ -352,15 +307,25 @@ class Purl2Robot:
             ee_velocity=np.array(link[6]),
             command=self._command.copy(),
             params=self.params,
+            gripper_velocity=dq[6] + dq[7],
+            base_height=base_z,
+            base_up=base_up,
         )
 
-    def contact_bodies(self) -> set[int]:
-        """Bodies other than the robot itself that touch it."""
-        return {c[2] for c in pb.getContactPoints(bodyA=self.body, physicsClientId=self._cid)
-                if c[2] != self.body}
+    def tool_pose(self) -> tuple[np.ndarray, tuple[float, ...]]:
+        """World position and quaternion ``(x, y, z, w)`` of the tool frame now."""
+        link = self.sim.link_state(self.body, self._tool)
+        return np.asarray(link[4]), link[5]
 
-    def finger_contacts(self, body: int) -> tuple[bool, bool]:
-        """Whether each finger touches ``body``."""
-        return tuple(bool(pb.getContactPoints(self.body, body, linkIndexA=f,
-                                              physicsClientId=self._cid))
-                     for f in self._fingers)
+    def contacts(self, obj: int | None = None) -> ContactSummary:
+        """What the robot touches now: a collision, the links on the object ``obj``, a grasp."""
+        body, plane, ground = self.body, self.sim.plane, self.ground_links
+        target = -2 if obj is None else obj
+        collision, links = False, set()
+        for other, link in self.sim.contacts(body):
+            if other == target:
+                links.add(link)
+            elif other != body and not (other == plane and link in ground):
+                collision = True
+        grasped = all(f in links for f in self._fingers)
+        return ContactSummary(collision, frozenset(links), grasped)

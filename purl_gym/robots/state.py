@@ -1,4 +1,5 @@
-"""The robot-state record passed from the simulation to tasks, reward terms and policies."""
+"""The records passed from the robot to tasks, reward terms and policies: its state after a
+control step and what it touches."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import numpy as np
 
 from purl_gym.parameters import RobotParameters
 
-__all__ = ["RobotState"]
+__all__ = ["ContactSummary", "RobotState"]
 
 
 @dataclass(frozen=True)
@@ -34,6 +35,12 @@ class RobotState:
         ``u = (nu, omega, nu_z, qdot_1..qdot_5)``: platform twist, lift speed, arm joint speeds.
     params
         The parameter set of the robot.
+    gripper_velocity
+        Rate of change of the finger opening (m/s).
+    base_height
+        Height of the chassis frame above the floor (m); 0 for the kinematic base.
+    base_up
+        z component of the chassis's up axis (1: upright).
     """
 
     platform_pose: np.ndarray
@@ -46,3 +53,26 @@ class RobotState:
     ee_velocity: np.ndarray
     command: np.ndarray
     params: RobotParameters
+    gripper_velocity: float = 0.0
+    base_height: float = 0.0
+    base_up: float = 1.0
+
+
+@dataclass(frozen=True)
+class ContactSummary:
+    """What the robot touches after a step (from one contact query).
+
+    Attributes
+    ----------
+    collision
+        The robot touches something it should not: any body other than the object, or the
+        floor with a link other than its wheels and casters.
+    object_links
+        Links of the robot that touch the object.
+    object_grasped
+        Both fingers touch the object.
+    """
+
+    collision: bool
+    object_links: frozenset[int]
+    object_grasped: bool = False

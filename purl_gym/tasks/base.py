@@ -16,20 +16,25 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
-import pybullet as pb
 
+from purl_gym.kinematics import planar_arm_inverse_kinematics
 from purl_gym.parameters import RobotParameters
 from purl_gym.rewards import info_values
-from purl_gym.robots.state import RobotState
+from purl_gym.robots.state import ContactSummary, RobotState
 from purl_gym.scenarios import Scenario
+from purl_gym.sim import Simulation, rotation_matrix
+
+ToolPose = Callable[[], tuple[np.ndarray, tuple[float, ...]]]
+"""What a task may ask of the robot: the tool frame's world position and quaternion now."""
 
 __all__ = [
     "CUBE_SIZE",
+    "SETTLE_STEPS",
     "TABLE_SIZE",
     "ContactSummary",
     "Episode",
@@ -38,12 +43,16 @@ __all__ = [
     "goal_distance",
     "is_single_pair",
     "placement_reachable",
+    "sample_platform",
 ]
 
 CUBE_SIZE = 0.04
 """Edge of the cube that Carry and PickAndPlace move (m). The gripper opens to 0.08 m."""
 CUBE_MASS = 0.1
 """Mass of the cube (kg)."""
+SETTLE_STEPS = 4
+"""Control steps run in ``reset`` with the gripper closing on a cube that starts held, so the
+grasp has settled when the episode starts (the same steps every reset: deterministic)."""
 TABLE_SIZE = 0.24
 """Side of the square top of every table and stand (m)."""
 TABLE_DEPTH = 3.0
@@ -77,6 +86,18 @@ def goal_distance(achieved_goal: np.ndarray, desired_goal: np.ndarray) -> np.nda
     d = np.asarray(desired_goal, dtype=float)
     dx, dy, dz = a[..., 0] - d[..., 0], a[..., 1] - d[..., 1], a[..., 2] - d[..., 2]
     return np.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+def sample_platform(rng: np.random.Generator, params: RobotParameters,
+                    around: tuple[float, float] = (0.0, 0.0), radius: float = 1.0,
+                    lift: float | None = None) -> np.ndarray:
+    """A platform pose ``(x, y, z, theta)``: position uniform in the disc of ``radius`` around
+    ``around``, any heading, and the lift height ``lift`` or, for ``None``, any height."""
+    r = radius * math.sqrt(rng.uniform())
+    phi = rng.uniform(-math.pi, math.pi)
+    z = rng.uniform(*params.lift_range) if lift is None else lift
+    return np.array([around[0] + r * math.cos(phi), around[1] + r * math.sin(phi), z,
+                     rng.uniform(-math.pi, math.pi)])
 
 
 @dataclass
@@ -115,23 +136,6 @@ class Episode:
     scenario: str | None = None
 
 
-@dataclass(frozen=True)
-class ContactSummary:
-    """What the robot touches after a step (from one ``getContactPoints`` call).
-
-    Attributes
-    ----------
-    collision
-        The robot touches something it should not: any body other than the object, or the
-        floor with a link other than its wheels and casters.
-    object_links
-        Links of the robot that touch the object.
-    """
-
-    collision: bool
-    object_links: frozenset[int]
-
-
 class Task(ABC):
     """One task of the PURL-II suite.
 
@@ -148,13 +152,19 @@ class Task(ABC):
     goal_size: ClassVar[int] = 3
     goal_fields: ClassVar[tuple[str, ...]] = ("x", "y", "z")
     """Meaning of each goal component."""
+    goal_bounds: ClassVar[tuple[tuple[float, ...], tuple[float, ...]]] = (
+        (-50.0, -50.0, -5.0), (50.0, 50.0, 10.0))
+    """Lower and upper bounds of the goal vectors (m)."""
     object_fields: ClassVar[dict[str, int]] = {}
     """Observation fields the task appends after the robot's, in order (name -> size)."""
+    field_descriptions: ClassVar[dict[str, str]] = {}
+    """Meaning and unit of each of :attr:`object_fields`."""
+    field_bounds: ClassVar[dict[str, tuple[float, float]]] = {}
+    """Observation bounds of each of :attr:`object_fields`."""
     has_object: ClassVar[bool] = False
     table_count: ClassVar[int] = 0
     scenario_task: ClassVar[str | None] = None
     """The :attr:`~purl_gym.scenarios.Scenario.task` this task accepts presets of."""
-    max_episode_steps: ClassVar[int] = 150
     distance_threshold: ClassVar[float] = 0.05
     """Success radius (m)."""
     sparse_terms: ClassVar[tuple[tuple[str, float], ...]] = (("success", 1.0),)
@@ -162,16 +172,19 @@ class Task(ABC):
 
     def __init__(self, params: RobotParameters) -> None:
         self.params = params
-        self.sim = None
-        self.robot = None
+        self.sim: Simulation | None = None
+        self._tool_pose: ToolPose | None = None
         self.goal = np.zeros(self.goal_size)
         self.tables: list[int] = []
         self.marker: int | None = None
 
     # ------------------------------------------------------------------ world
-    def build(self, sim, robot) -> None:
-        """Create the task's bodies in a fresh simulation (called once per world build)."""
-        self.sim, self.robot = sim, robot
+    def build(self, sim: Simulation, tool_pose: ToolPose) -> None:
+        """Create the task's bodies in a fresh simulation (called once per world build).
+
+        ``tool_pose`` reads the robot's tool frame (a grasp places the cube against it).
+        """
+        self.sim, self._tool_pose = sim, tool_pose
         self.tables = [sim.create_box((TABLE_SIZE, TABLE_SIZE, TABLE_DEPTH), PARKED,
                                       color=(0.62, 0.47, 0.32, 1.0), lateral_friction=1.0)
                        for _ in range(self.table_count)]
@@ -195,14 +208,38 @@ class Task(ABC):
         """Draw a random episode from the seeded ``rng`` (reachable by construction)."""
 
     def scenario_episode(self, scenario: Scenario) -> Episode:
-        """The episode of one of the paper's scenarios (start and goal exactly as given)."""
-        raise ValueError(f"the {self.name} task has no paper scenarios")
+        """The episode of one of the paper's scenarios (start and goal exactly as given).
+
+        Raises
+        ------
+        ValueError
+            For a scenario of another task, or of another geometry than the task's.
+        """
+        if scenario.task != self.scenario_task:
+            raise ValueError(f"scenario {scenario.name!r} is a {scenario.task!r} scenario; the "
+                             f"{self.name!r} task cannot run it")
+        if scenario.geometry != self.params.name:
+            raise ValueError(f"scenario {scenario.name!r} uses the {scenario.geometry!r} geometry "
+                             f"but this env was made with {self.params.name!r}; make the env with "
+                             f"geometry={scenario.geometry!r}")
+        return self.episode_of(scenario)
+
+    def episode_of(self, scenario: Scenario) -> Episode:
+        """The episode of a scenario this task accepts (tasks with scenarios override it)."""
+        raise NotImplementedError
 
     def start(self, episode: Episode) -> None:
         """Place the task's bodies for ``episode`` (after the robot has been reset)."""
         self.goal = np.asarray(episode.goal, dtype=float).copy()
         self.place_tables(episode.supports or [None] * self.table_count)
         self.sim.set_pose(self.marker, self.goal[:3].tolist())
+
+    def settle_steps(self, episode: Episode) -> int:
+        """Control steps the robot holds still, gripper closed, before ``episode`` starts."""
+        return 0
+
+    def update(self) -> None:  # noqa: B027 (a hook: tasks without bodies to read keep it)
+        """Read the task's bodies after a physics step (the step's callback)."""
 
     # ------------------------------------------------------------------ observation
     def observe(self, robot_state: RobotState) -> np.ndarray:
@@ -254,6 +291,20 @@ class ObjectTask(Task):
         "object_angular_velocity": 3,
         "object_relative_position": 3,
     }
+    field_descriptions: ClassVar[dict[str, str]] = {
+        "object_position": "cube centre in the world (m)",
+        "object_orientation": "cube quaternion (x, y, z, w), w >= 0",
+        "object_linear_velocity": "cube linear velocity (m/s)",
+        "object_angular_velocity": "cube angular velocity (rad/s)",
+        "object_relative_position": "cube centre minus tool point (m)",
+    }
+    field_bounds: ClassVar[dict[str, tuple[float, float]]] = {
+        "object_position": (-50.0, 50.0),
+        "object_orientation": (-1.0, 1.0),
+        "object_linear_velocity": (-50.0, 50.0),
+        "object_angular_velocity": (-200.0, 200.0),
+        "object_relative_position": (-100.0, 100.0),
+    }
     has_object = True
     rest_speed = 0.05
     """Largest cube speed that counts as at rest (m/s)."""
@@ -276,24 +327,20 @@ class ObjectTask(Task):
         else:
             pos, orn = episode.object_pose
         self.sim.set_pose(self.object, tuple(pos), tuple(orn))
-        self.read_object()
+        self.update()
+
+    def settle_steps(self, episode: Episode) -> int:
+        return SETTLE_STEPS if episode.object_in_gripper else 0
 
     def grasp_pose(self) -> tuple[np.ndarray, tuple[float, ...]]:
         """Pose of a cube held between the fingers: its far face flush with the fingertips."""
-        link = pb.getLinkState(self.robot.body, self.robot.links["tool"],
-                               computeForwardKinematics=1, physicsClientId=self.sim.client)
-        tool, orn = np.asarray(link[4]), link[5]
-        approach = np.asarray(pb.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 2]
+        tool, orn = self._tool_pose()
+        approach = rotation_matrix(orn)[:, 2]
         return tool - (CUBE_SIZE / 2) * approach, orn
 
-    def read_object(self) -> tuple:
+    def update(self) -> None:
         """Read and cache the cube's position, orientation and velocities (one step's worth)."""
-        cid = self.sim.client
-        # Arguments by position, as in Purl2Robot.state (keyword parsing is slow).
-        pos, orn = pb.getBasePositionAndOrientation(self.object, cid)
-        lin, ang = pb.getBaseVelocity(self.object, cid)
-        self._object_state = (pos, orn, lin, ang)
-        return self._object_state
+        self._object_state = self.sim.body_state(self.object)
 
     def observe(self, robot_state: RobotState) -> np.ndarray:
         pos, orn, lin, ang = self._object_state
@@ -308,11 +355,10 @@ class ObjectTask(Task):
 
     def measure(self, robot_state: RobotState, contacts: ContactSummary) -> dict[str, float]:
         lin = self._object_state[2]
-        fingers = self.robot.finger_links
         return {
             "object_speed": math.sqrt(lin[0] * lin[0] + lin[1] * lin[1] + lin[2] * lin[2]),
             "object_released": float(not contacts.object_links),
-            "object_grasped": float(all(f in contacts.object_links for f in fingers)),
+            "object_grasped": float(contacts.object_grasped),
         }
 
     def evaluate(self, achieved_goal, desired_goal, info):
@@ -397,17 +443,12 @@ def placement_reachable(point: Sequence[float], support: tuple[float, float, flo
                 # Tool point: half a cube beyond the centre along the approach axis.
                 rho_tool = rho_c + CUBE_SIZE / 2 * np.cos(psi)
                 z_tool = pz + CUBE_SIZE / 2 * np.sin(psi) - lifts[None, :]
-                rho_w = rho_tool - p.d5 * np.cos(psi)
-                zz = z_tool - p.d1 - p.d5 * np.sin(psi)
-                c3 = (rho_w**2 + zz**2 - p.a2**2 - p.a3**2) / (2 * p.a2 * p.a3)
+                q2, q3, q4, c3, (_, zz) = planar_arm_inverse_kinematics(rho_tool, z_tool, psi, p)
                 ok = np.abs(c3) <= 1.0
                 if support is not None:  # the wrist centre is not below the table top
                     ok &= (zz + lifts[None, :] + p.d1) >= support[2]
                 if not ok.any():
                     continue
-                q3 = np.arccos(np.clip(c3, -1, 1))
-                q2 = np.arctan2(zz, rho_w) + np.arctan2(p.a3 * np.sin(q3), p.a2 + p.a3 * np.cos(q3))
-                q4 = q2 - q3 - psi
                 if support is not None:  # the elbow clears the table top: the forearm comes down
                     ok &= (lifts[None, :] + p.d1 + p.a2 * np.sin(q2)) > support[2] + 0.05
                 ok &= (q2 >= lo[1]) & (q2 <= hi[1]) & (q3 >= lo[2]) & (q3 <= hi[2])

@@ -9,16 +9,13 @@ import numpy as np
 
 from purl_gym.parameters import RobotParameters
 from purl_gym.scenarios import Scenario
-from purl_gym.tasks.base import CUBE_SIZE, Episode, ObjectTask, placement_reachable
+from purl_gym.tasks.base import CUBE_SIZE, Episode, ObjectTask, placement_reachable, sample_platform
 
-__all__ = ["CARRY_ARM_RANGES", "SETTLE_STEPS", "CarryTask"]
+__all__ = ["CARRY_ARM_RANGES", "CarryTask"]
 
 CARRY_ARM_RANGES = (np.radians([-30.0, 40.0, 70.0, -20.0, 0.0]),
                     np.radians([30.0, 70.0, 110.0, 20.0, 0.0]))
 """Arm joint ranges of random Carry starts: around the experiments' (18, 60, 90, 0, 0) deg."""
-SETTLE_STEPS = 4
-"""Control steps run in ``reset`` with the gripper closing, so the grasp has settled when the
-episode starts (the same steps every reset: deterministic)."""
 
 
 def support_under(point: np.ndarray) -> tuple[float, float, float]:
@@ -53,30 +50,19 @@ class CarryTask(ObjectTask):
     name = "carry"
     table_count = 1
     scenario_task = "carry"
-    max_episode_steps = 500
 
     def sample_episode(self, rng: np.random.Generator) -> Episode:
         p = self.params
-        r, phi = math.sqrt(rng.uniform()), rng.uniform(-math.pi, math.pi)
         lo, hi = (np.clip(v, *p.arm_limits) for v in CARRY_ARM_RANGES)
-        start = np.array([r * math.cos(phi), r * math.sin(phi), rng.uniform(*p.lift_range),
-                          rng.uniform(-math.pi, math.pi)])
+        start = sample_platform(rng, p)
         arm = rng.uniform(lo, hi)
         target = sample_target(rng, p, start, (1.0, 3.0), (0.4, 0.95))
         return Episode(platform_pose=start, arm_position=arm, gripper_opening=CUBE_SIZE,
                        goal=target, object_in_gripper=True, supports=[support_under(target)])
 
-    def scenario_episode(self, scenario: Scenario) -> Episode:
+    def episode_of(self, scenario: Scenario) -> Episode:
         pose = scenario.start_pose()
         target = scenario.goal_array.copy()
         return Episode(platform_pose=pose, arm_position=np.asarray(scenario.arm_start, float),
                        gripper_opening=CUBE_SIZE, goal=target, object_in_gripper=True,
                        supports=[support_under(target)], scenario=scenario.name)
-
-    def start(self, episode: Episode) -> None:
-        super().start(episode)
-        if episode.object_in_gripper:
-            for _ in range(SETTLE_STEPS):  # close the gripper on the cube
-                self.robot.apply_command(0.0, 0.0, 0.0, np.zeros(5), 0.0)
-                self.robot.step()
-            self.read_object()

@@ -5,11 +5,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pybullet as pb
 
 from purl_gym.rewards import RewardTerm, as_values, register_reward_term
 from purl_gym.robots.state import RobotState
-from purl_gym.tasks.base import PARKED, Episode, Task, is_single_pair
+from purl_gym.sim import quaternion_from_euler
+from purl_gym.tasks.base import PARKED, Episode, Task, is_single_pair, sample_platform
 
 __all__ = ["HeadingError", "NavigateTask", "heading_error"]
 
@@ -50,23 +50,18 @@ class NavigateTask(Task):
     name = "navigate"
     goal_size = 4
     goal_fields = ("platform x", "platform y", "cos heading", "sin heading")
-    max_episode_steps = 250
+    goal_bounds = ((-50.0, -50.0, -1.0, -1.0), (50.0, 50.0, 1.0, 1.0))
     heading_threshold = 0.1
     dense_terms = (("goal_distance", 1.0), ("heading_error", 0.5))
 
     def _make_marker(self) -> int:
         # A flat arrow: a bar along the goal heading with a knob at its tip.
-        sim = self.sim
-        vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=(0.2, 0.03, 0.005),
-                                   visualFramePosition=(0.2, 0, 0), rgbaColor=(0.1, 0.8, 0.1, 0.7),
-                                   physicsClientId=sim.client)
-        return pb.createMultiBody(0.0, -1, vis, PARKED, physicsClientId=sim.client)
+        return self.sim.create_visual_box((0.2, 0.03, 0.005), PARKED, frame_offset=(0.2, 0, 0),
+                                          color=(0.1, 0.8, 0.1, 0.7))
 
     def sample_episode(self, rng: np.random.Generator) -> Episode:
         p = self.params
-        r, phi = math.sqrt(rng.uniform()), rng.uniform(-math.pi, math.pi)
-        start = np.array([r * math.cos(phi), r * math.sin(phi), p.lift_range[0],
-                          rng.uniform(-math.pi, math.pi)])
+        start = sample_platform(rng, p, lift=p.lift_range[0])
         dist, bearing = rng.uniform(0.5, 2.5), rng.uniform(-math.pi, math.pi)
         heading = rng.uniform(-math.pi, math.pi)
         goal = np.array([start[0] + dist * math.cos(bearing), start[1] + dist * math.sin(bearing),
@@ -82,7 +77,7 @@ class NavigateTask(Task):
         self.goal = np.asarray(episode.goal, dtype=float).copy()
         theta = math.atan2(self.goal[3], self.goal[2])
         self.sim.set_pose(self.marker, (self.goal[0], self.goal[1], 0.006),
-                          pb.getQuaternionFromEuler((0, 0, theta)))
+                          quaternion_from_euler((0, 0, theta)))
 
     def achieved_goal(self, robot_state: RobotState) -> np.ndarray:
         x, y, _, theta = robot_state.platform_pose

@@ -7,11 +7,11 @@ import math
 from functools import cache
 
 import numpy as np
-import pybullet as pb
 
 from purl_gym.parameters import RobotParameters
 from purl_gym.rewards import RewardTerm, info_values, register_reward_term
 from purl_gym.robots.state import RobotState
+from purl_gym.sim import quaternion_from_euler
 from purl_gym.tasks.base import (
     CUBE_SIZE,
     TABLE_SIZE,
@@ -19,6 +19,7 @@ from purl_gym.tasks.base import (
     Episode,
     ObjectTask,
     placement_reachable,
+    sample_platform,
 )
 from purl_gym.tasks.carry import sample_target, support_under
 from purl_gym.tasks.reach import sample_arm
@@ -63,14 +64,11 @@ class PickAndPlaceTask(ObjectTask):
 
     name = "pick_and_place"
     table_count = 2
-    max_episode_steps = 400
     dense_terms = (("goal_distance", 1.0), ("object_reach", 0.5), ("success", 1.0))
 
     def sample_episode(self, rng: np.random.Generator) -> Episode:
         p = self.params
-        r, phi = math.sqrt(rng.uniform()), rng.uniform(-math.pi, math.pi)
-        start = np.array([r * math.cos(phi), r * math.sin(phi), rng.uniform(*p.lift_range),
-                          rng.uniform(-math.pi, math.pi)])
+        start = sample_platform(rng, p)
         arm = sample_arm(rng, p)
         on_floor = floor_reachable(p) and rng.uniform() < 0.5
         spread = TABLE_SIZE / 2 - CUBE_SIZE / 2 - 0.03
@@ -90,7 +88,7 @@ class PickAndPlaceTask(ObjectTask):
             raise RuntimeError("no reachable object position found in 1000 draws")
         yaw = rng.uniform(-math.pi, math.pi)
         target = sample_target(rng, p, start, (1.0, 2.5), (0.4, 0.95), avoid=[obj])
-        orn = np.array(pb.getQuaternionFromEuler((0.0, 0.0, yaw)))
+        orn = np.array(quaternion_from_euler((0.0, 0.0, yaw)))
         # 0.5 mm above the top: the cube drops onto it instead of starting in contact.
         pos = obj + np.array([0.0, 0.0, 0.0005])
         return Episode(platform_pose=start, arm_position=arm, gripper_opening=2 * p.finger_travel,

@@ -11,7 +11,7 @@ from purl_gym import kinematics
 from purl_gym.parameters import RobotParameters
 from purl_gym.robots.state import RobotState
 from purl_gym.scenarios import Scenario
-from purl_gym.tasks.base import Episode, Task, goal_distance
+from purl_gym.tasks.base import Episode, Task, goal_distance, sample_platform
 
 __all__ = ["ReachTask", "comfortable_arm_ranges", "sample_arm"]
 
@@ -34,15 +34,6 @@ def sample_arm(rng: np.random.Generator, params: RobotParameters) -> np.ndarray:
     return rng.uniform(lo, hi)
 
 
-def sample_platform(rng: np.random.Generator, params: RobotParameters,
-                    around: tuple[float, float] = (0.0, 0.0), radius: float = 1.0) -> np.ndarray:
-    """A platform pose: position within ``radius`` of ``around``, any heading, any lift height."""
-    r = radius * math.sqrt(rng.uniform())
-    phi = rng.uniform(-math.pi, math.pi)
-    return np.array([around[0] + r * math.cos(phi), around[1] + r * math.sin(phi),
-                     rng.uniform(*params.lift_range), rng.uniform(-math.pi, math.pi)])
-
-
 class ReachTask(Task):
     """Bring the tool point to ``desired_goal = (x, y, z)``; success within 0.05 m.
 
@@ -56,7 +47,6 @@ class ReachTask(Task):
     name = "reach"
     goal_fields = ("tool x", "tool y", "tool z")
     scenario_task = "reach"
-    max_episode_steps = 150
 
     def sample_episode(self, rng: np.random.Generator) -> Episode:
         p = self.params
@@ -76,7 +66,7 @@ class ReachTask(Task):
         return Episode(platform_pose=start, arm_position=arm,
                        gripper_opening=p.finger_travel, goal=goal)
 
-    def scenario_episode(self, scenario: Scenario) -> Episode:
+    def episode_of(self, scenario: Scenario) -> Episode:
         pose = scenario.start_pose()
         return Episode(platform_pose=pose, arm_position=np.asarray(scenario.arm_start, float),
                        gripper_opening=self.params.finger_travel, goal=scenario.goal_array.copy(),
