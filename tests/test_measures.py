@@ -29,12 +29,8 @@ from purl_gym.metrics.manipulability import (
     mobile_jacobian,
     whole_body_manipulability,
 )
-from purl_gym.metrics.systems import (
-    ControlAffineSystem,
-    KinematicPurl2,
-    WheeledJack,
-    make_system,
-)
+from purl_gym.metrics.systems import ControlAffineSystem, KinematicPurl2, WheeledJack
+from purl_gym.robots.mk import make_system
 
 
 def get_limits(name: str) -> tuple[np.ndarray, np.ndarray]:

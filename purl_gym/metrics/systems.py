@@ -17,7 +17,8 @@ Systems defined here:
 Both are :class:`UnicycleSystem` instances, whose transition matrix is known in closed form
 (spec ``measures-paper.md`` section 8.5); :mod:`purl_gym.metrics.endogenous` then computes the
 Gramian by quadrature instead of integrating the Lyapunov equation. The dynamic MK robot lives
-in :mod:`purl_gym.robots.mk`; :func:`make_system` builds any of them by name.
+in :mod:`purl_gym.robots.mk`, whose :func:`~purl_gym.robots.mk.make_system` builds any of them
+by name.
 """
 
 from __future__ import annotations
@@ -32,12 +33,10 @@ from purl_gym.kinematics import as_array, ee_pose, ee_position, whole_body_jacob
 from purl_gym.parameters import RobotParameters, get_parameters
 
 __all__ = [
-    "SYSTEM_KINDS",
     "ControlAffineSystem",
     "KinematicPurl2",
     "UnicycleSystem",
     "WheeledJack",
-    "make_system",
 ]
 
 
@@ -329,44 +328,3 @@ class KinematicPurl2(UnicycleSystem):
         jac = whole_body_jacobian(z[..., :4], z[..., 4:], self.params)
         return jac[..., :3, :] if self.output_kind == "position" else jac
 
-
-SYSTEM_KINDS: dict[str, tuple[str, ...]] = {
-    "wheeled-jack": ("kinematic",),
-    "purl2": ("kinematic",),
-    "mk": ("compliance", "admittance"),
-}
-"""The kinds of measure each named system supports; the first is the default."""
-
-
-def make_system(name: str, kind: str | None = None, **options: object) -> ControlAffineSystem:
-    """Build a system by name: ``"wheeled-jack"``, ``"purl2"`` or ``"mk"``.
-
-    Parameters
-    ----------
-    name
-        System name, a key of :data:`SYSTEM_KINDS`.
-    kind
-        ``"kinematic"`` for the wheeled jack and PURL-II; ``"compliance"`` (position output) or
-        ``"admittance"`` (velocity output) for the MK robot. ``None`` picks the first.
-    **options
-        Passed to the system's constructor (``params``, ``output`` for PURL-II; ``params`` for
-        the MK robot).
-
-    Raises
-    ------
-    ValueError
-        On an unknown name or a kind the system does not support.
-    """
-    if name not in SYSTEM_KINDS:
-        raise ValueError(f"unknown system {name!r}; expected one of {', '.join(SYSTEM_KINDS)}")
-    kinds = SYSTEM_KINDS[name]
-    kind = kinds[0] if kind is None else kind
-    if kind not in kinds:
-        raise ValueError(f"system {name!r} supports kind {' or '.join(kinds)}, got {kind!r}")
-    if name == "wheeled-jack":
-        return WheeledJack(**options)
-    if name == "purl2":
-        return KinematicPurl2(**options)
-    from purl_gym.robots.mk import MKRobot
-
-    return MKRobot(output=kind, **options)

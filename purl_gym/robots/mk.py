@@ -18,6 +18,9 @@ or its velocity ``k' = (dk/dz) F(z)`` (admittance, eq. 25), which does not depen
 The friction coefficients ``k1, k2`` of (41) are not printed in the paper: they are parameters
 with default 0.
 
+:func:`make_system` builds it, or the wheeled jack or the kinematic PURL-II of
+:mod:`purl_gym.metrics.systems`, by name.
+
 The module also holds the paper's motion-pattern problem (section 4.1.1-4.1.2): maximise the
 compliance or admittance mobility over the box of band-limited torques (Tables 1-4),
 :data:`PAPER_TABLES` and :func:`maximise_mobility`.
@@ -40,16 +43,18 @@ from purl_gym.metrics.endogenous import (
     endogenous_measures,
     paper_box,
 )
-from purl_gym.metrics.systems import ControlAffineSystem
+from purl_gym.metrics.systems import ControlAffineSystem, KinematicPurl2, WheeledJack
 
 __all__ = [
     "MK_OUTPUTS",
     "PAPER_TABLES",
+    "SYSTEM_KINDS",
     "TABLE_PROBLEMS",
     "MKParameters",
     "MKRobot",
     "MotionPattern",
     "PaperOptimum",
+    "make_system",
     "maximise_mobility",
     "mk_measures",
     "mk_steps",
@@ -380,6 +385,46 @@ class MKRobot(ControlAffineSystem):
         jac[..., 1, 5:] = d_along * st[..., None] + d_across * ct[..., None]
         jac[..., 2, 7] = big_l * s / p.R
         return jac
+
+
+SYSTEM_KINDS: dict[str, tuple[str, ...]] = {
+    "wheeled-jack": ("kinematic",),
+    "purl2": ("kinematic",),
+    "mk": ("compliance", "admittance"),
+}
+"""The kinds of measure each named system supports; the first is the default."""
+
+
+def make_system(name: str, kind: str | None = None, **options: object) -> ControlAffineSystem:
+    """Build a system by name: ``"wheeled-jack"``, ``"purl2"`` or ``"mk"``.
+
+    Parameters
+    ----------
+    name
+        System name, a key of :data:`SYSTEM_KINDS`.
+    kind
+        ``"kinematic"`` for the wheeled jack and PURL-II; ``"compliance"`` (position output) or
+        ``"admittance"`` (velocity output) for the MK robot. ``None`` picks the first.
+    **options
+        Passed to the system's constructor (``params``, ``output`` for PURL-II; ``params`` for
+        the MK robot).
+
+    Raises
+    ------
+    ValueError
+        On an unknown name or a kind the system does not support.
+    """
+    if name not in SYSTEM_KINDS:
+        raise ValueError(f"unknown system {name!r}; expected one of {', '.join(SYSTEM_KINDS)}")
+    kinds = SYSTEM_KINDS[name]
+    kind = kinds[0] if kind is None else kind
+    if kind not in kinds:
+        raise ValueError(f"system {name!r} supports kind {' or '.join(kinds)}, got {kind!r}")
+    if name == "wheeled-jack":
+        return WheeledJack(**options)
+    if name == "purl2":
+        return KinematicPurl2(**options)
+    return MKRobot(output=kind, **options)
 
 
 # --------------------------------------------------------------------------- Tables 1-4
