@@ -10,7 +10,6 @@ import pytest
 
 import purl_gym
 from purl_gym.kinematics import twist_to_wheel_rates
-from purl_gym.metrics import reward_terms
 from purl_gym.metrics.endogenous import BandLimitedControl, endogenous_measures
 from purl_gym.metrics.manipulability import (
     arm_manipulability,
@@ -21,6 +20,7 @@ from purl_gym.metrics.mobility import normalized_mobility
 from purl_gym.metrics.systems import KinematicPurl2
 from purl_gym.parameters import get_parameters
 from purl_gym.rewards import REWARD_TERMS, make_reward_terms
+from purl_gym.rewards import measure_terms as reward_terms
 from purl_gym.robots.state import RobotState
 
 NAMES = ("mobility", "manipulability", "agility", "condition_number", "distortion")

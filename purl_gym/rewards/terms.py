@@ -1,17 +1,10 @@
-"""Pluggable reward terms.
+"""The reward-term interface and the terms every task can use.
 
-An environment's reward is a weighted sum of :class:`RewardTerm` objects. Each term has two
-halves:
-
-* :meth:`RewardTerm.measure` runs inside ``step`` on the current :class:`RobotState` and
-  returns the raw quantities the term needs (stored in ``info`` under their keys);
-* :meth:`RewardTerm.reward` maps ``(achieved_goal, desired_goal, info, evaluation)`` to a
-  reward and is vectorised, so ``compute_reward`` can relabel goals in batches as
-  stable-baselines3's ``HerReplayBuffer`` does. ``evaluation`` is the task's single
-  ``evaluate()`` result (``success``, ``distance``, ...), the one place success is decided.
-
-Terms are configured through the environments' ``reward_terms`` keyword: a sequence of
-term objects, or of ``(name, weight)`` pairs resolved through :data:`REWARD_TERMS`.
+:class:`RewardTerm` is the base class; :func:`as_values` and :func:`info_values` read the
+quantities the terms' rewards are computed from, in Python floats for one goal pair and in arrays
+for a batch. The generic terms read the task's ``evaluate()`` result or what the environment
+measures in every step: :class:`GoalDistance`, :class:`Success`, :class:`ActionCost` and
+:class:`Collision`.
 """
 
 from __future__ import annotations
@@ -24,7 +17,6 @@ import numpy as np
 from purl_gym.robots.state import RobotState
 
 __all__ = [
-    "REWARD_TERMS",
     "ActionCost",
     "Collision",
     "GoalDistance",
@@ -32,8 +24,6 @@ __all__ = [
     "Success",
     "as_values",
     "info_values",
-    "make_reward_terms",
-    "register_reward_term",
 ]
 
 Info = Mapping[str, Any] | Sequence[Mapping[str, Any]] | np.ndarray
@@ -145,43 +135,3 @@ class Collision(RewardTerm):
     def reward(self, achieved_goal, desired_goal, info, evaluation):
         return -info_values(info, "collision")
 
-
-REWARD_TERMS: dict[str, type[RewardTerm]] = {}
-
-
-def register_reward_term(cls: type[RewardTerm]) -> type[RewardTerm]:
-    """Make a term class available by its :attr:`~RewardTerm.name` (usable as a decorator)."""
-    REWARD_TERMS[cls.name] = cls
-    return cls
-
-
-for _cls in (GoalDistance, Success, ActionCost, Collision):
-    register_reward_term(_cls)
-
-
-def make_reward_terms(spec: Sequence[RewardTerm | tuple[str, float]]) -> list[RewardTerm]:
-    """Resolve a ``reward_terms`` argument into term objects.
-
-    Raises
-    ------
-    ValueError
-        On an unknown term name or a malformed entry.
-    """
-    # Measure-based terms register themselves on import.
-    import purl_gym.metrics.reward_terms  # noqa: F401
-
-    terms: list[RewardTerm] = []
-    for entry in spec:
-        if isinstance(entry, RewardTerm):
-            terms.append(entry)
-            continue
-        if not (isinstance(entry, tuple | list) and len(entry) == 2 and isinstance(entry[0], str)):
-            raise ValueError(f"reward term must be a RewardTerm or a (name, weight) pair, got {entry!r}")
-        name, weight = entry
-        if name not in REWARD_TERMS:
-            known = ", ".join(sorted(REWARD_TERMS))
-            raise ValueError(f"unknown reward term {name!r}; expected one of {known}")
-        terms.append(REWARD_TERMS[name](weight))
-    if not terms:
-        raise ValueError("reward_terms must name at least one term")
-    return terms

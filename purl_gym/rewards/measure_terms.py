@@ -47,7 +47,7 @@ from purl_gym.metrics.manipulability import arm_manipulability, max_arm_manipula
 from purl_gym.metrics.mobility import normalized_mobility
 from purl_gym.metrics.systems import KinematicPurl2
 from purl_gym.parameters import RobotParameters
-from purl_gym.rewards import RewardTerm, info_values, register_reward_term
+from purl_gym.rewards.terms import RewardTerm, info_values
 from purl_gym.robots.state import RobotState
 
 __all__ = [
@@ -108,7 +108,6 @@ class _EndogenousTerm(RewardTerm):
         return f"{type(self).__name__}(weight={self.weight}, horizon={self.horizon})"
 
 
-@register_reward_term
 class MobilityTerm(RewardTerm):
     """PURL-II platform mobility, eq. (28), of the current motion direction, in [0, 1].
 
@@ -129,7 +128,6 @@ class MobilityTerm(RewardTerm):
         return info_values(info, "mobility")
 
 
-@register_reward_term
 class ManipulabilityTerm(RewardTerm):
     """Arm manipulability ``sqrt(det J_v J_v^T)`` over its maximum in the joint limits, [0, 1]."""
 
@@ -144,7 +142,6 @@ class ManipulabilityTerm(RewardTerm):
         return info_values(info, "manipulability")
 
 
-@register_reward_term
 class AgilityTerm(_EndogenousTerm):
     """Endogenous agility ``a = sqrt(det D_T)``; reward ``a^(1/3) / sqrt(T)``."""
 
@@ -158,7 +155,6 @@ class AgilityTerm(_EndogenousTerm):
         return np.cbrt(info_values(info, "agility")) / np.sqrt(self.horizon)
 
 
-@register_reward_term
 class ConditionNumberTerm(_EndogenousTerm):
     """Endogenous condition number ``kappa = sqrt(lambda_min / lambda_max)`` in [0, 1]."""
 
@@ -172,7 +168,6 @@ class ConditionNumberTerm(_EndogenousTerm):
         return info_values(info, "condition_number")
 
 
-@register_reward_term
 class DistortionTerm(_EndogenousTerm):
     """Endogenous distortion ``tr D_T``; reward ``tr D_T / (3 T)``."""
 
