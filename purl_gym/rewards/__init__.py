@@ -17,6 +17,7 @@ term objects, or of ``(name, weight)`` pairs resolved through :data:`REWARD_TERM
   :func:`info_values` and the generic terms;
 * :mod:`purl_gym.rewards.measure_terms`: the terms built on the performance measures of
   :mod:`purl_gym.metrics`;
+* :mod:`purl_gym.rewards.task_terms`: the terms of single tasks (Navigate, PickAndPlace);
 * :mod:`purl_gym.rewards.registry`: :data:`REWARD_TERMS`, :func:`register_reward_term` and
   :func:`make_reward_terms`.
 """
@@ -29,6 +30,7 @@ from purl_gym.rewards.measure_terms import (
     MobilityTerm,
 )
 from purl_gym.rewards.registry import REWARD_TERMS, make_reward_terms, register_reward_term
+from purl_gym.rewards.task_terms import HeadingError, ObjectReach
 from purl_gym.rewards.terms import (
     ActionCost,
     Collision,
@@ -47,8 +49,10 @@ __all__ = [
     "ConditionNumberTerm",
     "DistortionTerm",
     "GoalDistance",
+    "HeadingError",
     "ManipulabilityTerm",
     "MobilityTerm",
+    "ObjectReach",
     "RewardTerm",
     "Success",
     "as_values",

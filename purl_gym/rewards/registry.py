@@ -15,6 +15,7 @@ from purl_gym.rewards.measure_terms import (
     ManipulabilityTerm,
     MobilityTerm,
 )
+from purl_gym.rewards.task_terms import HeadingError, ObjectReach
 from purl_gym.rewards.terms import ActionCost, Collision, GoalDistance, RewardTerm, Success
 
 __all__ = ["REWARD_TERMS", "make_reward_terms", "register_reward_term"]
@@ -26,6 +27,8 @@ REWARD_TERMS: dict[str, type[RewardTerm]] = {
         Success,
         ActionCost,
         Collision,
+        HeadingError,
+        ObjectReach,
         MobilityTerm,
         ManipulabilityTerm,
         AgilityTerm,

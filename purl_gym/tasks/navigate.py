@@ -7,11 +7,10 @@ import math
 import numpy as np
 import pybullet as pb
 
-from purl_gym.rewards import RewardTerm, as_values, register_reward_term
 from purl_gym.robots.state import RobotState
 from purl_gym.tasks.base import PARKED, Episode, Task, is_single_pair
 
-__all__ = ["HeadingError", "NavigateTask", "heading_error"]
+__all__ = ["NavigateTask", "heading_error"]
 
 STOW_ARM = np.radians([0.0, 60.0, 120.0, 30.0, 0.0])
 """Arm posture of Navigate episodes: folded over the platform, tool pointing down."""
@@ -23,16 +22,6 @@ def heading_error(achieved_goal: np.ndarray, desired_goal: np.ndarray) -> np.nda
     d = np.asarray(desired_goal, dtype=float)
     ca, sa, cd, sd = a[..., 2], a[..., 3], d[..., 2], d[..., 3]
     return np.abs(np.arctan2(sa * cd - ca * sd, ca * cd + sa * sd))
-
-
-@register_reward_term
-class HeadingError(RewardTerm):
-    """``-|theta - theta_goal|`` (rad) for goals ``(x, y, cos theta, sin theta)`` (Navigate)."""
-
-    name = "heading_error"
-
-    def reward(self, achieved_goal, desired_goal, info, evaluation):
-        return -as_values(evaluation["heading_error"])
 
 
 class NavigateTask(Task):

@@ -10,7 +10,6 @@ import numpy as np
 import pybullet as pb
 
 from purl_gym.parameters import RobotParameters
-from purl_gym.rewards import RewardTerm, info_values, register_reward_term
 from purl_gym.robots.state import RobotState
 from purl_gym.tasks.base import (
     CUBE_SIZE,
@@ -23,7 +22,7 @@ from purl_gym.tasks.base import (
 from purl_gym.tasks.carry import sample_target, support_under
 from purl_gym.tasks.reach import sample_arm
 
-__all__ = ["ObjectReach", "PickAndPlaceTask", "floor_reachable"]
+__all__ = ["PickAndPlaceTask", "floor_reachable"]
 
 
 @cache
@@ -31,21 +30,6 @@ def floor_reachable(params: RobotParameters) -> bool:
     """Whether the geometry can grasp a cube lying on the floor (``purl2``: no; its lift stops at
     0.6 m; ``paper-sim``: yes)."""
     return placement_reachable((0.0, 0.0, CUBE_SIZE / 2), None, params)
-
-
-@register_reward_term
-class ObjectReach(RewardTerm):
-    """``-d(tool point, cube)`` while the cube is not grasped, 0 once it is (shaping, m).
-
-    Reads ``info["ee_object_distance"]`` and ``info["object_grasped"]``, both goal-independent.
-    """
-
-    name = "object_reach"
-    keys = ("ee_object_distance", "object_grasped")
-
-    def reward(self, achieved_goal, desired_goal, info, evaluation):
-        grasped = info_values(info, "object_grasped") > 0.5
-        return np.where(grasped, 0.0, -info_values(info, "ee_object_distance"))
 
 
 class PickAndPlaceTask(ObjectTask):
