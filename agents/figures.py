@@ -51,8 +51,8 @@ def _fig10(out: pathlib.Path) -> pathlib.Path:
     import matplotlib.pyplot as plt
 
     from purl_gym.scenarios import get_scenario
-    from purl_gym_agents.commands.reproduce_scenarios import fig10_plan
     from purl_gym_agents.planner import PlanProblem
+    from purl_gym_agents.reproduction import fig10_plan
 
     s = get_scenario("fig10")
     result = fig10_plan()
@@ -125,7 +125,7 @@ def _configurations(out: pathlib.Path, name: str, results: dict[str, object]) ->
 def _experiments(out: pathlib.Path) -> pathlib.Path:
     import matplotlib.pyplot as plt
 
-    from purl_gym_agents.commands.reproduce_scenarios import experiment_runs
+    from purl_gym_agents.reproduction import experiment_runs
 
     runs = {f"{name}: {label}": run for name in ("exp1", "exp2")
             for label, run in experiment_runs(name).items()}
@@ -197,7 +197,7 @@ def make_figures(out_dir: pathlib.Path) -> list[pathlib.Path]:
     import matplotlib
 
     matplotlib.use("Agg")
-    from purl_gym_agents.commands.reproduce_scenarios import fig11_plans, fig12_plans
+    from purl_gym_agents.reproduction import fig11_plans, fig12_plans
 
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -11,15 +11,15 @@ import pytest
 from purl_gym.cli import main
 from purl_gym.kinematics import ee_position
 from purl_gym.scenarios import SCENARIOS, get_scenario
-from purl_gym_agents.commands.reproduce_scenarios import (
+from purl_gym_agents.pipeline import SchemeConfig, TwoPhaseScheme, run_scheme
+from purl_gym_agents.planner import PlanProblem, implied_weights
+from purl_gym_agents.reproduction import (
     experiment_runs,
     fig10_plan,
     fig11_plans,
     fig12_plans,
     wheel_distances,
 )
-from purl_gym_agents.pipeline import SchemeConfig, TwoPhaseScheme, run_scheme
-from purl_gym_agents.planner import PlanProblem, implied_weights
 
 
 def test_every_scenario_has_a_consistent_start():

@@ -116,8 +116,8 @@ def run_demo(scenario: str = "exp1", base_model: str = "kinematic", render: bool
     import gymnasium as gym
 
     import purl_gym  # noqa: F401  (registers the ids)
-    from purl_gym_agents.commands.reproduce_scenarios import wheel_distances
     from purl_gym_agents.planner_policy import PlannerPolicy, measure
+    from purl_gym_agents.reproduction import wheel_distances
 
     if scenario not in SCENARIOS:
         raise ValueError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")

@@ -1,7 +1,7 @@
 """``purl-gym reproduce scenarios``: the PURL-II paper's Figs. 10-12 and experiments, ours beside theirs.
 
-The functions :func:`fig10_plan`, :func:`fig11_plans`, :func:`fig12_plans` and
-:func:`experiment_runs` compute the reproductions; :mod:`purl_gym_agents.figures` draws them.
+The reruns are :mod:`purl_gym_agents.reproduction`'s; this command prints them beside the paper's
+numbers, with the reason wherever they differ.
 """
 
 from __future__ import annotations
@@ -17,79 +17,10 @@ two-phase scheme on the purl2 geometry in pure kinematics: Lyapunov approach, mo
 (30) at the hand-over, planner, converge while the lift and arm follow the plan), and print our
 numbers beside the paper's, with the reason wherever they differ. Angles in degrees."""
 
-FIG11_IMPLIED_NOTE = ("weights (30) under no tested reading give the paper's optimum; the "
-                      "weights that make it stationary are solved for from (23)")
-
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--only", nargs="+", choices=("fig10", "fig11", "fig12", "exp1", "exp2"),
                         help="run only these scenarios")
-
-
-def _plan(name: str, **kwargs: object) -> object:
-    from purl_gym.scenarios import get_scenario
-    from purl_gym_agents.planner import plan
-
-    s = get_scenario(name)
-    options = {"planned_joints": s.planned_joints, "lift_limits": False, **kwargs}
-    return plan(s.start_pose(), s.arm_start, s.goal, s.geometry, **options)
-
-
-def fig10_plan() -> object:
-    """Fig. 10: eq. (20) (W = I) from the scenario start, the paper's gradient method."""
-    return _plan("fig10", weights="identity")
-
-
-def fig11_plans() -> dict[str, object]:
-    """Fig. 11 under every cost reading: (20), (22), (30) twice, the implied W_m, TOMM."""
-    from purl_gym.scenarios import get_scenario
-    from purl_gym_agents.planner import MobilityWeighting, PlanProblem, implied_weights
-
-    s = get_scenario("fig11")
-    reported = s.reported
-    problem = PlanProblem(s.start_pose(), s.arm_start, s.goal, s.geometry, planned_joints=3,
-                          weights="identity", lift_limits=False)
-    z_paper = np.radians([reported["platform"][3], *reported["arm_deg"]])
-    implied, _ = implied_weights(problem, z_paper)
-    return {
-        "(20) W = I": _plan("fig11", weights="identity"),
-        "(22) no heading row": _plan("fig11", weights="position-only"),
-        "(30) e = distance": _plan("fig11", weights=MobilityWeighting(distance="distance")),
-        "(30) e = 0.1": _plan("fig11", weights=MobilityWeighting(distance="epsilon")),
-        "implied W_m": _plan("fig11", weights=implied),
-        "implied W_m, TOMM q_ref = (0, 45, 90)": _plan(
-            "fig11", weights=implied, reference_arm=np.radians((0.0, 45.0, 90.0, 0.0, 0.0))),
-    }
-
-
-def fig12_plans() -> dict[str, object]:
-    """Fig. 12 from the implied start: (20) W = I, and (30)."""
-    return {"(20) W = I": _plan("fig12", weights="identity"),
-            "(30) e = distance": _plan("fig12", weights="mobility")}
-
-
-def experiment_runs(name: str) -> dict[str, object]:
-    """The two-phase scheme on ``exp1`` (mobility weights and the paper's W) or ``exp2``."""
-    from purl_gym.scenarios import get_scenario
-    from purl_gym_agents.pipeline import SchemeConfig, run_scheme
-
-    s = get_scenario(name)
-    variants = {"W from (30), e = distance": SchemeConfig(solver="gradient")}
-    if name == "exp1":
-        w = s.reported["W"]
-        variants["paper's W = (10, 10, 2.66, 1)"] = SchemeConfig(solver="gradient",
-                                                               weights=(*w, 1.0))
-    return {label: run_scheme(s.start_pose(), s.arm_start, s.goal, s.geometry, cfg)
-            for label, cfg in variants.items()}
-
-
-def wheel_distances(platform: np.ndarray, half_track: float) -> tuple[float, float]:
-    """Distances rolled by the right and left wheels along a platform path ``(k, 4)`` (m)."""
-    step = np.diff(platform[:, :2], axis=0)
-    dphi = np.diff(platform[:, 3])
-    mid = platform[:-1, 3] + 0.5 * dphi
-    ds = step[:, 0] * np.cos(mid) + step[:, 1] * np.sin(mid)
-    return float(np.sum(ds + half_track * dphi)), float(np.sum(ds - half_track * dphi))
 
 
 def _fmt(values: object, digits: int = 3) -> str:
@@ -119,6 +50,7 @@ def _print_plans(results: dict[str, object], joints: int) -> None:
 
 def _fig10() -> dict:
     from purl_gym.scenarios import get_scenario
+    from purl_gym_agents.reproduction import fig10_plan
 
     s = get_scenario("fig10")
     r = fig10_plan()
@@ -154,6 +86,8 @@ def _figure(name: str, plans: dict[str, object], header: str, why: str) -> dict:
 
 
 def _fig11() -> dict:
+    from purl_gym_agents.reproduction import fig11_plans
+
     return _figure(
         "fig11", fig11_plans(), "paper-sim, start (-1, -1, 1.3, 60) / (18, 60, 90), goal (1, 0.5, 0.7)",
         "the paper's weights are not printed and no reading of (30) gives them; the implied "
@@ -161,6 +95,8 @@ def _fig11() -> dict:
 
 
 def _fig12() -> dict:
+    from purl_gym_agents.reproduction import fig12_plans
+
     return _figure(
         "fig12", fig12_plans(), "paper-sim, goal (-1, -1, 1.3), start implied by optimality (see scenarios)",
         "the start is not printed; the one used makes the printed optimum stationary for "
@@ -170,6 +106,7 @@ def _fig12() -> dict:
 def _experiment(name: str) -> dict:
     from purl_gym.parameters import get_parameters
     from purl_gym.scenarios import get_scenario
+    from purl_gym_agents.reproduction import experiment_runs, wheel_distances
 
     s = get_scenario(name)
     params = get_parameters(s.geometry)
