@@ -8,8 +8,8 @@ import json
 import imageio.v3 as iio
 import pytest
 
+from purl_gym.commands import demo
 from purl_gym.scenarios import get_scenario
-from purl_gym_agents.commands import demo
 
 
 def _run(argv: list[str]) -> dict:
