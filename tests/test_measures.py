@@ -549,7 +549,7 @@ def test_reproduce_wheeled_jack_command(capsys):
 
 # --------------------------------------------------------------------------- figures
 def test_agility_landscape_figure(tmp_path):
-    from purl_gym.metrics.figures import _landscape_figure
+    from purl_gym.commands.measures_figures import _landscape_figure
 
     path = _landscape_figure(tmp_path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 20_000
@@ -557,7 +557,7 @@ def test_agility_landscape_figure(tmp_path):
 
 @pytest.mark.slow
 def test_make_figures(tmp_path):
-    from purl_gym.metrics.figures import FIGURES, make_figures
+    from purl_gym.commands.measures_figures import FIGURES, make_figures
 
     paths = make_figures(tmp_path / "figures")
     assert len(paths) == len(FIGURES) + 1

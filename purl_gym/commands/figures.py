@@ -6,14 +6,47 @@ import argparse
 import importlib
 import pathlib
 import sys
+from collections.abc import Callable
+from types import ModuleType
 
 DESCRIPTION = """Write PNGs that redo the papers' figures with purl-gym's model, from every figure
 provider: purl_gym_agents.figures (the PURL-II paper: Fig. 10 cost landscape and gradient-descent trace,
 Figs. 11-12 optimal configurations, the experiments' two-phase runs, the posture controller's
-convergence) and purl_gym.metrics.figures (the performance-measure figures). A provider that
-cannot be imported or fails is reported and the others still run. Prints each written path."""
+convergence) and purl_gym.commands.measures_figures (the performance-measure figures). A provider
+that cannot be imported or fails is reported and the others still run. Prints each written path."""
 
-PROVIDERS = ("purl_gym_agents.figures", "purl_gym.metrics.figures")
+
+def _purl2_paper_figures() -> ModuleType:
+    from purl_gym_agents import figures
+
+    return figures
+
+
+def _measures_paper_figures() -> ModuleType:
+    from purl_gym.commands import measures_figures
+
+    return measures_figures
+
+
+_BUILT_IN: dict[str, Callable[[], ModuleType]] = {
+    "purl_gym_agents.figures": _purl2_paper_figures,
+    "purl_gym.commands.measures_figures": _measures_paper_figures,
+}
+
+PROVIDERS = tuple(_BUILT_IN)
+"""Import names of the modules whose ``make_figures(out_dir)`` runs, in this order."""
+
+
+def _provider(name: str) -> ModuleType:
+    """The figure provider ``name``: a built-in one by its own import, any other by its name.
+
+    Raises
+    ------
+    ImportError
+        If the provider, or what it needs, cannot be imported.
+    """
+    load = _BUILT_IN.get(name)
+    return importlib.import_module(name) if load is None else load()
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -30,8 +63,7 @@ def run(args: argparse.Namespace) -> dict:
     errors: dict[str, str] = {}
     for name in PROVIDERS:
         try:
-            provider = importlib.import_module(name)
-            paths = provider.make_figures(args.out)
+            paths = _provider(name).make_figures(args.out)
         except Exception as exc:  # one provider failing must not stop the others
             errors[name] = f"{type(exc).__name__}: {exc}"
             print(f"purl-gym figures: {name} failed: {errors[name]}", file=sys.stderr)
