@@ -704,16 +704,7 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
         run.evaluations += 1
     everything = list(range(m))
     while True:
-        # Variables held by an active limit (the gradient pushes into it) stay where they are.
-        blocked = [i for i, _, _, _, low, high in shape
-                   if (y[i] <= low and grad[i] > 0.0) or (y[i] >= high and grad[i] < 0.0)]
-        if blocked:
-            free = [a for a in everything if a not in blocked]
-            g_free = [grad[a] for a in free]
-            sub = [hess[packed(a, b)] for i, a in enumerate(free) for b in free[:i + 1]]
-            solve_free = cholesky_kernel(len(free))
-        else:
-            free, g_free, sub, solve_free = everything, grad, hess, solve_all
+        free, g_free, sub, solve_free = _free_system(shape, everything, y, grad, hess, solve_all)
         gnorm = math.hypot(g_q1, *g_free)
         if gnorm < tol:
             run.converged, run.reason = True, f"||grad L|| = {gnorm:.2e} < {tol:g}"
@@ -722,41 +713,76 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
             run.reason = f"max_iter = {max_iter} reached with ||grad L|| = {gnorm:.2e}"
             break
         run.iterations += 1
-        neg_g = [-g for g in g_free]
-        shift = 0.0
-        while (direction := solve_free(sub, neg_g, shift)) is None:  # shift to pos. definite
-            shift = max(4.0 * shift,
-                        1e-3 * max([abs(sub[packed(i, i)]) for i in range(len(free))]))
-        length = math.hypot(*direction)
-        t = _MAX_NEWTON_STEP / length if length > _MAX_NEWTON_STEP else 1.0
-        while True:
-            trial = list(y)
-            for a, d in zip(free, direction, strict=True):
-                trial[a] += t * d
-            for i, _, _, _, low, high in shape:
-                v = trial[i]
-                if v < low or v > high:
-                    trial[i] = low if v < low else high
-            # Armijo along the projected arc: the linear decrease g^T (trial - y).
-            decrease = sum([g * (trial[a] - y[a]) for a, g in zip(free, g_free, strict=True)])
-            trial_out = reduced(trial)
-            run.evaluations += 1
-            if trial_out[0] <= cost + ARMIJO_SIGMA * decrease + _ROUNDING * abs(cost):
-                break
-            t *= 0.5
-            if t < 1e-12:
-                run.reason = "projected Newton found no decrease"
-                break
-        if run.reason:
+        direction = _shifted_newton_direction(solve_free, sub, [-g for g in g_free])
+        step = _projected_search(reduced, run, y, cost, free, g_free, direction, shape)
+        if step is None:
+            run.reason = "projected Newton found no decrease"
             break
-        y = trial
-        cost, grad, hess, q1, g_q1, dp = trial_out
+        y, (cost, grad, hess, q1, g_q1, dp) = step
         run.history.append(cost)
         run.trace.append(decision(y, q1))
     run.z = np.array(decision(y, q1))
     run.gradient_norm = gnorm
     run.displacement = dp
     return run
+
+
+_Shape = list[tuple[int, int, float, float, float, float]]
+"""Per shape variable of :func:`_solve_fast`: index in ``y``, packed diagonal index, reference,
+weight, lower and upper limit."""
+
+
+def _free_system(shape: _Shape, everything: list[int], y: list[float], grad: list[float],
+                 hess: list[float], solve_all: Callable) -> tuple[list[int], list[float],
+                                                                  list[float], Callable]:
+    """The Newton system of :func:`_solve_fast` on the variables not held by an active limit
+    (the gradient pushes into it): their indices, gradient, packed Hessian and Cholesky kernel."""
+    blocked = [i for i, _, _, _, low, high in shape
+               if (y[i] <= low and grad[i] > 0.0) or (y[i] >= high and grad[i] < 0.0)]
+    if not blocked:
+        return everything, grad, hess, solve_all
+    free = [a for a in everything if a not in blocked]
+    g_free = [grad[a] for a in free]
+    sub = [hess[packed(a, b)] for i, a in enumerate(free) for b in free[:i + 1]]
+    return free, g_free, sub, cholesky_kernel(len(free))
+
+
+def _shifted_newton_direction(solve_free: Callable, sub: list[float], neg_g: list[float]
+                              ) -> list[float]:
+    """``d`` of ``(H_ff + tau I) d = -g_f``: ``tau = 0`` where ``H_ff`` is positive definite,
+    otherwise the first of ``tau_k = 4^k 10^-3 max |diag H_ff|`` that makes it so."""
+    shift = 0.0
+    while (direction := solve_free(sub, neg_g, shift)) is None:  # shift to pos. definite
+        shift = max(4.0 * shift,
+                    1e-3 * max([abs(sub[packed(i, i)]) for i in range(len(neg_g))]))
+    return direction
+
+
+def _projected_search(reduced: Callable, run: _Run, y: list[float], cost: float, free: list[int],
+                      g_free: list[float], direction: list[float], shape: _Shape
+                      ) -> tuple[list[float], tuple] | None:
+    """Backtracking of :func:`_solve_fast` along the projected arc from ``y``, from a first step
+    of at most :data:`_MAX_NEWTON_STEP`, until the Armijo condition holds: the accepted point and
+    its ``reduced`` values, or ``None`` when the step shrinks below ``1e-12``."""
+    length = math.hypot(*direction)
+    t = _MAX_NEWTON_STEP / length if length > _MAX_NEWTON_STEP else 1.0
+    while True:
+        trial = list(y)
+        for a, d in zip(free, direction, strict=True):
+            trial[a] += t * d
+        for i, _, _, _, low, high in shape:
+            v = trial[i]
+            if v < low or v > high:
+                trial[i] = low if v < low else high
+        # Armijo along the projected arc: the linear decrease g^T (trial - y).
+        decrease = sum([g * (trial[a] - y[a]) for a, g in zip(free, g_free, strict=True)])
+        trial_out = reduced(trial)
+        run.evaluations += 1
+        if trial_out[0] <= cost + ARMIJO_SIGMA * decrease + _ROUNDING * abs(cost):
+            return trial, trial_out
+        t *= 0.5
+        if t < 1e-12:
+            return None
 
 
 def _solve_scipy(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
