@@ -178,10 +178,7 @@ def camera(scenario: str) -> dict[str, Any]:
 
 def _handover_weights(policy: Any) -> np.ndarray | None:
     """``W_m`` of the plan the policy's first table move made at its hand-over, once made."""
-    episode = policy._episodes[0]
-    stage = episode.stages[0] if episode.stages else None
-    inner = getattr(stage, "inner", None)
-    plan = getattr(getattr(inner, "scheme", None), "plan_result", None)
+    plan = policy.last_plan
     return None if plan is None else plan.weights_m.copy()
 
 
