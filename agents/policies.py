@@ -20,15 +20,28 @@ loop. :func:`load_policy` builds one from a short spec string:
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import gymnasium as gym
 import numpy as np
 
-__all__ = ["POLICY_KINDS", "RandomPolicy", "load_policy", "parse_policy_spec", "policy_env_kwargs",
-           "training_config"]
+__all__ = ["POLICY_KINDS", "Policy", "RandomPolicy", "load_policy", "parse_policy_spec",
+           "policy_env_kwargs", "training_config"]
 
 POLICY_KINDS = ("random", "planner", "sac", "td3", "ddpg", "ppo", "model")
+
+
+@runtime_checkable
+class Policy(Protocol):
+    """Anything with stable-baselines3's ``predict``: the built-in policies and saved SB3 models.
+
+    ``isinstance(obj, Policy)`` checks only that ``obj`` has a ``predict`` method.
+    """
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """The action for ``observation`` (or a batch of them) and the next recurrent state."""
+        ...
 
 
 class RandomPolicy:
@@ -111,7 +124,7 @@ def policy_env_kwargs(spec: str) -> dict[str, Any]:
     return {"control_type": control_type} if control_type else {}
 
 
-def load_policy(spec: str, env: gym.Env | str, seed: int | None = None):
+def load_policy(spec: str, env: gym.Env | str, seed: int | None = None) -> Policy:
     """Build a policy from ``spec`` (see the module docstring) for ``env``.
 
     Parameters
