@@ -37,7 +37,6 @@ class Scheme(Stage):
     state, at most :attr:`PlannerTuning.replans` times.
     """
 
-    name = "scheme"
 
     def __init__(self, body: Body, goal: np.ndarray, m: Measured, opening: float | None,
                  config: SchemeConfig, planner: Planner | None = None,

@@ -39,7 +39,6 @@ class TaskScript(ABC):
         self.goal = m.goal.copy()
         self.open = 2 * self.params.finger_travel
         self.stages: list[Stage] = []
-        self.log: list[str] = []
         self._last_plan: PlanResult | None = None
         self.start(m)
 
@@ -56,11 +55,6 @@ class TaskScript(ABC):
         self.stages.append(Hold(None if m.gripper < 0.5 * self.open else self.open))
 
     @property
-    def stage(self) -> str:
-        """Name of the active stage."""
-        return self.stages[0].name if self.stages else "idle"
-
-    @property
     def last_plan(self) -> PlanResult | None:
         """The planner's latest result in this episode, ``None`` before the first plan."""
         return self._last_plan
@@ -74,7 +68,7 @@ class TaskScript(ABC):
                 self._last_plan = stage.plan
             if not complete:
                 return cmd
-            self.log.append(self.stages.pop(0).name)
+            self.stages.pop(0)
             if not self.stages:
                 self.advance(m)
         return cmd

@@ -29,7 +29,6 @@ class Stage(ABC):
     """One step of a task's phase machine: :meth:`act` gives the command and whether the stage
     is complete (then the next stage acts on the same observation)."""
 
-    name = "stage"
 
     @abstractmethod
     def act(self, m: Measured) -> tuple[Command, bool]:
@@ -66,7 +65,6 @@ class Regulate(Stage):
     :attr:`PlannerTuning.carry_turn_rate`.
     """
 
-    name = "regulate"
 
     def __init__(self, goal: Sequence[float], body: Body, position_tolerance: float,
                  heading_tolerance: float, opening: float | None, final: bool = False,
@@ -93,7 +91,6 @@ class Regulate(Stage):
 class ToolMove(Stage):
     """Move the tool point (or the held cube) to a point with the platform standing still."""
 
-    name = "tool"
 
     def __init__(self, body: Body, target: np.ndarray, opening: float | None,
                  elevation: float | None = TUNING.top_down, align: bool = False,
@@ -120,7 +117,6 @@ class ToolMove(Stage):
 class Posture(Stage):
     """Move the lift and the arm to a joint-space posture (the platform's twist is zero)."""
 
-    name = "posture"
 
     def __init__(self, body: Body, lift: float, arm: np.ndarray, opening: float | None,
                  tolerance: float = 0.01) -> None:
@@ -140,7 +136,6 @@ class Together(Stage):
 
     def __init__(self, platform: Stage, body: Stage) -> None:
         self.platform, self.body = platform, body
-        self.name = f"{platform.name}+{body.name}"
         self.done = [False, False]
 
     def act(self, m: Measured) -> tuple[Command, bool]:
@@ -153,7 +148,6 @@ class Together(Stage):
 class Hold(Stage):
     """Everything holds still (the heading too) with a given finger opening; never completes."""
 
-    name = "hold"
 
     def __init__(self, opening: float | None) -> None:
         self.opening, self.stand = opening, Stand()
@@ -165,7 +159,6 @@ class Hold(Stage):
 class Gripper(Stage):
     """Set the finger opening and wait while everything else holds still."""
 
-    name = "gripper"
 
     def __init__(self, opening: float | None, steps: int) -> None:
         self.opening, self.steps, self.count = opening, steps, 0

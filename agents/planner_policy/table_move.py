@@ -94,7 +94,6 @@ class TableMove(Stage):
         The gripper holds the cube: the transit limits its accelerations and yaw rate.
     """
 
-    name = "table_move"
 
     def __init__(self, body: Body, tool: np.ndarray, m: Measured,
                  tables: Sequence[Table], opening: float | None,
