@@ -10,7 +10,6 @@ environment and policy from the spec strings, so nothing unpicklable crosses pro
 from __future__ import annotations
 
 import csv
-import json
 import multiprocessing
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -20,11 +19,15 @@ from typing import Any
 
 import numpy as np
 
-from purl_gym_agents.rollout import EpisodeRecord, summarize
+from purl_gym_agents.rollout import EpisodeRecord, strict_json, summarize
 
-__all__ = ["BACKENDS", "Cell", "run_benchmark", "write_outputs"]
+__all__ = ["BACKENDS", "LABEL_WIDTH", "RAY_CONNECT_TIMEOUT_S", "Cell", "cell_label",
+           "check_benchmark_arguments", "run_benchmark", "write_outputs"]
 
 BACKENDS = ("process", "ray")
+BASE_MODELS = ("kinematic", "wheels")
+RAY_CONNECT_TIMEOUT_S = 10.0
+"""Seconds a Ray ``address`` has to accept a connection before the benchmark gives up."""
 
 
 @dataclass(frozen=True)
@@ -58,6 +61,62 @@ def _run_chunk(cell: Cell, seeds: Sequence[int], first_episode: int) -> list[dic
         env.close()
 
 
+def _ray_address_answers(address: str, timeout: float = RAY_CONNECT_TIMEOUT_S) -> None:
+    """Check that the Ray head at ``address`` (``HOST:PORT`` or ``ray://HOST:PORT``) accepts a
+    TCP connection within ``timeout`` s (``ray.init`` itself would wait much longer).
+
+    Raises
+    ------
+    ValueError
+        If the address is not ``HOST:PORT``.
+    ConnectionError
+        If nothing answers there in time.
+    """
+    import socket
+
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    if not host or not port.isdigit():
+        raise ValueError(f"Ray address must be HOST:PORT or ray://HOST:PORT, got {address!r}")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except OSError as exc:
+        raise ConnectionError(f"no Ray head answers at {address} within {timeout:g} s "
+                              f"({exc.strerror or exc})") from None
+
+
+def check_benchmark_arguments(env_ids: Sequence[str], policies: Sequence[str], episodes: int,
+                              base_models: Sequence[str] = BASE_MODELS, workers: int = 1,
+                              backend: str = "process", address: str | None = None) -> None:
+    """Check a benchmark's arguments before any episode runs.
+
+    Raises
+    ------
+    ValueError
+        On unknown ids, backends, base models or policy kinds, or a non-positive count.
+    FileNotFoundError
+        If a policy's model file does not exist.
+    ConnectionError
+        If the Ray ``address`` does not answer within :data:`RAY_CONNECT_TIMEOUT_S`.
+    """
+    import purl_gym
+    from purl_gym_agents.policies import parse_policy_spec
+
+    unknown = [e for e in env_ids if e not in purl_gym.ENV_IDS]
+    if unknown:
+        raise ValueError(f"unknown environment ids {unknown}; expected some of {purl_gym.ENV_IDS}")
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    bad = [b for b in base_models if b not in BASE_MODELS]
+    if bad:
+        raise ValueError(f"unknown base models {bad}; expected 'kinematic' and/or 'wheels'")
+    if episodes < 1 or workers < 1:
+        raise ValueError("episodes and workers must be positive")
+    for spec in policies:  # fail fast on malformed specs, before any worker starts
+        parse_policy_spec(spec)
+    if backend == "ray" and address not in (None, "auto", "local"):
+        _ray_address_answers(address)
+
+
 def _chunks(episodes: int, seed: int, workers: int) -> list[tuple[list[int], int]]:
     size = max(1, -(-episodes // max(workers, 1)))
     return [(list(range(seed + i, seed + min(i + size, episodes))), i)
@@ -69,7 +128,7 @@ def run_benchmark(
     policies: Sequence[str],
     episodes: int,
     seed: int = 0,
-    base_models: Sequence[str] = ("kinematic", "wheels"),
+    base_models: Sequence[str] = BASE_MODELS,
     workers: int = 1,
     backend: str = "process",
     address: str | None = None,
@@ -79,25 +138,10 @@ def run_benchmark(
 
     Raises
     ------
-    ValueError
-        On unknown ids, backends or base models, or a non-positive episode count.
+    ValueError, FileNotFoundError, ConnectionError
+        As :func:`check_benchmark_arguments`.
     """
-    import purl_gym
-
-    unknown = [e for e in env_ids if e not in purl_gym.ENV_IDS]
-    if unknown:
-        raise ValueError(f"unknown environment ids {unknown}; expected some of {purl_gym.ENV_IDS}")
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    bad = [b for b in base_models if b not in ("kinematic", "wheels")]
-    if bad:
-        raise ValueError(f"unknown base models {bad}; expected 'kinematic' and/or 'wheels'")
-    if episodes < 1 or workers < 1:
-        raise ValueError("episodes and workers must be positive")
-    from purl_gym_agents.policies import parse_policy_spec
-
-    for spec in policies:  # fail fast on malformed specs, before any worker starts
-        parse_policy_spec(spec)
+    check_benchmark_arguments(env_ids, policies, episodes, base_models, workers, backend, address)
     cells = [Cell(e, b, p) for e in env_ids for b in base_models for p in policies]
     jobs = [(cell, seeds, first) for cell in cells for seeds, first in
             _chunks(episodes, seed, workers)]
@@ -154,39 +198,72 @@ def _markdown(summaries: list[dict[str, Any]]) -> str:
     return head + "\n".join(rows) + "\n"
 
 
+LABEL_WIDTH = 34
+"""Characters per line of a plot's cell labels; longer policy specs are shortened in the
+middle (the full spec is in benchmark.md and benchmark.json)."""
+
+
+def cell_label(cell: Cell, width: int = LABEL_WIDTH) -> str:
+    """A plot label of ``cell``: id and base model, then the policy, each line at most
+    ``width`` characters (a longer one keeps its start and end around an ellipsis)."""
+    def fit(text: str) -> str:
+        if len(text) <= width:
+            return text
+        keep = width - 1
+        return text[: keep // 2] + "…" + text[len(text) - (keep - keep // 2):]
+
+    return f"{fit(f'{cell.env_id} ({cell.base_model})')}\n{fit(cell.policy)}"
+
+
+def _cell_axes(count: int):
+    """A figure with one horizontal row per cell, tall enough for two-line labels."""
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(figsize=(8.5, 1.2 + 0.55 * count))
+
+
+def _save(fig: Any, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _plots(results: dict[Cell, list[EpisodeRecord]], summaries: list[dict[str, Any]],
            out: Path) -> list[Path]:
+    """Success rates (a bar per cell, its value written beside it, so 0 % shows too) and the
+    distributions of path length and joint displacement, with the cells as rows."""
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    labels = [f"{c.env_id}\n{c.base_model}\n{c.policy}" for c in results]
-    paths = []
-    fig, ax = plt.subplots(figsize=(max(6, 1.1 * len(labels)), 4))
-    rates = [s["success_rate"] for s in summaries]
+    labels = [cell_label(c) for c in results]
+    rows = np.arange(len(labels))
+    fig, ax = _cell_axes(len(labels))
+    rates = np.array([s["success_rate"] for s in summaries])
     err = np.array([[s["success_rate"] - s["success_ci95"][0], s["success_ci95"][1] -
                      s["success_rate"]] for s in summaries]).T.clip(min=0.0)  # rounding at 0 / 1
-    ax.bar(range(len(labels)), rates, yerr=err, capsize=4, color="tab:blue")
-    ax.set_xticks(range(len(labels)), labels, fontsize=7)
-    ax.set_ylim(0, 1.05)
-    ax.set_ylabel("success rate (95 % Wilson CI)")
+    ax.barh(rows, rates, xerr=err, capsize=3, color="tab:blue", edgecolor="black", linewidth=0.6)
+    for row, rate, hi in zip(rows, rates, rates + err[1], strict=True):
+        ax.text(min(hi, 1.0) + 0.02, row, f"{100 * rate:.0f} %", va="center", fontsize=8)
+    ax.set_yticks(rows, labels, fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlim(0, 1.15)
+    ax.set_xlabel("success rate (95 % Wilson CI)")
     ax.set_title("Success at the end of the episode")
-    fig.tight_layout()
-    paths.append(out / "success_rates.png")
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
+    paths = [_save(fig, out / "success_rates.png")]
     for key, label in (("path_length", "platform path length (m)"),
                        ("joint_displacement_cost", "joint displacement cost (sum dq^T dq)")):
-        fig, ax = plt.subplots(figsize=(max(6, 1.1 * len(labels)), 4))
-        ax.boxplot([[getattr(r, key) for r in records] for records in results.values()])
-        ax.set_xticks(range(1, len(labels) + 1), labels, fontsize=7)
-        ax.set_ylabel(label)
+        fig, ax = _cell_axes(len(labels))
+        ax.boxplot([[getattr(r, key) for r in records] for records in results.values()],
+                   orientation="horizontal")
+        ax.set_yticks(rows + 1, labels, fontsize=7)
+        ax.invert_yaxis()
+        ax.set_xlabel(label)
         ax.set_title(f"Distribution of the {label.split(' (')[0]} over episodes")
-        fig.tight_layout()
-        paths.append(out / f"{key}.png")
-        fig.savefig(paths[-1], dpi=110)
-        plt.close(fig)
+        paths.append(_save(fig, out / f"{key}.png"))
     return paths
 
 
@@ -210,5 +287,5 @@ def write_outputs(results: dict[Cell, list[EpisodeRecord]], out_dir: str | Path,
     report = {**meta, "results": summaries,
               "files": [str(out / n) for n in ("benchmark.json", "episodes.csv", "benchmark.md")]
               + [str(p) for p in plots]}
-    (out / "benchmark.json").write_text(json.dumps(report, indent=2))
+    (out / "benchmark.json").write_text(strict_json(report, indent=2))
     return report

@@ -7,15 +7,17 @@ same starts and goals. The metrics come from the environments' ``info`` (see
 
 from __future__ import annotations
 
+import json
+import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-__all__ = ["EpisodeRecord", "run_episode", "run_episodes", "summarize"]
+__all__ = ["EpisodeRecord", "run_episode", "run_episodes", "strict_json", "summarize"]
 
 
 @dataclass
@@ -149,3 +151,41 @@ def summarize(records: list[EpisodeRecord]) -> dict[str, float]:
                                                            for r in records])),
         "physics_failures": int(sum(r.physics_failure for r in records)),
     }
+
+
+def _finite(value: Any, pointer: str, undefined: dict[str, str]) -> Any:
+    """``value`` with every non-finite float replaced by None, recorded in ``undefined``."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    elif isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        undefined[pointer] = "NaN" if math.isnan(value) else \
+            ("Infinity" if value > 0 else "-Infinity")
+        return None
+    if isinstance(value, Mapping):
+        return {k: _finite(v, f"{pointer}/{k}", undefined) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v, f"{pointer}/{i}", undefined) for i, v in enumerate(value)]
+    return value
+
+
+def strict_json(report: Mapping[str, Any], indent: int | None = None) -> str:
+    """``report`` as JSON that strict parsers accept (RFC 8259: no ``NaN``, no ``Infinity``).
+
+    numpy arrays and scalars become lists and numbers. A non-finite float is written as
+    ``null``, and the object gets an ``"undefined"`` member mapping the JSON pointer of each
+    such value to what it was (``"NaN"``, ``"Infinity"`` or ``"-Infinity"``), e.g.
+    ``{"kappa": null, "undefined": {"/kappa": "Infinity"}}``. Values that are ``None``
+    already (a step to success that never came) stay ``null`` without an entry.
+
+    Raises
+    ------
+    TypeError
+        On a value JSON has no form for.
+    """
+    undefined: dict[str, str] = {}
+    clean = _finite(dict(report), "", undefined)
+    if undefined:
+        clean["undefined"] = undefined
+    return json.dumps(clean, indent=indent, allow_nan=False)

@@ -27,13 +27,17 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["ALGORITHMS", "TrainResult", "add_demonstrations", "load_hyperparams", "parse_zoo_value",
-           "train"]
+__all__ = ["ALGORITHMS", "TrainResult", "add_demonstrations", "check_train_arguments",
+           "load_hyperparams", "parse_zoo_value", "train"]
 
 ALGORITHMS = ("sac", "td3", "ddpg", "ppo")
-_NAMES = {"EgocentricGoalExtractor": "purl_gym_agents.features.EgocentricGoalExtractor"}
-"""The names a hyperparameter expression may use, and what they stand for."""
+_CLASSES = {"purl_gym_agents.features": ("EgocentricGoalExtractor",)}
+"""The classes a hyperparameter expression may name, by module. The files name them as
+``importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor``, an expression
+rl-baselines3-zoo evaluates as it stands (its ``eval`` sees ``importlib``)."""
 OFF_POLICY = ("sac", "td3", "ddpg")
+ZOO_KEYS = ("policy", "n_timesteps", "n_envs", "env_kwargs", "normalize")
+"""Keys of a zoo section that are not arguments of the algorithm's constructor."""
 # Keys whose values the zoo writes as Python expressions.
 _EXPRESSION_KEYS = ("policy_kwargs", "replay_buffer_kwargs", "action_noise_kwargs")
 
@@ -107,33 +111,67 @@ def add_demonstrations(model: Any, env_id: str, episodes: int, seed: int,
     return float(np.mean([r.success for r in records]))
 
 
+def _allowed_class(node: Any) -> Any:
+    """The class of an ``importlib.import_module('MODULE').NAME`` node, if it is allowed."""
+    import ast
+
+    if not (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Call)):
+        return None
+    call = node.value
+    if not (ast.unparse(call.func) == "importlib.import_module" and len(call.args) == 1
+            and not call.keywords and isinstance(call.args[0], ast.Constant)):
+        return None
+    module = call.args[0].value
+    if node.attr not in _CLASSES.get(module, ()):
+        return None
+    return getattr(importlib.import_module(module), node.attr)
+
+
+def _resolve(node: Any, text: str) -> Any:
+    """The value of one expression node of a hyperparameter string."""
+    import ast
+
+    cls = _allowed_class(node)
+    if cls is not None:
+        return cls
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "dict" \
+            and not node.args and all(k.arg for k in node.keywords):
+        return {k.arg: _resolve(k.value, text) for k in node.keywords}
+    if isinstance(node, ast.List | ast.Tuple):
+        items = [_resolve(e, text) for e in node.elts]
+        return items if isinstance(node, ast.List) else tuple(items)
+    if isinstance(node, ast.Dict) and None not in node.keys:
+        return {_resolve(k, text): _resolve(v, text) for k, v in zip(node.keys, node.values,
+                                                                     strict=True)}
+    if isinstance(node, ast.Constant | ast.UnaryOp):
+        try:
+            return ast.literal_eval(node)
+        except ValueError:
+            pass
+    allowed = [f"importlib.import_module({m!r}).{c}" for m, cs in _CLASSES.items() for c in cs]
+    raise ValueError(f"hyperparameter {text!r}: {ast.unparse(node)!r} is not allowed; only "
+                     f"literals, lists, dict(key=value, ...) and the classes {allowed}")
+
+
 def parse_zoo_value(text: str) -> Any:
     """Evaluate a zoo-style ``"dict(net_arch=[256, 256], ...)"`` string.
 
-    Only literals, ``dict``, lists and tuples are allowed, and of names only
-    ``EgocentricGoalExtractor`` (:mod:`purl_gym_agents.features`); no calls other than ``dict``, so a
-    hyperparameter file cannot run code.
+    Only literals, lists, tuples, ``dict(key=value, ...)`` and the allowed classes
+    (``importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor``) are read,
+    without ``eval``, so a hyperparameter file cannot run code.
 
     Raises
     ------
     ValueError
-        On anything else.
+        On anything else, or text that is not an expression.
     """
     import ast
 
-    tree = ast.parse(text, mode="eval")
-    names = {"__builtins__": {}, "dict": dict}
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Call):
-            if not (isinstance(node.func, ast.Name) and node.func.id == "dict") or node.args:
-                raise ValueError(f"only dict(key=value, ...) calls are allowed, got {text!r}")
-        elif isinstance(node, ast.Name) and node.id in _NAMES:
-            module, _, attr = _NAMES[node.id].rpartition(".")
-            names[node.id] = getattr(importlib.import_module(module), attr)
-        elif isinstance(node, ast.Name) and node.id != "dict":
-            raise ValueError(f"unknown name in hyperparameters: {node.id!r} in {text!r}; "
-                             f"allowed: {sorted(_NAMES)}")
-    return eval(compile(tree, "<hyperparams>", "eval"), names)
+    try:
+        tree = ast.parse(text, mode="eval")
+    except SyntaxError as exc:
+        raise ValueError(f"hyperparameter {text!r} is not a Python expression ({exc.msg})") from None
+    return _resolve(tree.body, text)
 
 
 def _plain(value: Any) -> Any:
@@ -165,16 +203,58 @@ def load_hyperparams(env_id: str, algo: str, path: str | Path | None = None) -> 
 
     if algo not in ALGORITHMS:
         raise ValueError(f"unknown algorithm {algo!r}; expected one of {ALGORITHMS}")
-    text = Path(path).read_text() if path else \
-        resources.files("purl_gym_agents").joinpath(f"hyperparams/{algo}.yml").read_text()
-    table = yaml.safe_load(text) or {}
+    source = Path(path) if path else \
+        resources.files("purl_gym_agents").joinpath(f"hyperparams/{algo}.yml")
+    if path and not source.is_file():
+        raise FileNotFoundError(f"--hyperparams {path}: no such file")
+    try:
+        table = yaml.safe_load(source.read_text()) or {}
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{source} is not valid YAML: {' '.join(str(exc).split())}") from None
+    if not isinstance(table, dict):
+        raise ValueError(f"{source} must map environment ids to sections, got a "
+                         f"{type(table).__name__}")
     if env_id not in table:
-        raise ValueError(f"no {algo} hyperparameters for {env_id!r}; sections: {sorted(table)}")
+        raise ValueError(f"no {algo} hyperparameters for {env_id!r} in {source}; sections: "
+                         f"{sorted(map(str, table))}")
+    if not isinstance(table[env_id], dict):
+        raise ValueError(f"section {env_id} of {source} must be a mapping of hyperparameters")
     params = dict(table[env_id])
     for key in _EXPRESSION_KEYS:
         if isinstance(params.get(key), str):
             params[key] = parse_zoo_value(params[key])
     return params
+
+
+def check_train_arguments(algo: str, params: dict[str, Any], her: bool | None = None,
+                          demonstrations: int = 0) -> None:
+    """Check what :func:`train` will build, before anything is built.
+
+    Raises
+    ------
+    ValueError
+        On an unknown algorithm, a hyperparameter the algorithm does not take (named), a
+        non-mapping ``env_kwargs``, HER or demonstrations with an on-policy algorithm, or
+        a negative number of demonstrations.
+    """
+    import inspect
+
+    import stable_baselines3 as sb3
+
+    if algo not in ALGORITHMS:
+        raise ValueError(f"unknown algorithm {algo!r}; expected one of {ALGORITHMS}")
+    accepted = set(inspect.signature(getattr(sb3, algo.upper())).parameters) - {"env", "self"}
+    unknown = sorted(set(params) - accepted - set(ZOO_KEYS))
+    if unknown:
+        raise ValueError(f"unknown {algo} hyperparameters {unknown}; {algo.upper()} takes "
+                         f"{sorted(accepted - {'policy'})} and the zoo keys {list(ZOO_KEYS)}")
+    if not isinstance(params.get("env_kwargs", {}), dict):
+        raise ValueError(f"env_kwargs must be a mapping, got {params['env_kwargs']!r}")
+    if her and algo not in OFF_POLICY:
+        raise ValueError(f"--her needs an off-policy algorithm {OFF_POLICY}, got {algo!r}")
+    if demonstrations < 0 or (demonstrations and algo not in OFF_POLICY):
+        raise ValueError(f"demonstrations must be >= 0, and need an off-policy algorithm "
+                         f"{OFF_POLICY}; got {demonstrations} for {algo!r}")
 
 
 def _progress_callback(total: int):
@@ -221,6 +301,8 @@ def train(
     ----------
     env_id
         A purl-gym id (``purl_gym.ENV_IDS``).
+    out_dir
+        The run's directory, missing or empty (a run directory holds one run).
     algo
         ``sac``, ``td3``, ``ddpg`` or ``ppo``.
     timesteps
@@ -253,10 +335,16 @@ def train(
         raise ValueError(f"unknown environment id {env_id!r}; expected one of {purl_gym.ENV_IDS}")
     if vec_env not in ("dummy", "subproc"):
         raise ValueError(f"vec_env must be 'dummy' or 'subproc', got {vec_env!r}")
-    torch.set_num_threads(torch_threads)
+    if eval_freq < 1 or eval_episodes < 1 or checkpoint_freq < 1:
+        raise ValueError("eval_freq, eval_episodes and checkpoint_freq must be positive")
+    out = Path(out_dir)
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise FileExistsError(f"{out} is not an empty directory: a run directory holds one run")
     # A deep copy: SB3 writes into policy_kwargs, which must not leak into the caller's dict.
     params = copy.deepcopy(hyperparams) if hyperparams is not None else \
         load_hyperparams(env_id, algo)
+    check_train_arguments(algo, params, her, demonstrations)
+    torch.set_num_threads(torch_threads)
     params.pop("normalize", None)
     budget = int(timesteps if timesteps is not None else params.pop("n_timesteps", 100_000))
     params.pop("n_timesteps", None)
@@ -265,13 +353,8 @@ def train(
     kwargs = {**params.pop("env_kwargs", {}), **(env_kwargs or {})}
     if budget < 1 or n_envs < 1:
         raise ValueError("timesteps and n_envs must be positive")
-    if demonstrations < 0 or (demonstrations and algo not in OFF_POLICY):
-        raise ValueError(f"demonstrations must be >= 0, and need an off-policy algorithm "
-                         f"{OFF_POLICY}; got {demonstrations} for {algo!r}")
     uses_her = params.get("replay_buffer_class") in ("HerReplayBuffer", HerReplayBuffer)
     if her is not None:
-        if her and algo not in OFF_POLICY:
-            raise ValueError(f"--her needs an off-policy algorithm {OFF_POLICY}, got {algo!r}")
         uses_her = her
     if uses_her:
         params["replay_buffer_class"] = HerReplayBuffer
@@ -280,7 +363,6 @@ def train(
     else:
         params.pop("replay_buffer_class", None)
         params.pop("replay_buffer_kwargs", None)
-    out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     vec_cls = SubprocVecEnv if vec_env == "subproc" else DummyVecEnv
     env = make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=kwargs, vec_env_cls=vec_cls)

@@ -9,19 +9,31 @@ never imports torch). A command module provides::
 
 ``run`` prints its human-readable report and returns the results. Every subcommand accepts
 ``--json``; with it, the returned dict is printed as one JSON object on the last line.
+
+Errors. A user mistake (a bad option value, an id a command cannot run, an output
+directory that is a file, read-only or holds an earlier run, a file that is not what it
+should be, a missing optional package) ends as one line on stderr, ``purl-gym: error:
+...``, and exit status 2, before the command's expensive part where it can be known then.
+Any other failure is one line ``purl-gym: internal error: ...`` and status 1 (set
+``PURL_GYM_TRACEBACK=1`` for the traceback); Ctrl-C is status 130.
+
+Strict JSON. The ``--json`` object parses with a strict parser (RFC 8259): no ``NaN`` or
+``Infinity``. A value that is undefined is written as ``null``: a non-finite number (an
+infinite condition number, a mean over nothing) also gets its reason, under the object's
+``"undefined"`` member, keyed by its JSON pointer, e.g. ``{"kappa": null, "undefined":
+{"/kappa": "Infinity"}}``; a quantity that does not exist for the run (the step of a
+success that never came) is ``null`` alone, as each command's help says.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
-import json
+import os
 import sys
 from collections.abc import Sequence
 
-import numpy as np
-
-__all__ = ["COMMANDS", "main"]
+__all__ = ["COMMANDS", "JSON_HELP", "main"]
 
 # words -> (module, one-line help). A command is one word ("plan") or a group and a word
 # ("bench env"). Only the module of the command being run is imported.
@@ -61,12 +73,40 @@ GROUP_HELP = {
 }
 
 
-def _json_default(value: object) -> object:
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+JSON_HELP = ("print the results as one strict JSON object on the last line (no NaN or "
+             "Infinity: an undefined number is null and its reason is listed under "
+             "\"undefined\"; a quantity the run did not have is null)")
+EXTRAS = {"stable_baselines3": "train", "torch": "train", "yaml": "train", "tensorboard": "train",
+          "ray": "ray", "minari": "offline", "h5py": "offline", "panda_gym": "bench"}
+"""Optional packages -> the extra of purl-gym that installs them."""
+USER_ERRORS = (ValueError, OSError, RuntimeError, argparse.ArgumentTypeError)
+"""What a user's input can raise: reported in one line, exit status 2."""
+
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Keeps the descriptions' layout and ends every option's help with its default, unless
+    the help says it or the option is required or a flag."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text.lower() or action.required or action.default is None \
+                or action.default is False or action.default is argparse.SUPPRESS \
+                or not action.option_strings:
+            return text
+        default = ",".join(map(str, action.default)) if isinstance(action.default, list | tuple) \
+            else str(action.default)
+        return f"{text} (default: {default.replace('%', '%%')})".lstrip()
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def _missing_package(exc: ModuleNotFoundError) -> str:
+    root = (exc.name or "").split(".")[0]
+    extra = EXTRAS.get(root)
+    hint = f" (pip install 'purl-gym[{extra}]')" if extra else ""
+    return f"this command needs the package {root!r}{hint}"
 
 
 def build_parser(argv: Sequence[str]) -> argparse.ArgumentParser:
@@ -92,7 +132,7 @@ def build_parser(argv: Sequence[str]) -> argparse.ArgumentParser:
         sub = groups[words[0]] if len(words) == 2 else top
         selected = wanted[: len(words)] == words
         parser_kw = {"help": help_line, "description": help_line,
-                     "formatter_class": argparse.RawDescriptionHelpFormatter}
+                     "formatter_class": HelpFormatter}
         if not selected:
             sub.add_parser(words[-1], **parser_kw)
             continue
@@ -100,8 +140,7 @@ def build_parser(argv: Sequence[str]) -> argparse.ArgumentParser:
         parser_kw["description"] = getattr(module, "DESCRIPTION", help_line)
         cmd = sub.add_parser(words[-1], **parser_kw)
         module.configure(cmd)
-        cmd.add_argument("--json", action="store_true",
-                         help="print the results as one JSON object on the last line")
+        cmd.add_argument("--json", action="store_true", help=JSON_HELP)
         cmd.set_defaults(_module=module)
     return parser
 
@@ -117,11 +156,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         result = module.run(args)
-    except (ValueError, FileNotFoundError, RuntimeError) as exc:
-        print(f"purl-gym: error: {exc}", file=sys.stderr)
+        if args.json:
+            from purl_gym_agents.rollout import strict_json
+
+            print(strict_json(result if result is not None else {}))
+    except KeyboardInterrupt:
+        print("purl-gym: interrupted", file=sys.stderr)
+        return 130
+    except ModuleNotFoundError as exc:
+        print(f"purl-gym: error: {_missing_package(exc)}", file=sys.stderr)
         return 2
-    if args.json:
-        print(json.dumps(result if result is not None else {}, default=_json_default))
+    except USER_ERRORS as exc:
+        print(f"purl-gym: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except Exception as exc:
+        if os.environ.get("PURL_GYM_TRACEBACK"):
+            raise
+        print(f"purl-gym: internal error: {type(exc).__name__}: {_one_line(exc)} (set "
+              "PURL_GYM_TRACEBACK=1 for the traceback)", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -10,6 +10,8 @@ import time
 from collections.abc import Sequence
 from contextlib import contextmanager
 
+from purl_gym.commands.arguments import bounded_int, seed
+
 DESCRIPTION = """\
 Environment steps per second with seeded random actions, for each id and base model, and
 the ratio of the env's time per step to the time PyBullet's stepSimulation takes for the
@@ -33,13 +35,17 @@ SEED_STRIDE = 1000
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--steps", type=int, default=500, help="env steps per repeat (default 500)")
-    parser.add_argument("--repeats", type=int, default=3, help="repeats; medians reported (default 3)")
+    parser.add_argument("--steps", type=bounded_int(1), default=500,
+                        help="env steps per repeat (default 500)")
+    parser.add_argument("--repeats", type=bounded_int(1), default=3,
+                        help="repeats; medians reported (default 3)")
     parser.add_argument("--ids", nargs="+", metavar="ID", default=None,
                         help="ids to measure (default: the four sparse Purl tasks)")
     parser.add_argument("--base-model", choices=("kinematic", "wheels", "both"), default="both",
                         help="base model(s) of the Purl envs (default both)")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=seed, default=0,
+                        help="seed of the first repeat's episodes; later repeats add "
+                             f"{SEED_STRIDE}")
     parser.add_argument("--no-panda", action="store_true", help="skip the panda-gym reference")
 
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import time
 
+from purl_gym.commands.arguments import bounded_int
+
 DESCRIPTION = """Time the analytic forward kinematics + whole-body Jacobian of PURL-II
 (purl_gym.kinematics) for one configuration and for a batch of 1024, against PyBullet on the
 same configurations in the same run: resetJointState of the 9 configuration joints, then
@@ -14,8 +16,8 @@ Reports medians over repeats (microseconds per configuration) and the speed-up r
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--repeats", type=int, default=7, help="timing repeats (median taken)")
-    parser.add_argument("--batch", type=int, default=1024, help="batch size (default 1024)")
+    parser.add_argument("--repeats", type=bounded_int(1), default=7, help="timing repeats (median taken)")
+    parser.add_argument("--batch", type=bounded_int(1), default=1024, help="batch size (default 1024)")
 
 
 def _median_time(fn, repeats: int, number: int) -> float:

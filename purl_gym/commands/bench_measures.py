@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from purl_gym.commands.arguments import bounded_int, seed
+
 DESCRIPTION = """\
 Costs of the endogenous measures, each beside a reference measured in the same run (medians
 over --repeats):
@@ -20,12 +22,12 @@ over --repeats):
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--repeats", type=int, default=7, help="timing repeats (default 7)")
-    parser.add_argument("--batch", type=int, default=256,
+    parser.add_argument("--repeats", type=bounded_int(1), default=7, help="timing repeats (default 7)")
+    parser.add_argument("--batch", type=bounded_int(1), default=256,
                         help="configurations of the batched MK evaluation (default 256)")
     parser.add_argument("--mk-horizon", type=float, default=7.0,
                         help="T of the MK evaluation (default 7)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the batch's configurations")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the batch's configurations")
 
 
 def _median_time(fn, repeats: int, number: int = 1) -> float:

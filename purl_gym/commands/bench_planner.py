@@ -8,6 +8,8 @@ import statistics
 import time
 from collections.abc import Callable
 
+from purl_gym.commands.arguments import bounded_int
+
 DESCRIPTION = """Time one planner solve on two problems with every solver, on the same cost (29)
 and analytic gradient (23), from the same start and to the same stop rule ||grad L|| < 1e-6:
 
@@ -25,7 +27,7 @@ TARGET = 5.0
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--repeat", type=int, default=15, help="solves per timing (default: 15)")
+    parser.add_argument("--repeat", type=bounded_int(1), default=15, help="solves per timing (default: 15)")
 
 
 def _median_ms(fn: Callable[[], object], repeat: int) -> float:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from purl_gym.commands.arguments import bounded_int, purl_env_id, run_directory, seed
+
 DESCRIPTION = """Run each policy on the same seeded episodes (episode i is reset with seed S + i:
 the same starts and goals for every policy), for every environment and base model, and
 report per cell: success rate with a 95 % Wilson interval, success once and at the end,
@@ -12,6 +14,10 @@ an energy proxy and the compute time per action.
 
 Writes under --out: benchmark.json, episodes.csv (one row per episode), benchmark.md (the
 table) and PNG plots (success rates; distributions of path length and joint displacement).
+--out holds one run: a directory that is not empty is refused (--overwrite replaces an
+earlier benchmark there, one with a benchmark.json). Ids, policy specs and --out are checked
+before any episode runs. In benchmark.json and --json, steps_to_success is null for a cell
+with no success.
 
 Policies: planner, random, and trained models as sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH or
 model:PATH (a model written by purl-gym train).
@@ -33,21 +39,34 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="environment ids, comma-separated")
     parser.add_argument("--policies", type=_csv, required=True, metavar="SPEC,SPEC",
                         help="policy specs, comma-separated (see above)")
-    parser.add_argument("--episodes", type=int, default=20, help="episodes per cell (default 20)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the first episode")
+    parser.add_argument("--episodes", type=bounded_int(1), default=20, help="episodes per cell (default 20)")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the first episode")
     parser.add_argument("--base-models", type=_csv, default=["kinematic", "wheels"],
                         metavar="B,B", help="kinematic and/or wheels (default both)")
-    parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
-    parser.add_argument("--workers", type=int, default=1,
+    parser.add_argument("--out", required=True, metavar="DIR",
+                        help="output directory of this one run (created; must be empty)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="empty --out first if it holds an earlier benchmark")
+    parser.add_argument("--workers", type=bounded_int(1, 256), default=1,
                         help="parallel worker processes (or Ray tasks in flight)")
     parser.add_argument("--backend", choices=("process", "ray"), default="process",
                         help="local processes, or Ray tasks (pip install 'purl-gym[ray]')")
-    parser.add_argument("--address", help="Ray cluster address (default: start a local Ray)")
+    from purl_gym_agents.benchmark import RAY_CONNECT_TIMEOUT_S
+
+    parser.add_argument("--address",
+                        help="Ray cluster address HOST:PORT (or ray://HOST:PORT); one that does "
+                             f"not answer within {RAY_CONNECT_TIMEOUT_S:g} s fails (default: "
+                             "start a local Ray)")
 
 
 def run(args: argparse.Namespace) -> dict:
-    from purl_gym_agents.benchmark import run_benchmark, write_outputs
+    from purl_gym_agents.benchmark import check_benchmark_arguments, run_benchmark, write_outputs
 
+    for env_id in args.envs:
+        purl_env_id(env_id, "benchmark")
+    check_benchmark_arguments(args.envs, args.policies, args.episodes, args.base_models,
+                              args.workers, args.backend, args.address)
+    run_directory(args.out, "benchmark.json", args.overwrite)
     results = run_benchmark(args.envs, args.policies, args.episodes, args.seed,
                             args.base_models, args.workers, args.backend, args.address)
     meta = {"envs": args.envs, "policies": args.policies, "episodes": args.episodes,

@@ -4,9 +4,16 @@ from __future__ import annotations
 
 import argparse
 
+from purl_gym.commands.arguments import bounded_int, purl_env_id, seed, writable_directory
+
 DESCRIPTION = """Run a policy (by default the paper's planner) for N seeded episodes and write
 them as a Minari dataset (pip install 'purl-gym[offline]'), id purl_gym/<NAME>-v0, so
 imitation learning and offline RL can start from the planner's demonstrations.
+
+The dataset records the env's spec with its keyword arguments (dataset.recover_environment()
+makes the env it was recorded in) and each step's numeric info (is_success, distance, ...).
+An existing dataset of the same name is refused before any episode runs (--overwrite
+replaces it).
 
 Example:
   purl-gym collect --policy planner --env PurlReach-v0 --episodes 50 --dataset reach-planner"""
@@ -15,22 +22,30 @@ Example:
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policy", default="planner",
                         help="policy spec: planner, random or ALGO:PATH (default planner)")
-    parser.add_argument("--env", required=True, metavar="ID")
-    parser.add_argument("--episodes", type=int, default=50)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--env", required=True, metavar="ID",
+                        help="environment id, one of the Purl* ids of purl-gym list")
+    parser.add_argument("--episodes", type=bounded_int(1), default=50,
+                        help="episodes to record; episode i is reset with seed S + i")
+    parser.add_argument("--seed", type=seed, default=0, help="seed S of the first episode")
     parser.add_argument("--dataset", required=True, metavar="NAME",
                         help="dataset name (lower-case); the id is purl_gym/NAME-v0")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace an existing dataset of that name")
     parser.add_argument("--data-path", metavar="DIR",
                         help="Minari datasets directory (default: MINARI_DATASETS_PATH or ~/.minari)")
-    parser.add_argument("--base-model", choices=("wheels", "kinematic"))
+    parser.add_argument("--base-model", choices=("wheels", "kinematic"),
+                        help="the env's base model (default: the env's, kinematic)")
 
 
 def run(args: argparse.Namespace) -> dict:
     from purl_gym_agents.collect import collect_dataset
 
+    env_id = purl_env_id(args.env, "collect")
+    if args.data_path is not None:
+        writable_directory(args.data_path)
     env_kwargs = {"base_model": args.base_model} if args.base_model else {}
-    dataset = collect_dataset(args.policy, args.env, args.episodes, args.dataset, args.seed,
-                              env_kwargs, args.data_path)
+    dataset = collect_dataset(args.policy, env_id, args.episodes, args.dataset, args.seed,
+                              env_kwargs, args.data_path, overwrite=args.overwrite)
     print(f"dataset {dataset.id}: {dataset.total_episodes} episodes, {dataset.total_steps} steps")
     return {"dataset_id": dataset.id, "episodes": dataset.total_episodes,
             "steps": dataset.total_steps}

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from purl_gym.commands.arguments import bounded_int, seed
+
 DESCRIPTION = """Run a policy for N seeded episodes (episode i is reset with seed S + i, the same
 starts and goals for every policy) and print its success rate with a 95 % Wilson interval
 and the benchmark's episode metrics: success once / at the end, final error, steps to
@@ -18,15 +20,17 @@ Examples:
 def configure(parser: argparse.ArgumentParser) -> None:
     who = parser.add_mutually_exclusive_group(required=True)
     who.add_argument("--policy", choices=("planner", "random"),
-                     help="a built-in policy: the paper's planner scheme, or random actions")
+                     help="a built-in policy: the paper's planner scheme, or random actions "
+                          "(no default: give --policy or --model)")
     who.add_argument("--model", metavar="PATH",
                      help="a model saved by purl-gym train (its config.yml names the algorithm), "
-                          "or ALGO:PATH for any SB3 .zip")
+                          "or ALGO:PATH for any SB3 .zip (no default: give --policy or --model)")
     parser.add_argument("--env", required=True, metavar="ID", help="environment id (purl-gym list)")
-    parser.add_argument("--episodes", type=int, default=100, help="number of episodes (default 100)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (default 0)")
+    parser.add_argument("--episodes", type=bounded_int(1), default=100,
+                        help="number of episodes (default 100)")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the first episode (default 0)")
     parser.add_argument("--base-model", choices=("wheels", "kinematic"),
-                        help="override the env's base_model")
+                        help="override the env's base_model (default: the env's, kinematic)")
     parser.add_argument("--control-type", choices=("joints", "twist"),
                         help="override the env's control_type (default: a model's training "
                              "control_type, else the env's)")

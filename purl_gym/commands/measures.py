@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from purl_gym.commands.arguments import bounded_int
+
 DESCRIPTION = """\
 Endogenous performance measures (measures paper, section 3) of one band-limited configuration:
 the dexterity matrix D (eqs. 22, 28), the agility sqrt(det D) (31), the mobility (33), the
@@ -30,12 +32,14 @@ def _floats(text: str | None, name: str) -> list[float]:
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--system", required=True, choices=("wheeled-jack", "mk", "purl2"))
+    parser.add_argument("--system", required=True, choices=("wheeled-jack", "mk", "purl2"),
+                        help="the system whose measures are computed")
     parser.add_argument("--controls", default="",
                         help="band-limited coefficients, platform controls first (missing: 0)")
     parser.add_argument("--horizon", type=float, default=1.0, help="T in seconds (default 1)")
     parser.add_argument("--kind", choices=("kinematic", "compliance", "admittance"), default=None,
-                        help="kinematic (wheeled-jack, purl2) or compliance / admittance (mk)")
+                        help="kinematic (wheeled-jack, purl2) or compliance / admittance (mk); "
+                             "default: kinematic, for mk compliance")
     parser.add_argument("--harmonics", type=int, default=0, help="k of eq. (42) (default 0)")
     parser.add_argument("--omega", type=float, default=None,
                         help="fundamental frequency in rad/s (default 2 pi / T)")
@@ -47,7 +51,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--method", default="auto",
                         choices=("auto", "dop853", "rk4", "quadrature"),
                         help="Gramian integrator (default: quadrature where it applies)")
-    parser.add_argument("--steps", type=int, default=None,
+    parser.add_argument("--steps", type=bounded_int(1), default=None,
                         help="integration steps or quadrature panels (default: from the step size)")
 
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import math
 
+from purl_gym.commands.arguments import bounded_int
+
 DESCRIPTION = """Solve the PURL-II paper's optimal-configuration problem once and print the planned
 final configuration: the platform pose from the reconstruction (25) and the arm joints that put
 the point of action on the goal with the least weighted motion, cost (29).
@@ -66,7 +68,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="drop the lift-range penalty (the paper's simulations have none)")
     parser.add_argument("--no-joint-limits", action="store_true", help="ignore the joint limits")
     parser.add_argument("--tol", type=float, default=1e-6, help="stop when ||grad L|| < TOL")
-    parser.add_argument("--max-iter", type=int, default=None, help="iteration cap")
+    parser.add_argument("--max-iter", type=bounded_int(1), default=None,
+                        help="iteration cap (default: the solver's own)")
 
 
 def _padded(values: tuple[float, ...]) -> list[float]:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import math
 
+from purl_gym.commands.arguments import bounded_int, seed
+
 DESCRIPTION = """\
 Maximise the MK robot's compliance (Tables 1-2) and admittance (Tables 3-4) mobility
 m = sqrt(det D) over the paper's box of band-limited wheel torques (|c_i0| <= 0.5,
@@ -25,17 +27,17 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="comma-separated table numbers (default: 1,2,3,4)")
     parser.add_argument("--horizons", default=None,
                         help="comma-separated horizons T to keep (default: the paper's)")
-    parser.add_argument("--grid", type=int, default=21,
+    parser.add_argument("--grid", type=bounded_int(1), default=21,
                         help="lattice points per axis of the global stage for k = 0 (default 21)")
-    parser.add_argument("--samples", type=int, default=256,
+    parser.add_argument("--samples", type=bounded_int(1), default=256,
                         help="random draws besides the 64 corners for k = 1 (default 256)")
-    parser.add_argument("--starts", type=int, default=3,
+    parser.add_argument("--starts", type=bounded_int(1), default=3,
                         help="local searches from the best distinct candidates (default 3)")
     parser.add_argument("--tolerance", type=float, default=5e-5,
                         help="final pattern-search step (default 5e-5)")
-    parser.add_argument("--max-iterations", type=int, default=60,
+    parser.add_argument("--max-iterations", type=bounded_int(1), default=60,
                         help="pattern-search iterations at most (default 60)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the random draws")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the random draws")
     parser.add_argument("--no-forward", action="store_true",
                         help="skip the forward-branch optimum for T >= 12")
     parser.add_argument("--evaluate-only", action="store_true",

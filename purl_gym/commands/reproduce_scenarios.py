@@ -20,7 +20,7 @@ numbers beside the paper's, with the reason wherever they differ. Angles in degr
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--only", nargs="+", choices=("fig10", "fig11", "fig12", "exp1", "exp2"),
-                        help="run only these scenarios")
+                        help="run only these scenarios (default: all five)")
 
 
 def _fmt(values: object, digits: int = 3) -> str:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from purl_gym.commands.arguments import bounded_int, seed
+
 DESCRIPTION = """\
 The measures paper's motivating example (eq. 5): a unicycle with a vertical jack,
 q1' = u1 cos q3, q2' = u1 sin q3, q3' = u2, x' = v, output (q1, q2, x).
@@ -26,11 +28,11 @@ CONFIGURATIONS = (
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--horizon", type=float, default=2.0, help="T in seconds (default 2)")
-    parser.add_argument("--states", type=int, default=10000,
+    parser.add_argument("--states", type=bounded_int(1), default=10000,
                         help="random states at which J J^T is checked (default 10000)")
     parser.add_argument("--u1", type=float, default=0.5,
                         help="forward speed of the closed-form check (default 0.5)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the random states")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the random states")
 
 
 def run(args: argparse.Namespace) -> dict:

@@ -4,11 +4,17 @@ from __future__ import annotations
 
 import argparse
 
+from purl_gym.commands.arguments import bounded_int, purl_env_id, run_directory, seed
+
 DESCRIPTION = """Train an SB3 agent with the versioned hyperparameters of
 agents/hyperparams/<algo>.yml (rl-baselines3-zoo format). HerReplayBuffer is used for the goal
 environments where the file says so (force it with --her / --no-her); PPO is meant for the
 Dense twins. Writes under --out: config.yml (the exact configuration), model.zip, checkpoints/,
 eval/ (periodic success-rate evaluations, best model), tb/ (TensorBoard) and result.json.
+
+--out holds one run: a directory that is not empty is refused (--overwrite replaces an
+earlier training run there, one with a config.yml). The environment id, the hyperparameter
+file and --out are checked before anything is built or trained.
 
 Torch runs on one thread unless --torch-threads says otherwise.
 
@@ -17,23 +23,37 @@ Example:
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", required=True, metavar="ID", help="environment id")
-    parser.add_argument("--algo", required=True, choices=("sac", "td3", "ddpg", "ppo"))
+    parser.add_argument("--env", required=True, metavar="ID",
+                        help="environment id, one of the Purl* ids of purl-gym list")
+    parser.add_argument("--algo", required=True, choices=("sac", "td3", "ddpg", "ppo"),
+                        help="the SB3 algorithm; its file agents/hyperparams/ALGO.yml is read")
     her = parser.add_mutually_exclusive_group()
     her.add_argument("--her", dest="her", action="store_true", default=None,
-                     help="use HerReplayBuffer (off-policy algorithms)")
-    her.add_argument("--no-her", dest="her", action="store_false")
-    parser.add_argument("--timesteps", type=int, help="training budget (default: the file's)")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
-    parser.add_argument("--n-envs", type=int, help="parallel environments (default: the file's)")
+                     help="use HerReplayBuffer (off-policy algorithms; default: as the file says)")
+    her.add_argument("--no-her", dest="her", action="store_false",
+                     help="a plain replay buffer, whatever the file says")
+    parser.add_argument("--timesteps", type=bounded_int(1),
+                        help="training budget in env steps (default: the file's n_timesteps)")
+    parser.add_argument("--seed", type=seed, default=0,
+                        help="seed of the model and the training envs; evaluations use seed + "
+                             "10000 and + 20000")
+    parser.add_argument("--out", required=True, metavar="DIR",
+                        help="output directory of this one run (created; must be empty)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="empty --out first if it holds an earlier training run")
+    parser.add_argument("--n-envs", type=bounded_int(1, 256),
+                        help="parallel environments (default: the file's n_envs, else 1)")
     parser.add_argument("--vec-env", choices=("dummy", "subproc"), default="dummy",
                         help="in-process (dummy) or one process per env (subproc)")
-    parser.add_argument("--torch-threads", type=int, default=1)
-    parser.add_argument("--eval-freq", type=int, default=5000, help="steps between evaluations")
-    parser.add_argument("--eval-episodes", type=int, default=20)
-    parser.add_argument("--hyperparams", metavar="YAML", help="another zoo-format file")
-    parser.add_argument("--demos", type=int, default=0, metavar="N",
+    parser.add_argument("--torch-threads", type=bounded_int(1, 256), default=1,
+                        help="torch intra-op threads")
+    parser.add_argument("--eval-freq", type=bounded_int(1), default=5000,
+                        help="env steps between two success-rate evaluations")
+    parser.add_argument("--eval-episodes", type=bounded_int(1), default=20,
+                        help="episodes of each evaluation and of the final one")
+    parser.add_argument("--hyperparams", metavar="YAML",
+                        help="another zoo-format file (default: the shipped ALGO.yml)")
+    parser.add_argument("--demos", type=bounded_int(0), default=0, metavar="N",
                         help="episodes of the planner policy put into the replay buffer before "
                              "learning (off-policy algorithms; default 0)")
 
@@ -41,10 +61,13 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> dict:
     from dataclasses import asdict
 
-    from purl_gym_agents.train import load_hyperparams, train
+    from purl_gym_agents.train import check_train_arguments, load_hyperparams, train
 
-    params = load_hyperparams(args.env, args.algo, args.hyperparams)
-    result = train(args.env, args.algo, args.out, timesteps=args.timesteps, seed=args.seed,
+    env_id = purl_env_id(args.env, "train")
+    params = load_hyperparams(env_id, args.algo, args.hyperparams)
+    check_train_arguments(args.algo, params, her=args.her, demonstrations=args.demos)
+    out = run_directory(args.out, "config.yml", args.overwrite)
+    result = train(env_id, args.algo, out, timesteps=args.timesteps, seed=args.seed,
                    her=args.her, n_envs=args.n_envs, torch_threads=args.torch_threads,
                    eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
                    hyperparams=params, vec_env=args.vec_env, demonstrations=args.demos)

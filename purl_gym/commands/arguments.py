@@ -1,0 +1,147 @@
+"""Argument types and checks the command modules share.
+
+The checks run before a command's expensive part: a count that cannot be run, an output
+directory that cannot be written or that holds an earlier run, fail at once with a one-line
+message (``purl-gym: error: ...``) and a non-zero exit, before any episode or training step.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Iterable
+from pathlib import Path
+
+__all__ = ["MAX_COUNT", "SEED_LIMIT", "bounded_int", "output_files", "purl_env_id", "run_directory", "seed",
+           "writable_directory"]
+
+MAX_COUNT = 10_000_000
+"""Largest count (episodes, steps, workers ...) a command accepts: beyond it a run would not
+end in any sensible time, so it is refused instead of started."""
+
+
+def bounded_int(low: int, high: int = MAX_COUNT) -> Callable[[str], int]:
+    """An argparse ``type``: an integer in ``[low, high]``, refused with the limits named."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"must be in [{low}, {high}], got {value}")
+        return value
+
+    parse.__name__ = "int"  # argparse names the type in its messages
+    return parse
+
+
+SEED_LIMIT = 2**31 - 1
+"""Largest seed: episode ``i`` is reset with ``seed + i``, and numpy takes seeds below 2**32."""
+
+
+def seed(text: str) -> int:
+    """An argparse ``type``: a seed in ``[0, SEED_LIMIT]``."""
+    return bounded_int(0, SEED_LIMIT)(text)
+
+
+def purl_env_id(env_id: str, command: str) -> str:
+    """``env_id`` if it is one of the PURL-II task ids the command can run.
+
+    Raises
+    ------
+    ValueError
+        On an unknown id, or ``MKMotionPattern-v0`` (a one-step bandit with no robot episode:
+        no policy, rollout or dataset applies to it).
+    """
+    import purl_gym
+
+    runnable = tuple(i for i in purl_gym.ENV_IDS if i.startswith("Purl"))
+    if env_id in runnable:
+        return env_id
+    if env_id in purl_gym.ENV_IDS:
+        raise ValueError(f"{command} runs the PURL-II task ids {runnable}; {env_id} is a one-step "
+                         "bandit of the MK robot's motion patterns (use it through gym.make, or "
+                         "purl-gym reproduce mk-tables)")
+    raise ValueError(f"unknown environment id {env_id!r}; expected one of {runnable}")
+
+
+def writable_directory(path: str | Path) -> Path:
+    """Create ``path`` (and its parents) if missing and check a file can be written in it.
+
+    Raises
+    ------
+    ValueError
+        If ``path`` or a folder above it is a file, or the directory cannot be written.
+    """
+    out = Path(path)
+    for parent in (out, *out.parents):
+        if parent.exists() and not parent.is_dir():
+            raise ValueError(f"--out {out}: {parent} is a file, not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as exc:
+        raise ValueError(f"--out {out} is not writable ({exc.strerror or exc})") from None
+    return out
+
+
+def _remove(paths: Iterable[Path]) -> None:
+    for target in paths:
+        if target.is_dir() and not target.is_symlink():
+            shutil.rmtree(target)
+        else:
+            os.remove(target)
+
+
+def _earlier_run(out: Path, names: list[str]) -> str:
+    shown = ", ".join(sorted(names)[:4]) + (", ..." if len(names) > 4 else "")
+    return f"--out {out} already holds an earlier run ({shown})"
+
+
+def run_directory(path: str | Path, marker: str, overwrite: bool = False) -> Path:
+    """A writable, empty directory for a run that owns all of it (train, benchmark).
+
+    A non-empty directory is refused; with ``overwrite`` it is emptied first, but only when
+    it holds an earlier run (its ``marker`` file, e.g. ``config.yml``): a directory of other
+    files is never emptied.
+
+    Raises
+    ------
+    ValueError
+        As :func:`writable_directory`, or if the directory is not empty and may not be
+        emptied.
+    """
+    out = writable_directory(path)
+    names = [p.name for p in out.iterdir()]
+    if not names:
+        return out
+    if not overwrite:
+        raise ValueError(f"{_earlier_run(out, names)}; pass --overwrite to replace it, or "
+                         "choose another directory")
+    if marker not in names:
+        raise ValueError(f"--out {out} is not empty and holds no earlier run (no {marker}); "
+                         "--overwrite empties only a run directory: choose another directory")
+    _remove(out / n for n in names)
+    return out
+
+
+def output_files(path: str | Path, names: Iterable[str], overwrite: bool = False) -> Path:
+    """A writable directory in which the files ``names`` do not exist yet (demo).
+
+    Other files in the directory are left alone; ``overwrite`` removes the existing
+    ``names`` first.
+
+    Raises
+    ------
+    ValueError
+        As :func:`writable_directory`, or if one of ``names`` exists and ``overwrite`` is false.
+    """
+    out = writable_directory(path)
+    found = [n for n in names if (out / n).exists()]
+    if found and not overwrite:
+        raise ValueError(f"{_earlier_run(out, found)}; pass --overwrite to replace it")
+    _remove(out / n for n in found)
+    return out
