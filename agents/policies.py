@@ -67,9 +67,24 @@ class RandomPolicy:
 
 
 def _sb3_model(algo: str, path: Path, env: gym.Env):
+    """The SB3 model saved at ``path``.
+
+    Raises
+    ------
+    ValueError
+        If the file is not an SB3 model of ``algo``, or its spaces do not match ``env``'s.
+    """
+    import zipfile
+
     import stable_baselines3 as sb3
 
-    return getattr(sb3, algo.upper()).load(str(path), env=env, device="cpu")
+    if not zipfile.is_zipfile(path):
+        raise ValueError(f"{path} is not a saved SB3 model (not a zip archive)")
+    try:
+        return getattr(sb3, algo.upper()).load(str(path), env=env, device="cpu")
+    except (zipfile.BadZipFile, KeyError, EOFError, RuntimeError, TypeError) as exc:
+        raise ValueError(f"{path} is not a readable {algo.upper()} model "
+                         f"({type(exc).__name__}: {' '.join(str(exc).split())})") from None
 
 
 def parse_policy_spec(spec: str) -> tuple[str, Path | None]:
@@ -107,8 +122,44 @@ def training_config(path: Path) -> dict[str, Any] | None:
     for folder in (path.parent, path.parent.parent):
         config = folder / "config.yml"
         if config.is_file():
-            return yaml.safe_load(config.read_text())
+            try:
+                loaded = yaml.safe_load(config.read_text())
+            except (yaml.YAMLError, UnicodeDecodeError) as exc:
+                raise ValueError(f"{config} is not valid YAML: {' '.join(str(exc).split())}") \
+                    from None
+            return _checked_config(loaded, config)
     return None
+
+
+_ALGOS = tuple(k for k in POLICY_KINDS if k not in ("random", "planner", "model"))
+
+
+def _checked_config(config: Any, where: Path) -> dict[str, Any]:
+    """A training ``config.yml`` checked for what loading a model reads from it.
+
+    Raises
+    ------
+    ValueError
+        If it is not a mapping, names an unknown algorithm, or has ``env_kwargs`` that are
+        not a mapping or name keyword arguments the environments do not take.
+    """
+    import inspect
+
+    from purl_gym.envs import PurlEnv
+
+    if not isinstance(config, dict):
+        raise ValueError(f"{where} is not a training configuration (a mapping)")
+    if config.get("algo") not in _ALGOS:
+        raise ValueError(f"{where}: unknown algo {config.get('algo')!r}; expected one of {_ALGOS}")
+    env_kwargs = config.get("env_kwargs", {})
+    if not isinstance(env_kwargs, dict):
+        raise ValueError(f"{where}: env_kwargs must be a mapping, got {env_kwargs!r}")
+    accepted = set(inspect.signature(PurlEnv).parameters) - {"task"}
+    unknown = sorted(set(env_kwargs) - accepted)
+    if unknown:
+        raise ValueError(f"{where}: unknown env_kwargs {unknown}; the environments take "
+                         f"{sorted(accepted)}")
+    return config
 
 
 def policy_env_kwargs(spec: str) -> dict[str, Any]:

@@ -16,12 +16,26 @@ from typing import Any
 
 import numpy as np
 
+from purl_gym.commands.arguments import output_files
+
 DESCRIPTION = """Run the PURL-II paper's experiment 1 (or --scenario exp2) in PurlCarry-v0 with the
 planner policy: the platform carries the held cube to the target stand (the two-phase scheme:
 Lyapunov approach, hand-over, planner, converge), lowers it onto the stand and lets it go.
 Prints the outcome beside the paper's reported numbers and writes DIR/demo_<scenario>.gif and
 DIR/demo_<scenario>_strip.png (headless, TinyRenderer); --render shows the run in PyBullet's
-GUI instead (needs a display) and writes no images.
+GUI instead (needs a display) and writes no images. Existing images of the scenario in DIR
+are refused before the run (--overwrite replaces them).
+
+The printed numbers: lengths in m, angles in deg. "W_m at the hand-over" is the diagonal
+(w_x, w_y, w_z) of the mobility weights of eq. (30) the planner used at the hand-over (the
+cost's weights on the platform's x, y and lift moves, 1/m^2): w_x and w_y grow with the
+platform's mobility along x and y, and w_z = k1 / ((z_d - z_tool)^2 + eps_z) is 1 / eps_z =
+100 when the tool is already at the goal's height (the lift is then held). The paper's
+column is its real robot's. "purl-gym reproduce scenarios --only exp1" runs the paper's
+two-phase scheme on the ideal kinematics of the point of action; the demo runs the planner
+policy in the simulated Carry task (the cube held, lowered onto the stand and released,
+control steps of 0.04 s), whose hand-over state differs, so its hand-over W_m, heading and
+wheel distances differ from that command's too.
 
 Examples:
   purl-gym demo
@@ -43,6 +57,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="the paper's experiment to run (default exp1)")
     parser.add_argument("--out", default="runs/demo", metavar="DIR",
                         help="directory of the GIF and the PNG strip (default runs/demo)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace the scenario's images in DIR if they exist")
     parser.add_argument("--render", action="store_true",
                         help="show the run in PyBullet's GUI (needs a display; no images written)")
     parser.add_argument("--base-model", choices=("kinematic", "wheels"), default="kinematic",
@@ -182,6 +198,11 @@ def _handover_weights(policy: Any) -> np.ndarray | None:
     return None if plan is None else plan.weights_m.copy()
 
 
+def image_names(scenario: str) -> tuple[str, str]:
+    """File names of the GIF and the PNG strip of ``scenario``."""
+    return f"demo_{scenario}.gif", f"demo_{scenario}_strip.png"
+
+
 def write_images(result: DemoResult, out: str | Path) -> tuple[Path, Path]:
     """Write ``demo_<scenario>.gif`` (every recorded frame) and ``demo_<scenario>_strip.png``
     (:data:`STRIP_FRAMES` frames side by side) into ``out``; returns both paths.
@@ -197,8 +218,7 @@ def write_images(result: DemoResult, out: str | Path) -> tuple[Path, Path]:
         raise ValueError("the run recorded no frames (it was shown in the GUI)")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    gif = out / f"demo_{result.scenario}.gif"
-    strip = out / f"demo_{result.scenario}_strip.png"
+    gif, strip = (out / name for name in image_names(result.scenario))
     frames = np.stack(result.frames)
     iio.imwrite(gif, frames, duration=1000 * FRAME_EVERY * 0.04, loop=0)
     picks = np.linspace(0, len(frames) - 1, min(STRIP_FRAMES, len(frames))).round().astype(int)
@@ -211,8 +231,8 @@ def write_images(result: DemoResult, out: str | Path) -> tuple[Path, Path]:
 def comparison(result: DemoResult, reported: dict[str, Any]) -> list[tuple[str, str, str]]:
     """Rows ``(quantity, ours, paper)`` of the run beside the paper's reported numbers.
 
-    The paper's wheel distances are printed with the wheels' labels swapped (spec section 1),
-    so they are shown in our labelling, (right, left). Quantities the paper does not report
+    The paper prints its wheel distances with the wheels' labels swapped, so they are shown
+    in our labelling, (right, left). Quantities the paper does not report
     for the scenario show ``-``.
     """
     def vec(values: Any, digits: int = 2) -> str:
@@ -240,7 +260,7 @@ def comparison(result: DemoResult, reported: dict[str, Any]) -> list[tuple[str, 
          paper("arm_final_deg")),
         ("wheel distances right, left (m)", vec(result.wheel_distances),
          "-" if wheels is None else vec((wheels[1], wheels[0]), 1)),
-        ("W_m at the hand-over",
+        ("W_m (w_x, w_y, w_z) at the hand-over (1/m^2)",
          "-" if result.handover_weights is None else vec(result.handover_weights[:3]),
          paper("W")),
     ]
@@ -250,6 +270,8 @@ def comparison(result: DemoResult, reported: dict[str, Any]) -> list[tuple[str, 
 def run(args: argparse.Namespace) -> dict:
     from purl_gym.scenarios import get_scenario
 
+    if not args.render:
+        output_files(args.out, image_names(args.scenario), args.overwrite)
     result = run_demo(args.scenario, args.base_model, args.render)
     reported = get_scenario(args.scenario).reported
     rows = comparison(result, reported)
@@ -261,8 +283,11 @@ def run(args: argparse.Namespace) -> dict:
     print(f"  {'':<{width}}  {'ours':<28}paper")
     for name, ours, theirs in rows:
         print(f"  {name:<{width}}  {ours:<28}{theirs}")
-    print("  (the paper's numbers are its real robot's; its experiment-1 end state breaks the "
-          "optimality identity of (29), spec section 2.6)")
+    print("  (lengths m, angles deg; the paper's numbers are its real robot's, and its "
+          "experiment-1 end state satisfies no cost of the form (29): see purl-gym reproduce "
+          "scenarios. W_m is eq. (30)'s; its w_z is 1 / eps_z = 100 when the tool starts the "
+          "plan at the goal's height. purl-gym demo --help says why these differ from "
+          "reproduce scenarios.)")
     images = {}
     if not args.render:
         gif, strip = write_images(result, args.out)

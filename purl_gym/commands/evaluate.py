@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import argparse
 
-from purl_gym.commands.arguments import bounded_int, seed
+from purl_gym.commands.arguments import bounded_int, purl_env_id, seed
 
 DESCRIPTION = """Run a policy for N seeded episodes (episode i is reset with seed S + i, the same
 starts and goals for every policy) and print its success rate with a 95 % Wilson interval
 and the benchmark's episode metrics: success once / at the end, final error, steps to
 success, platform path length, the paper's joint displacement cost, an energy proxy and
-the compute time per action.
+the compute time per action. steps_to_success is null (printed "-") when no episode
+succeeded.
 
 Examples:
   purl-gym evaluate --policy planner --env PurlReach-v0 --episodes 100 --seed 0
@@ -47,12 +48,10 @@ def policy_spec(args: argparse.Namespace) -> str:
 def run(args: argparse.Namespace) -> dict:
     import gymnasium as gym
 
-    import purl_gym
     from purl_gym_agents.policies import load_policy, policy_env_kwargs
     from purl_gym_agents.rollout import run_episodes, summarize
 
-    if args.env not in purl_gym.ENV_IDS:
-        raise ValueError(f"unknown environment id {args.env!r}; expected one of {purl_gym.ENV_IDS}")
+    purl_env_id(args.env, "evaluate")
     spec = policy_spec(args)
     env_kwargs = {**policy_env_kwargs(spec),
                   **{k: v for k, v in (("base_model", args.base_model),

@@ -9,6 +9,8 @@ import sys
 from collections.abc import Callable
 from types import ModuleType
 
+from purl_gym.commands.arguments import writable_directory
+
 DESCRIPTION = """Write PNGs that redo the papers' figures with purl-gym's model, from every figure
 provider: purl_gym_agents.figures (the PURL-II paper: Fig. 10 cost landscape and gradient-descent trace,
 Figs. 11-12 optimal configurations, the experiments' two-phase runs, the posture controller's
@@ -51,14 +53,15 @@ def _provider(name: str) -> ModuleType:
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=pathlib.Path, required=True, metavar="DIR",
-                        help="output directory (created if missing)")
+                        help="output directory (created if missing; the figures' PNGs there "
+                             "are rewritten)")
 
 
 def run(args: argparse.Namespace) -> dict:
     import matplotlib
 
     matplotlib.use("Agg")
-    args.out.mkdir(parents=True, exist_ok=True)
+    writable_directory(args.out)
     written: dict[str, list[str]] = {}
     errors: dict[str, str] = {}
     for name in PROVIDERS:

@@ -44,6 +44,37 @@ OPTIONS = ("scenario",)
 _START_ARM = np.radians([0.0, 60.0, 120.0, 30.0, 0.0])  # the saved start state's arm
 
 
+def _geometry(geometry: Any) -> RobotParameters:
+    """The robot parameters ``geometry`` names, or ``ValueError`` naming the argument."""
+    try:
+        return get_parameters(geometry)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"geometry: {exc}") from None
+
+
+def _scenario_option(options: Any) -> str | None:
+    """The scenario named by ``reset``'s ``options`` (None: a random episode).
+
+    Raises
+    ------
+    ValueError
+        If ``options`` is not a mapping, names an unknown option, or the scenario is not a name.
+    """
+    if options is None:
+        return None
+    if not isinstance(options, Mapping):
+        raise ValueError(f"options must be None or a mapping such as {{'scenario': 'exp1'}}, "
+                         f"got {options!r}")
+    unknown = set(options) - set(OPTIONS)
+    if unknown:
+        raise ValueError(f"unknown reset options {sorted(map(str, unknown))}; supported: "
+                         f"{list(OPTIONS)}")
+    name = options.get("scenario")
+    if name is not None and not isinstance(name, str):
+        raise ValueError(f"options['scenario'] must be a scenario name, got {name!r}")
+    return name
+
+
 class PurlEnv(gym.Env):
     """PURL-II with one of the tasks ``reach``, ``carry``, ``pick_and_place``, ``navigate``.
 
@@ -77,7 +108,7 @@ class PurlEnv(gym.Env):
                              if k not in ("self", "__class__")}
         if task not in TASKS:
             raise ValueError(f"task must be one of {tuple(TASKS)}, got {task!r}")
-        self.params: RobotParameters = get_parameters(geometry)
+        self.params: RobotParameters = _geometry(geometry)
         """The nominal robot parameters (geometry, limits) that policies may use."""
         for name, value, allowed in (("base_model", base_model, BASE_MODELS),
                                      ("wheel_control", wheel_control, WHEEL_CONTROLS),
@@ -155,11 +186,7 @@ class PurlEnv(gym.Env):
         super().reset(seed=seed)
         if self.sim is None:
             raise RuntimeError("the environment is closed")
-        options = dict(options or {})
-        unknown = set(options) - set(OPTIONS)
-        if unknown:
-            raise ValueError(f"unknown reset options {sorted(unknown)}; supported: {list(OPTIONS)}")
-        name = options.get("scenario")
+        name = _scenario_option(options)
         episode = self.task.sample_episode(self.np_random) if name is None \
             else self.task.scenario_episode(get_scenario(name))
         draws = self.randomisation.draw(self.np_random)

@@ -27,11 +27,28 @@ from gymnasium import spaces
 from purl_gym.metrics.endogenous import paper_box
 from purl_gym.robots.mk import MK_OUTPUTS, PAPER_TABLES, TABLE_PROBLEMS, MKParameters, mk_measures
 
-__all__ = ["LOG10_FLOOR", "REWARDS", "MKMotionPatternEnv"]
+__all__ = ["LOG10_FLOOR", "MAX_HORIZON", "REWARDS", "MKMotionPatternEnv"]
 
 REWARDS = ("log10", "linear")
+MAX_HORIZON = 100.0
+"""Longest ``horizon`` T (s) accepted: a step integrates the Gramian over T, so its cost grows
+with T; the paper's tables use T <= 22 s."""
 LOG10_FLOOR = -40.0
 """``log10 m`` reward of a singular configuration (m = 0) or an unreliable one."""
+
+
+def _check_arguments(horizon: Any, params: Any, omega: Any) -> None:
+    """Refuse a horizon outside ``(0, MAX_HORIZON]``, params that are not
+    :class:`MKParameters` and an ``omega`` that is not a positive finite number."""
+    if isinstance(horizon, bool) or not (isinstance(horizon, int | float) and
+                                         math.isfinite(horizon) and 0 < horizon <= MAX_HORIZON):
+        raise ValueError(f"horizon must be a number in (0, {MAX_HORIZON:g}] s (MAX_HORIZON), "
+                         f"got {horizon!r}")
+    if params is not None and not isinstance(params, MKParameters):
+        raise ValueError(f"params must be None or MKParameters, got {type(params).__name__}")
+    if omega is not None and (isinstance(omega, bool) or not isinstance(omega, int | float)
+                              or not math.isfinite(omega) or omega <= 0):
+        raise ValueError(f"omega must be None or a positive finite number (rad/s), got {omega!r}")
 
 
 class MKMotionPatternEnv(gym.Env):
@@ -47,7 +64,7 @@ class MKMotionPatternEnv(gym.Env):
     harmonics
         ``k`` = 0 (X = R^2) or 1 (X = R^6) (default 0).
     horizon
-        ``T`` in seconds (default 3).
+        ``T`` in seconds (default 3), at most :data:`MAX_HORIZON`.
     reward
         ``"log10"`` (default; ``log10 m``, :data:`LOG10_FLOOR` when singular or unreliable) or
         ``"linear"`` (``m``).
@@ -82,8 +99,7 @@ class MKMotionPatternEnv(gym.Env):
             raise ValueError(f"kind must be one of {MK_OUTPUTS}, got {kind!r}")
         if harmonics not in (0, 1):
             raise ValueError(f"harmonics must be 0 or 1 (the paper's X = R^2, R^6), got {harmonics!r}")
-        if not (isinstance(horizon, int | float) and math.isfinite(horizon) and horizon > 0):
-            raise ValueError(f"horizon must be a positive finite number, got {horizon!r}")
+        _check_arguments(horizon, params, omega)
         if reward not in REWARDS:
             raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
         self.kind, self.harmonics, self.horizon = kind, harmonics, float(horizon)

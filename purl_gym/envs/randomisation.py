@@ -100,6 +100,14 @@ class DynamicsRandomisation:
                 sim.change_dynamics(self._object, -1, lateralFriction=draws["object_friction"])
 
 
+def _std(value: Any, given: Any) -> float:
+    """A standard deviation of ``observation_noise``: a real number (not text, not a flag)."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
+        raise ValueError(f"observation_noise must be a number >= 0 or a mapping field -> number, "
+                         f"got {given!r}")
+    return float(value)
+
+
 class ObservationNoise:
     """Gaussian noise on ``observation`` (not on the goals), in each field's units.
 
@@ -120,9 +128,9 @@ class ObservationNoise:
                 if name not in slices:
                     raise ValueError(f"observation_noise names unknown field {name!r}; "
                                      f"fields: {tuple(slices)}")
-                std[slices[name]] = float(value)
+                std[slices[name]] = _std(value, observation_noise)
         else:
-            std[:] = float(observation_noise)
+            std[:] = _std(observation_noise, observation_noise)
         if not np.all(np.isfinite(std)) or np.any(std < 0):
             raise ValueError(f"observation_noise must be finite and >= 0, got {observation_noise!r}")
         self.std = std

@@ -10,10 +10,36 @@ import numpy as np
 
 from purl_gym.sim import Camera
 
-__all__ = ["CAMERAS", "CameraRig", "RealTimePacer"]
+__all__ = ["CAMERAS", "MAX_FRAME_SIZE", "CameraRig", "RealTimePacer"]
 
 CAMERAS = ("fixed", "follow")
+MAX_FRAME_SIZE = 8192
+"""Largest frame width or height (pixels): a larger frame would not fit a GPU texture."""
 _CAMERA_ARGUMENTS = {"distance", "yaw", "pitch", "target", "follow", "fov"}
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, int | float | np.number) and not isinstance(value, bool) \
+        and bool(np.isfinite(value))
+
+
+def _check_camera(camera: Mapping[str, Any]) -> None:
+    """Refuse a camera dict with unknown keys or values of the wrong kind, naming them."""
+    unknown = set(camera) - _CAMERA_ARGUMENTS
+    if unknown:
+        raise ValueError(f"unknown camera arguments {sorted(map(str, unknown))}; allowed: "
+                         f"{sorted(_CAMERA_ARGUMENTS)}")
+    for key in ("distance", "yaw", "pitch", "fov"):
+        if key in camera and not _number(camera[key]):
+            raise ValueError(f"camera[{key!r}] must be a finite number, got {camera[key]!r}")
+    if not (camera.get("distance", 1.0) > 0 and 0 < camera.get("fov", 50.0) < 180):
+        raise ValueError(f"camera distance must be > 0 and fov in (0, 180) deg, got {camera!r}")
+    target = camera.get("target", (0.0, 0.0, 0.0))
+    if isinstance(target, str | bytes) or not (np.ndim(target) == 1 and len(target) == 3
+                                               and all(_number(v) for v in target)):
+        raise ValueError(f"camera['target'] must be 3 finite numbers, got {target!r}")
+    if not isinstance(camera.get("follow", False), bool):
+        raise ValueError(f"camera['follow'] must be True or False, got {camera['follow']!r}")
 
 
 class CameraRig:
@@ -29,14 +55,12 @@ class CameraRig:
     """
 
     def __init__(self, camera: str | Mapping[str, Any], width: int, height: int) -> None:
-        if not (isinstance(width, int) and isinstance(height, int) and width > 0 and height > 0):
-            raise ValueError(f"render_width and render_height must be positive ints, got "
-                             f"{width!r}, {height!r}")
+        if not all(isinstance(v, int) and not isinstance(v, bool) and 0 < v <= MAX_FRAME_SIZE
+                   for v in (width, height)):
+            raise ValueError(f"render_width and render_height must be ints in [1, {MAX_FRAME_SIZE}], "
+                             f"got {width!r}, {height!r}")
         if isinstance(camera, Mapping):
-            unknown = set(camera) - _CAMERA_ARGUMENTS
-            if unknown:
-                raise ValueError(f"unknown camera arguments {sorted(unknown)}; allowed: "
-                                 f"{sorted(_CAMERA_ARGUMENTS)}")
+            _check_camera(camera)
             self.mode = "custom"
             self.camera = Camera(**camera, width=width, height=height)
         elif camera in CAMERAS:

@@ -44,7 +44,7 @@ class GoalReward:
 
     def __init__(self, task: Task, terms: Sequence[RewardTerm | tuple[str, float]]) -> None:
         self.task = task
-        self.terms: list[RewardTerm] = make_reward_terms(list(terms))
+        self.terms: list[RewardTerm] = make_reward_terms(terms)
         self.names = _unique_names(term.name for term in self.terms)
 
     def terms_and_evaluation(self, achieved_goal: np.ndarray, desired_goal: np.ndarray,

@@ -53,17 +53,21 @@ def make_reward_terms(spec: Sequence[RewardTerm | tuple[str, float]]) -> list[Re
     ValueError
         On an unknown term name or a malformed entry.
     """
+    if not isinstance(spec, list | tuple):
+        raise ValueError(f"reward_terms must be a list of RewardTerm objects or (name, weight) "
+                         f"pairs, got {spec!r}")
     terms: list[RewardTerm] = []
     for entry in spec:
         if isinstance(entry, RewardTerm):
             terms.append(entry)
             continue
         if not (isinstance(entry, tuple | list) and len(entry) == 2 and isinstance(entry[0], str)):
-            raise ValueError(f"reward term must be a RewardTerm or a (name, weight) pair, got {entry!r}")
+            raise ValueError(f"reward_terms entry must be a RewardTerm or a (name, weight) pair, "
+                             f"got {entry!r}")
         name, weight = entry
         if name not in REWARD_TERMS:
             known = ", ".join(sorted(REWARD_TERMS))
-            raise ValueError(f"unknown reward term {name!r}; expected one of {known}")
+            raise ValueError(f"unknown reward term {name!r} in reward_terms; expected one of {known}")
         terms.append(REWARD_TERMS[name](weight))
     if not terms:
         raise ValueError("reward_terms must name at least one term")

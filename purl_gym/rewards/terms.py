@@ -72,8 +72,10 @@ class RewardTerm:
     """``info`` keys this term's :meth:`measure` writes (and its :meth:`reward` reads)."""
 
     def __init__(self, weight: float = 1.0) -> None:
-        if not np.isfinite(weight):
-            raise ValueError(f"reward-term weight must be finite, got {weight}")
+        if isinstance(weight, bool) or not isinstance(weight, int | float | np.number) \
+                or not np.isfinite(weight):
+            raise ValueError(f"reward-term weight of {self.name!r} must be a finite number, "
+                             f"got {weight!r}")
         self.weight = float(weight)
 
     def measure(self, state: RobotState, info: Mapping[str, Any]) -> dict[str, float]:
