@@ -38,9 +38,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    from purl_gym_agents.collect import collect_dataset
+    from purl_gym_agents.collect import collect_dataset, dataset_id
+    from purl_gym_agents.policies import parse_policy_spec
 
     env_id = purl_env_id(args.env, "collect")
+    dataset_id(args.dataset)
+    parse_policy_spec(args.policy)
     if args.data_path is not None:
         writable_directory(args.data_path)
     env_kwargs = {"base_model": args.base_model} if args.base_model else {}

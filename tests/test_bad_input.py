@@ -1,0 +1,258 @@
+"""Bad invocations of every subcommand end in one line and a non-zero exit, changing nothing.
+
+Each row of :data:`BAD` is one user mistake. The command runs in-process through
+``purl_gym.cli.main``; the test checks the exit status, that stderr is one ``purl-gym:``
+line with no traceback, and that no file under the working directory changed. The checks
+run before the expensive part, so every row takes at most seconds.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import stat
+from pathlib import Path
+
+import pytest
+
+from purl_gym.cli import COMMANDS, build_parser, main
+
+ZIP = "not-a-model.zip"
+FILE = "a-file"
+BAD_YAML = "bad.yml"
+UNKNOWN_KEY_YAML = "unknown.yml"
+BAD_CONFIG_DIR = "badrun"
+
+BAD: list[tuple[str, list[str]]] = [
+    # (what is wrong, argv)
+    ("unknown id", ["evaluate", "--policy", "planner", "--env", "NoSuch-v0", "--episodes", "1"]),
+    ("bandit id", ["evaluate", "--policy", "planner", "--env", "MKMotionPattern-v0"]),
+    ("zero episodes", ["evaluate", "--policy", "random", "--env", "PurlReach-v0", "--episodes", "0"]),
+    ("negative seed", ["evaluate", "--policy", "random", "--env", "PurlReach-v0", "--seed", "-1"]),
+    ("episodes not a number", ["evaluate", "--policy", "random", "--env", "PurlReach-v0",
+                               "--episodes", "many"]),
+    ("zip not a model", ["evaluate", "--model", f"sac:{ZIP}", "--env", "PurlReach-v0"]),
+    ("missing model", ["evaluate", "--model", "sac:nowhere.zip", "--env", "PurlReach-v0"]),
+    ("config.yml unknown algo", ["evaluate", "--model", f"{BAD_CONFIG_DIR}/model.zip",
+                                 "--env", "PurlReach-v0"]),
+    ("train out is a file", ["train", "--env", "PurlReach-v0", "--algo", "sac", "--out", FILE]),
+    ("train out inside a file", ["train", "--env", "PurlReach-v0", "--algo", "sac",
+                                 "--out", f"{FILE}/run"]),
+    ("train bandit id", ["train", "--env", "MKMotionPattern-v0", "--algo", "sac", "--out", "r"]),
+    ("train eval-freq 0", ["train", "--env", "PurlReach-v0", "--algo", "sac", "--out", "r",
+                           "--eval-freq", "0"]),
+    ("train eval-episodes 0", ["train", "--env", "PurlReach-v0", "--algo", "sac", "--out", "r",
+                               "--eval-episodes", "0"]),
+    ("train malformed yaml", ["train", "--env", "PurlReach-v0", "--algo", "sac", "--out", "r",
+                              "--hyperparams", BAD_YAML]),
+    ("train unknown hyperparameter", ["train", "--env", "PurlReach-v0", "--algo", "sac",
+                                      "--out", "r", "--hyperparams", UNKNOWN_KEY_YAML]),
+    ("train missing yaml", ["train", "--env", "PurlReach-v0", "--algo", "sac", "--out", "r",
+                            "--hyperparams", "nowhere.yml"]),
+    ("train her with ppo", ["train", "--env", "PurlReachDense-v0", "--algo", "ppo", "--her",
+                            "--out", "r"]),
+    ("benchmark out is a file", ["benchmark", "--envs", "PurlReach-v0", "--policies", "random",
+                                 "--out", FILE]),
+    ("benchmark unknown id", ["benchmark", "--envs", "Nope-v0", "--policies", "random",
+                              "--out", "b"]),
+    ("benchmark bad policy", ["benchmark", "--envs", "PurlReach-v0", "--policies", "human",
+                              "--out", "b"]),
+    ("benchmark bad base model", ["benchmark", "--envs", "PurlReach-v0", "--policies", "random",
+                                  "--base-models", "legs", "--out", "b"]),
+    ("benchmark zero workers", ["benchmark", "--envs", "PurlReach-v0", "--policies", "random",
+                                "--workers", "0", "--out", "b"]),
+    ("benchmark ray address silent", ["benchmark", "--envs", "PurlReach-v0", "--policies",
+                                      "random", "--backend", "ray", "--address",
+                                      "127.0.0.1:9", "--out", "b"]),
+    ("benchmark ray address malformed", ["benchmark", "--envs", "PurlReach-v0", "--policies",
+                                         "random", "--backend", "ray", "--address", "nohost",
+                                         "--out", "b"]),
+    ("demo out is a file", ["demo", "--out", FILE]),
+    ("demo out inside a file", ["demo", "--out", f"{FILE}/demo"]),
+    ("figures out is a file", ["figures", "--out", FILE]),
+    ("collect unknown id", ["collect", "--env", "Nope-v0", "--dataset", "d"]),
+    ("collect bandit id", ["collect", "--env", "MKMotionPattern-v0", "--dataset", "d"]),
+    ("collect bad name", ["collect", "--env", "PurlReach-v0", "--dataset", "Bad Name",
+                          "--data-path", "m"]),
+    ("collect zero episodes", ["collect", "--env", "PurlReach-v0", "--dataset", "d",
+                               "--episodes", "0"]),
+    ("collect data path a file", ["collect", "--env", "PurlReach-v0", "--dataset", "d",
+                                  "--data-path", FILE]),
+    ("list unknown id", ["list", "--ids", "Nope-v0"]),
+    ("info unknown geometry", ["info", "--geometry", "nope"]),
+    ("measures bad controls", ["measures", "--system", "mk", "--controls", "a,b"]),
+    ("measures zero steps", ["measures", "--system", "mk", "--steps", "0"]),
+    ("plan zero iterations", ["plan", "--max-iter", "0"]),
+    ("bench env zero steps", ["bench", "env", "--steps", "0"]),
+    ("bench kinematics zero batch", ["bench", "kinematics", "--batch", "0"]),
+    ("bench measures zero repeats", ["bench", "measures", "--repeats", "0"]),
+    ("bench planner zero repeat", ["bench", "planner", "--repeat", "0"]),
+    ("reproduce mk-tables zero grid", ["reproduce", "mk-tables", "--grid", "0"]),
+    ("reproduce wheeled-jack zero states", ["reproduce", "wheeled-jack", "--states", "0"]),
+    ("reproduce scenarios unknown", ["reproduce", "scenarios", "--only", "fig99"]),
+    ("demo unknown scenario", ["demo", "--scenario", "exp9"]),
+    ("unknown option", ["evaluate", "--policy", "random", "--env", "PurlReach-v0", "--fast"]),
+]
+
+
+@pytest.fixture
+def workdir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A working directory with the files the bad invocations point at."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    (tmp_path / FILE).write_text("a file, not a directory\n")
+    (tmp_path / ZIP).write_bytes(b"PK\x03\x04 not really a zip")
+    (tmp_path / BAD_YAML).write_text("PurlReach-v0: [unclosed\n  policy: {\n")
+    (tmp_path / UNKNOWN_KEY_YAML).write_text("PurlReach-v0:\n  learnin_rate: 0.001\n")
+    (tmp_path / BAD_CONFIG_DIR).mkdir()
+    (tmp_path / BAD_CONFIG_DIR / "model.zip").write_bytes(b"PK")
+    (tmp_path / BAD_CONFIG_DIR / "config.yml").write_text("algo: a2c\nenv_kwargs: {}\n")
+    return tmp_path
+
+
+def _tree(root: Path) -> dict[str, tuple[int, int]]:
+    return {str(p.relative_to(root)): (p.stat().st_size, p.stat().st_mtime_ns)
+            for p in root.rglob("*")}
+
+
+def _one_line_error(capsys: pytest.CaptureFixture, code: int) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    err = [line for line in err if not line.startswith("pybullet build time")]
+    assert code != 0
+    assert "Traceback" not in "\n".join(err)
+    assert len(err) == 1 or err[0].startswith("usage:"), err
+    assert err[-1].startswith("purl-gym"), err
+    return err[-1]
+
+
+@pytest.mark.parametrize(("what", "argv"), BAD, ids=[b[0] for b in BAD])
+def test_bad_invocation_is_one_line_and_changes_nothing(what, argv, workdir, capsys):
+    before = _tree(workdir)
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's own usage errors
+        code = exc.code
+    _one_line_error(capsys, code)
+    assert _tree(workdir) == before, what
+
+
+def test_every_subcommand_has_a_bad_invocation():
+    tried = {tuple(w for w in argv[:2] if not w.startswith("-")) for _, argv in BAD}
+    for words in COMMANDS:
+        assert any(t[: len(words)] == words for t in tried), words
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0, reason="root writes anywhere")
+def test_read_only_out_is_refused(workdir, capsys):
+    locked = workdir / "locked"
+    locked.mkdir()
+    locked.chmod(stat.S_IRUSR | stat.S_IXUSR)
+    try:
+        for argv in (["train", "--env", "PurlReach-v0", "--algo", "sac", "--out", "locked/r"],
+                     ["benchmark", "--envs", "PurlReach-v0", "--policies", "random",
+                      "--out", "locked/b"],
+                     ["demo", "--out", "locked/d"], ["figures", "--out", "locked/f"]):
+            assert "not writable" in _one_line_error(capsys, main(argv))
+    finally:
+        locked.chmod(stat.S_IRWXU)
+
+
+def test_non_empty_out_is_refused_and_overwrite_replaces_only_a_run(workdir, capsys):
+    run = workdir / "run"
+    run.mkdir()
+    (run / "config.yml").write_text("earlier: run\n")
+    argv = ["benchmark", "--envs", "PurlReach-v0", "--policies", "random", "--episodes", "1",
+            "--base-models", "kinematic", "--out", "run"]
+    # a training run's directory is not a benchmark's: refused with and without --overwrite
+    assert "earlier run" in _one_line_error(capsys, main(argv))
+    assert "no benchmark.json" in _one_line_error(capsys, main([*argv, "--overwrite"]))
+    assert (run / "config.yml").read_text() == "earlier: run\n"
+    (run / "config.yml").unlink()
+    assert main([*argv, "--json"]) == 0
+    first = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert "earlier run" in _one_line_error(capsys, main(argv))
+    (run / "stray.txt").write_text("from an earlier run\n")
+    assert main([*argv, "--overwrite", "--json"]) == 0
+    second = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert not (run / "stray.txt").exists()
+    def measured(report: dict) -> list[dict]:  # the compute time is a wall-clock reading
+        return [{k: v for k, v in r.items() if k != "compute_time_per_action_ms"}
+                for r in report["results"]]
+
+    assert measured(first) == measured(second)
+
+
+def test_collect_refuses_an_existing_dataset_before_any_episode(workdir, capsys, monkeypatch):
+    from purl_gym_agents import rollout
+
+    argv = ["collect", "--policy", "random", "--env", "PurlReach-v0", "--episodes", "1",
+            "--dataset", "twice", "--data-path", "m"]
+    assert main(argv) == 0
+    capsys.readouterr()
+
+    def no_episodes(*args, **kwargs):
+        raise AssertionError("an episode ran")
+
+    monkeypatch.setattr(rollout, "run_episode", no_episodes)
+    assert "exists already" in _one_line_error(capsys, main(argv))
+
+
+def test_demo_refuses_its_earlier_images(workdir, capsys):
+    out = workdir / "demo"
+    out.mkdir()
+    (out / "demo_exp1.gif").write_bytes(b"GIF89a")
+    assert "--overwrite" in _one_line_error(capsys, main(["demo", "--out", "demo"]))
+    assert (out / "demo_exp1.gif").read_bytes() == b"GIF89a"
+
+
+def _strict(text: str) -> dict:
+    def refuse(constant: str) -> None:
+        raise ValueError(f"non-standard JSON constant {constant}")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_json_is_strict_and_undefined_values_say_why(capsys):
+    # the MK robot's admittance at a singular configuration has an infinite condition number
+    assert main(["measures", "--system", "mk", "--json"]) == 0
+    report = _strict(capsys.readouterr().out.strip().splitlines()[-1])
+    assert isinstance(report, dict)
+    from purl_gym_agents.rollout import strict_json
+
+    text = strict_json({"kappa": math.inf, "rows": [1.0, math.nan], "fine": 2.0})
+    assert _strict(text) == {"kappa": None, "rows": [1.0, None], "fine": 2.0,
+                             "undefined": {"/kappa": "Infinity", "/rows/1": "NaN"}}
+
+
+def test_every_option_says_what_it_is_and_its_default():
+    import argparse
+
+    from purl_gym.cli import HelpFormatter
+
+    for words in COMMANDS:
+        parser = build_parser(list(words))
+        for word in words:
+            parser = next(a for a in parser._actions
+                          if isinstance(a, argparse._SubParsersAction)).choices[word]
+        formatter = HelpFormatter("purl-gym")
+        for action in parser._actions:
+            if not action.option_strings or isinstance(action, argparse._HelpAction):
+                continue
+            text = formatter._get_help_string(action)
+            assert text, (words, action.option_strings)
+            assert action.required or action.nargs == 0 or "default" in text.lower(), \
+                (words, action.option_strings, text)
+
+
+def test_internal_errors_are_one_line(monkeypatch, capsys):
+    from purl_gym.commands import info
+
+    def broken(args):
+        raise ZeroDivisionError("boom")
+
+    monkeypatch.delenv("PURL_GYM_TRACEBACK", raising=False)
+    monkeypatch.setattr(info, "run", broken)
+    assert main(["info"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("purl-gym: internal error: ZeroDivisionError")

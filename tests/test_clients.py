@@ -1,0 +1,87 @@
+"""The clients users bring: rl-baselines3-zoo on the shipped hyperparameter files, Minari on
+a collected dataset, and the benchmark's plots with long labels."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.rl_zoo
+@pytest.mark.parametrize("algo", ["sac", "ppo"])
+def test_rl_zoo_trains_from_the_shipped_file(algo, tmp_path):
+    pytest.importorskip("rl_zoo3")
+    env_id = "PurlReach-v0" if algo == "sac" else "PurlReachDense-v0"
+    env = {**os.environ, "OMP_NUM_THREADS": "1",
+           "PYTHONPATH": os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")])}
+    result = subprocess.run(
+        [sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", env_id,
+         "--gym-packages", "purl_gym", "--conf-file", str(REPO / f"agents/hyperparams/{algo}.yml"),
+         "-n", "64", "--eval-freq", "-1", "--seed", "0", "-f", str(tmp_path)],
+        env=env, capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert list(tmp_path.glob(f"{algo}/{env_id}_1/{env_id}.zip"))
+
+
+def test_shipped_files_read_the_same_in_purl_gym_train():
+    import yaml
+
+    from purl_gym_agents.features import EgocentricGoalExtractor
+    from purl_gym_agents.train import ALGORITHMS, check_train_arguments, load_hyperparams
+
+    for algo in ALGORITHMS:
+        table = yaml.safe_load((REPO / f"agents/hyperparams/{algo}.yml").read_text())
+        for env_id in table:
+            params = load_hyperparams(env_id, algo)
+            check_train_arguments(algo, params)
+            assert params["policy_kwargs"]["features_extractor_class"] is EgocentricGoalExtractor
+
+
+def test_hyperparameter_strings_cannot_run_code():
+    from purl_gym_agents.train import parse_zoo_value
+
+    for text in ("__import__('os').system('true')", "importlib.import_module('os').system",
+                 "dict(a=open('x'))", "[x for x in ()]", "dict(**{})"):
+        with pytest.raises(ValueError):
+            parse_zoo_value(text)
+
+
+def test_minari_recovers_the_recorded_env_and_its_infos(tmp_path):
+    pytest.importorskip("minari")
+    from purl_gym_agents.collect import collect_dataset
+
+    dataset = collect_dataset("random", "PurlReach-v0", 1, "wheels-round-trip", seed=3,
+                              env_kwargs={"base_model": "wheels"}, data_path=tmp_path,
+                              progress=False)
+    assert dataset.spec.env_spec.kwargs["base_model"] == "wheels"
+    env = dataset.recover_environment()
+    try:
+        assert env.unwrapped.base_model == "wheels"
+    finally:
+        env.close()
+    episode = next(dataset.iterate_episodes())
+    steps = len(episode.actions)
+    assert episode.infos["is_success"].shape == (steps + 1,)
+    assert episode.infos["distance"].shape == (steps + 1,)
+    assert set(episode.infos["reward_terms"]) == {"success"}
+
+
+def test_benchmark_plots_keep_long_labels_apart(tmp_path):
+    from purl_gym_agents.benchmark import LABEL_WIDTH, Cell, cell_label, write_outputs
+    from purl_gym_agents.rollout import EpisodeRecord
+
+    long = "sac:/a/very/long/path/to/some/experiment/directory/model.zip"
+    label = cell_label(Cell("PurlPickAndPlaceDense-v0", "kinematic", long))
+    assert all(len(line) <= LABEL_WIDTH for line in label.splitlines())
+    assert label.splitlines()[1].startswith("sac:/") and label.endswith("model.zip")
+    record = EpisodeRecord(0, 0, False, False, 10, None, 1.0, 1.0, 1.0, 1.0, 1e-3, 0.0, False)
+    results = {Cell("PurlReach-v0", "kinematic", f"{long}{i}"): [record] for i in range(12)}
+    report = write_outputs(results, tmp_path, {})
+    assert (tmp_path / "success_rates.png").stat().st_size > 0
+    assert report["results"][0]["success_rate"] == 0.0
