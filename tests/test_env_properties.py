@@ -71,7 +71,7 @@ def test_an_action_steps_or_is_refused(env, action):
         with pytest.raises(ValueError):
             env.step(a)
         return
-    obs, reward, terminated, truncated, info = env.step(a)
+    obs, reward, *_ = env.step(a)
     assert np.isfinite(reward)
     assert env.observation_space.contains(obs)
 
