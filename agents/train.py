@@ -34,7 +34,8 @@ ALGORITHMS = ("sac", "td3", "ddpg", "ppo")
 _CLASSES = {"purl_gym_agents.features": ("EgocentricGoalExtractor",)}
 """The classes a hyperparameter expression may name, by module. The files name them as
 ``importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor``, an expression
-rl-baselines3-zoo evaluates as it stands (its ``eval`` sees ``importlib``)."""
+rl-baselines3-zoo evaluates as it stands (its ``eval`` sees ``importlib``); the bare class
+name is read too, for files meant only for ``purl-gym train``."""
 OFF_POLICY = ("sac", "td3", "ddpg")
 ZOO_KEYS = ("policy", "n_timesteps", "n_envs", "env_kwargs", "normalize")
 """Keys of a zoo section that are not arguments of the algorithm's constructor."""
@@ -134,6 +135,9 @@ def _resolve(node: Any, text: str) -> Any:
     cls = _allowed_class(node)
     if cls is not None:
         return cls
+    for module, names in _CLASSES.items():  # the bare name, as files written for train alone have
+        if isinstance(node, ast.Name) and node.id in names:
+            return getattr(importlib.import_module(module), node.id)
     if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "dict" \
             and not node.args and all(k.arg for k in node.keywords):
         return {k.arg: _resolve(k.value, text) for k in node.keywords}
