@@ -1,6 +1,6 @@
 """The PURL-II paper's two-phase scheme, reusable by policies and runnable in pure kinematics.
 
-Spec ``purl2-paper.md`` section 6, "Use in the scheme":
+``docs/papers/purl2.md`` §6, "Use in the scheme":
 
 1. **Approach.** The Lyapunov posture controller drives the platform toward the goal point
    ``(x_d, y_d)`` with the goal heading set to the bearing of the goal from the start. The lift
@@ -61,7 +61,7 @@ class SchemeConfig:
     gains
         Posture-controller gains (35), both phases.
     handover_fraction
-        Phase 1 ends when ``e < handover_fraction * arm_reach`` (spec: 0.8).
+        Phase 1 ends when ``e < handover_fraction * arm_reach`` (docs/papers/purl2.md §6: 0.8).
     handover_distance
         Phase 1 ends when ``e`` falls below this distance (m) instead; ``inf`` plans at once.
     handover_speed

@@ -1,6 +1,6 @@
 """Optimal-configuration planner of the PURL-II paper, eqs. (19)-(25) and (29)-(30).
 
-Spec ``purl2-paper.md`` section 4. The decision vector is ``z = (theta_m,f, q_t,f)``
+``docs/papers/purl2.md`` §4. The decision vector is ``z = (theta_m,f, q_t,f)``
 (platform heading and the planned arm joints, eq. 19); the platform's final position follows
 from the goal by the reconstruction (25), ``X_m,f = X_t,d - R(theta_m,f) f(q_t,f)``, so the
 point of action always ends on the goal (constraint 21). The cost is (29) with the heading
@@ -11,7 +11,7 @@ row::
 
 with ``W_m = diag(w_x, w_y, w_z, w_theta)``, ``W_t`` diagonal, ``q_ref`` the initial posture
 (minimal movement, eqs. 20/22/29) or a desired task posture (the paper's TOMM variant) and the
-optional lift-range penalty ``mu s^2`` of spec section 4.6 (``s`` = how far the reconstructed
+optional lift-range penalty ``mu s^2`` of docs/papers/purl2.md §4.6 (``s`` = how far the reconstructed
 lift height lies outside the lift range, ``mu = 1e3``). Joint limits are a box on the planned
 joints, enforced by projection.
 
@@ -19,7 +19,7 @@ Three solvers minimise the same cost from the same start ``z0 = (theta_m,i, q_t,
 
 ``gradient``
     The paper's method (24): ``z <- P(z - eta grad L)`` with the analytic gradient (23), fixed
-    step ``eta = 1 / lambda_max(H_GN(z0))``, the spec's Armijo guard (halve ``eta`` for one
+    step ``eta = 1 / lambda_max(H_GN(z0))``, the Armijo guard of §4.5 (halve ``eta`` for one
     step if the cost would not decrease enough) and the stop rule ``||grad L|| < tol``
     (projected gradient when a joint limit is active).
 ``fast``
@@ -67,9 +67,9 @@ WEIGHT_PRESETS = {
 }
 """Named explicit weight sets ``(w_x, w_y, w_z, w_theta)``; ``"mobility"`` selects eq. (30)."""
 LIFT_PENALTY = 1e3
-"""``mu`` of the lift-range penalty ``mu s^2`` (spec section 4.6)."""
+"""``mu`` of the lift-range penalty ``mu s^2`` (docs/papers/purl2.md §4.6)."""
 ARMIJO_SIGMA = 1e-4
-"""Sufficient-decrease constant of the Armijo guard (spec section 4.5)."""
+"""Sufficient-decrease constant of the Armijo guard (docs/papers/purl2.md §4.5)."""
 _ROUNDING = 4 * np.finfo(float).eps
 LIFT_TOLERANCE = 1e-2
 """Lift-range violation (m) above which a solve is reported as not converged."""
@@ -82,7 +82,7 @@ ParamsLike = RobotParameters | str
 
 @dataclass(frozen=True)
 class MobilityWeighting:
-    """Options of the mobility-derived weights ``W_m`` of eq. (30), spec reading (section 4.3).
+    """Options of the mobility-derived weights ``W_m`` of eq. (30), as read in docs/papers/purl2.md §4.3.
 
     Attributes
     ----------
@@ -212,7 +212,7 @@ class PlanProblem:
         ``None``: ``q_ref = q_t,i`` (minimal movement, eq. 29 as printed). Otherwise the desired
         task posture ``q_t,d`` of the TOMM variant (5 values, or ``n_t``).
     lift_limits
-        Add the lift-range penalty of spec section 4.6 (range ``params.lift_range``).
+        Add the lift-range penalty of docs/papers/purl2.md §4.6 (range ``params.lift_range``).
     joint_limits
         Keep the planned joints inside ``params.arm_lower``/``arm_upper`` by projection.
 
@@ -268,7 +268,7 @@ class PlanProblem:
             )
         self.z0 = np.concatenate([[self.platform_start[3]], q0])
         self._check_reachable(joint_limits)
-        # The arm chain of spec 2.3 for the solvers' inner loop. Each link (a2, a3, d5) of
+        # The arm chain of docs/papers/purl2.md §2.3 for the solvers' inner loop. Each link (a2, a3, d5) of
         # non-zero length has the elevation phi = phi0 + sum(c * q_k) over the planned joints
         # q2..q4 (k = joint number - 2, the index into the "shape" vector q2..q_nt); unplanned
         # joints are folded into phi0.
@@ -391,7 +391,7 @@ class PlanProblem:
         """``d P / d (beta, q2..q_nt)`` at ``z`` (3 x n_t): the point of action's Jacobian.
 
         ``rho = sum_j L_j cos phi_j`` and ``h = d1 + sum_j L_j sin phi_j`` over the links of the
-        chain (spec 2.3), differentiated through the elevations ``phi_j``.
+        chain (docs/papers/purl2.md §2.3), differentiated through the elevations ``phi_j``.
         """
         shape = z[2:]
         rho, rho_q, h_q = 0.0, [0.0] * len(shape), [0.0] * len(shape)
@@ -446,7 +446,7 @@ class PlanProblem:
         return cost, np.array(grad), np.array(hess)
 
     def gauss_newton_hessian(self, z: np.ndarray) -> np.ndarray:
-        """``H_GN = 2 (G^T W_m G + diag(0, W_t)) [+ 2 mu J_z^T J_z]`` at ``z`` (spec 4.5).
+        """``H_GN = 2 (G^T W_m G + diag(0, W_t)) [+ 2 mu J_z^T J_z]`` at ``z`` (docs/papers/purl2.md §4.5).
 
         ``G = d(X_m,f, theta)/dz``; the penalty term is added where the lift penalty is active.
         """
@@ -641,7 +641,7 @@ def _solve_fast(problem: PlanProblem, tol: float, max_iter: int) -> _Run:
 
     * the split of ``beta = theta + q1`` between the heading and the waist only enters the
       quadratic ``w_theta (theta - theta_i)^2 + w_1 (q1 - q1_ref)^2``, minimised in closed form
-      (clipped to the waist limits); at the optimum ``w_theta dtheta = w_1 dq1`` (spec 4.7);
+      (clipped to the waist limits); at the optimum ``w_theta dtheta = w_1 dq1`` (docs/papers/purl2.md §4.7);
     * shape joints that do not move the point of action (q5; q4 when ``d5 = 0``) sit at their
       reference, clipped to their limits.
 
@@ -813,7 +813,7 @@ def implied_weights(problem: PlanProblem, z: Sequence[float] | np.ndarray) -> tu
 
     The gradient (23) is linear in ``(w_x, w_y, w_z, w_theta)`` for fixed ``W_t`` and ``q_ref``,
     so the stationarity conditions ``grad L(z) = 0`` are solved for non-negative weights by
-    :func:`scipy.optimize.nnls` (spec section 4.8: the weights behind a reported optimum).
+    :func:`scipy.optimize.nnls` (docs/papers/purl2.md §4.8: the weights behind a reported optimum).
     The problem's own ``W_m`` is not used; the lift penalty is ignored.
 
     Returns

@@ -14,7 +14,7 @@ against 4.2 us for the 4 x 4 solve; the fast solver spends most of its time in t
 Symmetric matrices are packed by rows of their lower triangle: entry ``(i, j)``, ``j <= i``,
 sits at :func:`packed` ``(i, j) = i (i + 1) / 2 + j``.
 
-The position term (spec 4.7). The heading and the waist act about the same axis: with
+The position term (docs/papers/purl2.md §4.7). The heading and the waist act about the same axis: with
 ``beta = theta + q1`` the point of action is ``P = (rho cos beta, rho sin beta, h)``, where
 ``(rho, h - d1) = sum_j L_j (cos phi_j, sin phi_j)`` are the arm's reach and height and
 ``phi_j = phi0_j + sum_a c_ja q_a`` is link ``j``'s elevation. So::

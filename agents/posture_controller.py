@@ -1,6 +1,6 @@
 """Lyapunov posture controller of the PURL-II platform, eqs. (31)-(36) (Aicardi et al., 1995).
 
-Spec ``purl2-paper.md`` section 6. The robot pose ``(x, y, phi)`` is expressed in the frame of
+``docs/papers/purl2.md`` §6. The robot pose ``(x, y, phi)`` is expressed in the frame of
 the goal pose ``(x_g, y_g, theta_g)``: ``(dx, dy) = Rz(-theta_g) (x - x_g, y - y_g)`` and the
 relative heading ``phi - theta_g``. Then
 
@@ -73,7 +73,7 @@ class PostureGains:
 
 
 RECOMMENDED_GAINS = PostureGains(1.0, 3.0, 2.0)
-"""``(gamma, k, h) = (1, 3, 2)``: poles -1 and -2 (spec section 6)."""
+"""``(gamma, k, h) = (1, 3, 2)``: poles -1 and -2 (docs/papers/purl2.md §6)."""
 FAST_GAINS = PostureGains(3.0, 6.0, 1.0)
 """``(gamma, k, h) = (3, 6, 1)``: critically damped at -3."""
 BRISK_GAINS = PostureGains(3.0, 9.0, 2.0)
@@ -95,7 +95,7 @@ def _planar(pose: object, name: str) -> np.ndarray:
 def posture_errors(
     pose: np.ndarray, goal: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Polar errors ``(e, alpha, theta)`` of ``pose`` relative to the goal pose (spec section 6).
+    """Polar errors ``(e, alpha, theta)`` of ``pose`` relative to the goal pose (docs/papers/purl2.md §6).
 
     Parameters
     ----------

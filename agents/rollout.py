@@ -2,7 +2,7 @@
 
 Episode ``i`` of a run with seed ``S`` is reset with ``seed=S + i``, so every policy meets the
 same starts and goals. The metrics come from the environments' ``info`` (see
-``docs/environments.md``), so a trained agent and the planner are scored identically.
+``docs/envs/index.md``), so a trained agent and the planner are scored identically.
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ random PurlPickAndPlace starts, as strips of frames rendered by the environments
 
 The scripted policy is deliberately simple (not the paper's planner): it picks a platform pose
 beside the target stand, solves the arm's closed-form IK for a top-down placement there,
-drives to that pose with the Lyapunov posture law (spec section 6) while the lift and the arm
+drives to that pose with the Lyapunov posture law (docs/papers/purl2.md §6) while the lift and the arm
 move to the planned configuration, opens the gripper and lifts the arm clear.
 """
 

@@ -1,7 +1,7 @@
 """Low-level controllers shared by the simulation and the baseline policies.
 
-:class:`IncrementalPID` is the paper's wheel-velocity loop, eqs. (37)-(39) with the spec's
-corrected coefficients (``purl2-paper.md`` section 7).
+:class:`IncrementalPID` is the paper's wheel-velocity loop, eqs. (37)-(39) with the
+corrected coefficients (``docs/papers/purl2.md`` §7).
 """
 
 from __future__ import annotations

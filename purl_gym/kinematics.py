@@ -1,4 +1,4 @@
-"""Analytic kinematics of PURL-II (spec ``purl2-paper.md`` sections 1-3).
+"""Analytic kinematics of PURL-II (``docs/papers/purl2.md`` §1-§3).
 
 Conventions
 -----------
@@ -8,7 +8,7 @@ Conventions
   (forearm elevation ``q2 - q3``), wrist flexion (approach elevation ``psi = q2 - q3 - q4``)
   and roll.
 * Wheel rates ``(qdot_r, qdot_l)``; the right wheel is on the body -y side, so
-  ``thetadot = r (qdot_r - qdot_l) / (2 l)`` (spec section 0).
+  ``thetadot = r (qdot_r - qdot_l) / (2 l)`` (docs/papers/purl2.md §0).
 * Jacobian rows are ``(v; omega)``.
 
 Every function broadcasts over leading batch dimensions: ``q_t`` may have shape ``(5,)`` or
@@ -198,7 +198,7 @@ def arm_forward_kinematics(
 
     The rotation's columns are ``(s5 w - c5 l, c5 w + s5 l, u)`` with the approach axis
     ``u = (c1 cos psi, s1 cos psi, sin psi)``, the lateral axis ``l = (s1, -c1, 0)`` and
-    ``w = (-c1 sin psi, -s1 sin psi, cos psi)`` (spec section 2.3).
+    ``w = (-c1 sin psi, -s1 sin psi, cos psi)`` (docs/papers/purl2.md §2.3).
     """
     p = get_parameters(params)
     t = _arm_terms(as_array(q_t, 5, "q_t"), p)
@@ -217,7 +217,7 @@ def arm_forward_kinematics(
 def arm_jacobian(q_t: np.ndarray, params: ParamsLike = "purl2") -> np.ndarray:
     """Geometric Jacobian of the tool point in {1}, eq. (14) corrected; shape ``(..., 6, 5)``.
 
-    Rows are ``(v; omega)``, columns ``q1..q5`` (spec section 2.4)::
+    Rows are ``(v; omega)``, columns ``q1..q5`` (docs/papers/purl2.md §2.4)::
 
         v:  (-rho s1, rho c1, 0)  (-h2 c1, -h2 s1, rho)  (h3 c1, h3 s1, -r3)  (h4 c1, h4 s1, -r4)  0
         w:  e_z                   l                      -l                   -l                   u
@@ -241,7 +241,7 @@ def arm_inverse_kinematics(
     approach_elevation: np.ndarray | float = 0.0,
     roll: np.ndarray | float = 0.0,
 ) -> np.ndarray:
-    """Closed-form position IK of the arm (spec section 2.5), elbow-up branch (q3 >= 0).
+    """Closed-form position IK of the arm (docs/papers/purl2.md §2.5), elbow-up branch (q3 >= 0).
 
     Parameters
     ----------

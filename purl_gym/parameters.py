@@ -5,7 +5,7 @@ kinematics (:mod:`purl_gym.kinematics`), the URDF generator (:mod:`purl_gym.robo
 and the simulation read these dataclasses; a test regenerates the shipped URDFs from them
 so the two cannot drift.
 
-Two named sets exist (spec ``purl2-paper.md`` section 2.6):
+Two named sets exist (``docs/papers/purl2.md`` §2.6):
 
 ``purl2``
     The "ROB3-like" physical robot: d1 = 0.10, a2 = a3 = 0.22, d5 = 0.10 m, lift
@@ -32,13 +32,13 @@ _DEG = math.pi / 180.0
 class RobotParameters:
     """All constants of one PURL-II variant. Lengths in metres, angles in radians, SI units.
 
-    Frames (spec section 0): world {0} z up, heading theta counter-clockwise about +z. The
+    Frames (docs/papers/purl2.md §0): world {0} z up, heading theta counter-clockwise about +z. The
     platform frame {1} sits on the platform's yaw axis at the top of the lift (height ``z``);
     the arm base is at the {1} origin. The right wheel is on the body -y side.
     """
 
     name: str
-    # --- task robot, standard D-H table of spec section 2.2 ---
+    # --- task robot, standard D-H table of docs/papers/purl2.md §2.2 ---
     d1: float
     """Waist-to-shoulder height (m)."""
     a2: float

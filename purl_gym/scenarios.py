@@ -1,4 +1,4 @@
-"""The papers' scenarios as data (spec ``purl2-paper.md`` section 8, best reading).
+"""The papers' scenarios as data (``docs/papers/purl2.md`` §8).
 
 A :class:`Scenario` fixes the start state and the goal of one of the PURL-II paper's
 simulations (Figs. 10-12) or experiments (exp1, exp2), and records what the paper reports so
@@ -112,7 +112,7 @@ SCENARIOS: dict[str, Scenario] = {
             goal=(1.0, 0.5, 0.7),
             reported={"platform": (0.04, -0.50, 1.14, 44.1), "arm_deg": (1.99, 25.57, 86.63)},
             notes="The authors' weights are not printed; the reported optimum is stationary "
-                  "for some positive diagonal W_m (spec section 4.8).",
+                  "for some positive diagonal W_m (docs/papers/purl2.md §4.8).",
         ),
         Scenario(
             name="fig12",
@@ -130,7 +130,7 @@ SCENARIOS: dict[str, Scenario] = {
             # optimum's lift too), point of action (-1.087, 1.337, 0.798), 0.339 m from it. The
             # stationary point is the printed heading and arm with the platform from (25),
             # (0.2693, -0.5615, 0.7049): the printed platform to its rounding (1 cm). The start
-            # satisfies the optimality identity theta - q1 = -118.64 deg (spec 4.7), and the
+            # satisfies the optimality identity theta - q1 = -118.64 deg (docs/papers/purl2.md §4.7), and the
             # gradient method from it returns to the reported optimum.
             platform_start=(-0.69105, -0.24038, 0.70, math.radians(-187.2710)),
             arm_start=(*_deg(-68.6310, 38.8884, 70.8905), 0.0, 0.0),
@@ -158,7 +158,7 @@ SCENARIOS: dict[str, Scenario] = {
                       "final_point_of_action": (1.2, 1.5, 0.8), "final_error_m": (0.2, 0.0, 0.3),
                       "start_point_of_action": (0.02, 0.04, 1.30)},
             notes="The printed start point (0.02, 0.04, 1.30) is inconsistent with the arm "
-                  "joints; only its height fixes the lift (spec section 2.6).",
+                  "joints; only its height fixes the lift (docs/papers/purl2.md §2.6).",
         ),
         Scenario(
             name="exp2",

@@ -108,7 +108,7 @@ class Simulation:
         pb.setTimeStep(timestep, physicsClientId=self.client)
         # Pyramidal friction (two independent Coulomb rows per contact, as in MuJoCo's default
         # cone="pyramidal") instead of PyBullet's default cone: about a tenth less physics for
-        # the wheeled base, with the same success rates of the planner policy (docs/environments.md).
+        # the wheeled base, with the same success rates of the planner policy (docs/performance.md).
         pb.setPhysicsEngineParameter(deterministicOverlappingPairs=1, enableConeFriction=0,
                                      physicsClientId=self.client)
         # 100 m square: the environments' observation bounds (+-50 m) stay on the floor.

@@ -44,7 +44,7 @@ def test_reach_scenarios_set_start_and_goal_exactly(name):
 def test_fig11_start_matches_the_papers_point_of_action():
     env = gym.make("PurlReach-v0", geometry="paper-sim", base_model="wheels")
     obs, _ = env.reset(options={"scenario": "fig11"})
-    np.testing.assert_allclose(obs["achieved_goal"], [-0.716, 0.336, 1.666], atol=2e-3)  # spec 8
+    np.testing.assert_allclose(obs["achieved_goal"], [-0.716, 0.336, 1.666], atol=2e-3)  # papers/purl2.md §8
     np.testing.assert_allclose(obs["desired_goal"], [1.0, 0.5, 0.7])
     env.close()
 
@@ -282,7 +282,7 @@ def test_navigate_success_does_not_terminate_and_time_limit_truncates(base_model
         c, s = f["heading_cos_sin"]
         pose = (*f["platform_position"].tolist(), math.atan2(s, c))
         nu, omega = posture_controller(pose, goal, FAST_GAINS, params=None)
-        if info_distance(obs) < 0.01:  # alpha and theta are undefined at e = 0 (spec 6)
+        if info_distance(obs) < 0.01:  # alpha and theta are undefined at e = 0 (docs/papers/purl2.md §6)
             nu, omega = 0.0, 3.0 * ((goal[2] - pose[2] + math.pi) % (2 * math.pi) - math.pi)
         obs, reward, terminated, truncated, info = env.step(u.action_from_command(nu, omega))
         steps += 1

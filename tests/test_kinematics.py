@@ -1,4 +1,4 @@
-"""The analytic kinematics against PyBullet, finite differences, closed forms and the spec."""
+"""The analytic kinematics against PyBullet, finite differences, closed forms and docs/papers/purl2.md."""
 
 from __future__ import annotations
 

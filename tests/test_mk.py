@@ -118,7 +118,7 @@ def test_integration_at_t7_within_1e5_of_solve_ivp():
 
 
 def test_values_of_an_independent_implementation():
-    # spec measures-paper.md section 7 (frictionless reading, omega = 2 pi / T)
+    # docs/papers/measures.md §7 (frictionless reading, omega = 2 pi / T)
     assert float(mk_measures([0.5, 0.5], "compliance", 3.0).mobility) == pytest.approx(0.576,
                                                                                        rel=1e-3)
     assert float(mk_measures([0.5, 0.5], "admittance", 3.0).mobility) == pytest.approx(4.752,

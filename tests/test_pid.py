@@ -1,4 +1,4 @@
-"""Incremental PID, eqs. (37)-(39), with the corrected nu2 = KD (spec purl2-paper.md section 7)."""
+"""Incremental PID, eqs. (37)-(39), with the corrected nu2 = KD (docs/papers/purl2.md §7)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The optimal-configuration planner, eqs. (19)-(25) and (29)-(30) (spec purl2-paper.md section 4)."""
+"""The optimal-configuration planner, eqs. (19)-(25) and (29)-(30) (docs/papers/purl2.md §4)."""
 
 from __future__ import annotations
 
@@ -93,7 +93,7 @@ def test_reconstruction_25_puts_the_point_of_action_on_the_goal():
                                    atol=1e-14)
 
 
-# ---------------------------------------------------------------------------- Fig. 11 (spec 9)
+# -------------------------------------------------------------------------- Fig. 11 (docs/papers/purl2.md §9)
 SPEC_FIG11 = {
     # variant: (weights, platform (x, y, z, theta deg), arm deg, iterations, L0, L)
     "(20) W = I": ("identity", (-0.198, -0.558, 0.876, 41.72), (-0.28, 30.22, 73.01), 131,
@@ -247,7 +247,7 @@ def test_solvers_agree_with_an_active_joint_limit():
 
 
 def test_optimality_identity_holds_at_every_stationary_point():
-    """w_theta (theta_f - theta_i) = W_t11 (q1_f - q1_ref) (spec section 4.7)."""
+    """w_theta (theta_f - theta_i) = W_t11 (q1_f - q1_ref) (docs/papers/purl2.md §4.7)."""
     rng = np.random.default_rng(21)
     for k in range(12):
         geometry = ("paper-sim", "purl2")[k % 2]

@@ -92,7 +92,7 @@ def test_fig12_start_on_the_lift_stop_makes_the_printed_optimum_stationary():
     assert np.linalg.norm(problem.cost_and_gradient(printed)[1]) < 1e-4  # (23) vanishes there
     assert s.start_pose()[2] == get_parameters("paper-sim").lift_range[0]
     diff = (math.degrees(s.start_pose()[3] - s.arm_start[0]) + 118.64 + 180.0) % 360.0 - 180.0
-    assert diff == pytest.approx(0.0, abs=0.01)  # optimality identity, spec 4.7
+    assert diff == pytest.approx(0.0, abs=0.01)  # optimality identity, docs/papers/purl2.md §4.7
     result = solve(problem, "gradient")  # the paper's method returns to the printed optimum
     assert result.converged and result.monotone
     np.testing.assert_allclose(np.degrees([result.platform[3], *result.arm[:3]]),

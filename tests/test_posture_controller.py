@@ -1,4 +1,4 @@
-"""The Lyapunov posture controller, eqs. (31)-(36) (spec purl2-paper.md section 6)."""
+"""The Lyapunov posture controller, eqs. (31)-(36) (docs/papers/purl2.md §6)."""
 
 from __future__ import annotations
 

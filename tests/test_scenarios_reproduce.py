@@ -1,4 +1,4 @@
-"""The paper's scenarios: the readings of purl_gym.scenarios and the reproductions (spec section 9)."""
+"""The paper's scenarios: the readings of purl_gym.scenarios, the reproductions (docs/papers/purl2.md §9)."""
 
 from __future__ import annotations
 
@@ -55,7 +55,7 @@ def test_fig10_plan_and_why_the_printed_optimum_is_not_reproduced():
                           lift_limits=False)
     _, residual = implied_weights(problem, np.radians([0.0, 0.0, *s.reported["arm_deg"]]))
     assert residual > 0.5
-    # and the start implied by W = I stationarity at it (spec section 9) makes it a saddle
+    # and the start implied by W = I stationarity at it (docs/planner.md, Fig. 10 reading) makes it a saddle
     implied = PlanProblem((1.96788, 0.0, 0.56319, 0.0), np.radians((0.0, 96.1884, -77.5748, 0, 0)),
                           (0.0, 0.0, 0.0), "paper-sim", planned_joints=3, weights="identity",
                           lift_limits=False)
@@ -89,7 +89,7 @@ def test_fig12_start_reading():
     np.testing.assert_allclose(point, [-1.0872, 1.3370, 0.7979], atol=1e-4)
     distance = np.linalg.norm(point - s.reported["start_fragments"]["desired_point"])
     assert distance == pytest.approx(0.339, abs=1e-3)
-    # optimality identity (spec 4.7): theta_i - q1_i = theta_f - q1_f = -118.64 deg (mod 360)
+    # optimality identity (docs/papers/purl2.md §4.7): theta_i - q1_i = theta_f - q1_f = -118.64 deg (mod 360)
     diff = (math.degrees(pose[3] - arm[0]) + 118.64 + 180.0) % 360.0 - 180.0
     assert diff == pytest.approx(0.0, abs=0.01)
 

@@ -50,7 +50,7 @@ def finger_roll(beta: float, yaw: float) -> float:
     """Roll ``q5`` that closes the fingers on two faces of a cube of yaw ``yaw`` (rad), for a
     top-down tool whose arm points at world angle ``beta = theta + q1``.
 
-    The fingers slide along the tool's x axis, at world angle ``beta - q5 + pi/2`` (spec 2.3
+    The fingers slide along the tool's x axis, at world angle ``beta - q5 + pi/2`` (docs/papers/purl2.md §2.3
     with ``psi = -pi/2``); the faces' normals lie at ``yaw + k pi/2``.
     """
     quarter = math.pi / 2

@@ -174,7 +174,7 @@ class TableMove(Stage):
         if self.cube_yaw is None:
             return 0.0, np.zeros(3)
         roll = finger_roll(beta, self.cube_yaw)
-        # the pads' width direction (tool y, spec 2.3 with psi = -pi/2), inwards
+        # the pads' width direction (tool y, docs/papers/purl2.md §2.3 with psi = -pi/2), inwards
         return roll, -TUNING.grasp_shift * np.array([math.cos(beta - roll),
                                                       math.sin(beta - roll), 0.0])
 

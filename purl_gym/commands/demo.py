@@ -211,7 +211,7 @@ def write_images(result: DemoResult, out: str | Path) -> tuple[Path, Path]:
 def comparison(result: DemoResult, reported: dict[str, Any]) -> list[tuple[str, str, str]]:
     """Rows ``(quantity, ours, paper)`` of the run beside the paper's reported numbers.
 
-    The paper's wheel distances are printed with the wheels' labels swapped (spec section 1),
+    The paper's wheel distances are printed with the wheels' labels swapped (docs/papers/purl2.md §1),
     so they are shown in our labelling, (right, left). Quantities the paper does not report
     for the scenario show ``-``.
     """
@@ -262,7 +262,7 @@ def run(args: argparse.Namespace) -> dict:
     for name, ours, theirs in rows:
         print(f"  {name:<{width}}  {ours:<28}{theirs}")
     print("  (the paper's numbers are its real robot's; its experiment-1 end state breaks the "
-          "optimality identity of (29), spec section 2.6)")
+          "optimality identity of (29), docs/papers/purl2.md §2.6)")
     images = {}
     if not args.render:
         gif, strip = write_images(result, args.out)

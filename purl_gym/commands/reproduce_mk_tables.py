@@ -10,7 +10,7 @@ Maximise the MK robot's compliance (Tables 1-2) and admittance (Tables 3-4) mobi
 m = sqrt(det D) over the paper's box of band-limited wheel torques (|c_i0| <= 0.5,
 |c_ij| <= 0.25; X = R^2 for k = 0, R^6 for k = 1) and print our optimum beside the paper's.
 
-The model is the reading of spec section 6 (friction k1 = k2 = 0, omega = 2 pi / T); the
+The model is the reading of docs/papers/measures.md §6 (friction k1 = k2 = 0, omega = 2 pi / T); the
 options below evaluate other readings. Mobility is invariant under c -> -c and under swapping
 the wheels, so our optimum is shown as the image closest to the paper's printed one. For
 T >= 12 the frictionless model's global optimum spins the robot; the forward-driving branch

@@ -21,7 +21,7 @@ Gramian, both vectorised over batches of configurations:
   variational system along it, every step's transition and Gramian at once
   (:func:`_rk_variational`);
 * ``"quadrature"``, for :class:`~purl_gym.metrics.systems.UnicycleSystem` (kinematic
-  systems): the closed-form transition matrix of spec section 8.5 with the trajectory and the
+  systems): the closed-form transition matrix of docs/papers/measures.md §8.5 with the trajectory and the
   Gramian by composite Gauss-Legendre quadrature. ``"auto"`` picks it where it applies.
 """
 
@@ -477,7 +477,7 @@ def _quadrature_variational(
 
     ``theta`` and the integrators are integrals of the controls, ``(x, y)`` integrals of
     ``nu (cos theta, sin theta)``; the Gramian integrand uses the closed-form
-    ``Phi(T, t) B(t)`` (spec section 8.5).
+    ``Phi(T, t) B(t)`` (docs/papers/measures.md §8.5).
     """
     w, cum, layout, root_w = _gauss_panels(QUADRATURE_NODES, panels or _quadrature_panels(control))
     half = control.horizon / layout.shape[0] / 2

@@ -1,6 +1,6 @@
 """PURL-II platform mobility, eq. (28), and the mobility-derived planner weights, eq. (30).
 
-Spec ``purl2-paper.md`` sections 4.3 and 5.
+``docs/papers/purl2.md`` §4.3 and §5.
 """
 
 from __future__ import annotations
@@ -47,7 +47,7 @@ def mobility_weights(
     eps_z: float = 1e-2,
     distance: str = "distance",
 ) -> np.ndarray:
-    """Mobile weights ``W_m = diag(w_x, w_y, w_z, w_theta)`` of eq. (30), spec reading.
+    """Mobile weights ``W_m = diag(w_x, w_y, w_z, w_theta)`` of eq. (30) as read in docs/papers/purl2.md §4.3.
 
     ``w_x = 1 / (max(0, nu_hat cos(phi) cos(alpha)) + e)``,
     ``w_y = 1 / (max(0, nu_hat sin(phi) sin(alpha)) + e)``,

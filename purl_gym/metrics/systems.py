@@ -15,7 +15,7 @@ Systems defined here:
   :mod:`purl_gym.kinematics`.
 
 Both are :class:`UnicycleSystem` instances, whose transition matrix is known in closed form
-(spec ``measures-paper.md`` section 8.5); :mod:`purl_gym.metrics.endogenous` then computes the
+(``docs/papers/measures.md`` §8.5); :mod:`purl_gym.metrics.endogenous` then computes the
 Gramian by quadrature instead of integrating the Lyapunov equation. The dynamic MK robot lives
 in :mod:`purl_gym.robots.mk`, whose :func:`~purl_gym.robots.mk.make_system` builds any of them
 by name.
@@ -141,7 +141,7 @@ class ControlAffineSystem(abc.ABC):
 
 
 class UnicycleSystem(ControlAffineSystem):
-    """A unicycle platform plus integrators, with no drift: the systems of spec section 8.5.
+    """A unicycle platform plus integrators, with no drift: the systems of docs/papers/measures.md §8.5.
 
     The state holds the platform position ``(x, y)`` at indices :attr:`x_index`,
     :attr:`y_index`, the heading at :attr:`theta_index` and integrators ``s_i`` elsewhere.
@@ -149,7 +149,7 @@ class UnicycleSystem(ControlAffineSystem):
 
         x' = nu cos(theta),  y' = nu sin(theta),  theta' = omega,  s_i' = v_i
 
-    The variational system has the closed-form transition matrix (spec section 8.5)::
+    The variational system has the closed-form transition matrix (docs/papers/measures.md §8.5)::
 
         Phi(T, s) = I + (x(T) - x(s)) e_y e_theta^T - (y(T) - y(s)) e_x e_theta^T
 

@@ -3,7 +3,7 @@
 A differential-drive robot actuated with respect to its swinging cylindrical body. State
 ``z = (x, y, phi1, phi2, alpha, eta1, eta2, eta3)``: the axle midpoint, the wheel angles
 (relative to the body), the body swing angle and three velocity coordinates; controls
-``u = (u1, u2)``, the wheel torques. Spec ``measures-paper.md`` section 6::
+``u = (u1, u2)``, the wheel torques. ``docs/papers/measures.md`` §6::
 
     x' = eta123 cos(theta),  y' = eta123 sin(theta),   theta = R/(2d) (phi2 - phi1)
     phi1' = (2/R) eta1,  phi2' = (2/R) eta2,  alpha' = eta3 / R          (39)

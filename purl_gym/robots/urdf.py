@@ -14,7 +14,7 @@ Two base variants exist:
     fixed world link carry the chassis. The simulation drives them with the unicycle model,
     which is ideal rolling without slip (``base_model="kinematic"``).
 
-The arm follows the corrected standard D-H table of spec section 2.2. Link ``i`` has the
+The arm follows the corrected standard D-H table of docs/papers/purl2.md §2.2. Link ``i`` has the
 D-H frame ``i`` after joint ``i``: joint ``i`` turns about the z axis of its origin frame by
 ``sign_i * q_i`` after a fixed rotation ``offset_i``. The ``tool`` link is the tool point
 (``d5`` along the approach axis from the wrist centre), with the rotation of eq. (12).
@@ -35,7 +35,7 @@ __all__ = ["BASE_VARIANTS", "ROBOT_LINKS", "assets_dir", "build_urdf", "urdf_pat
 BASE_VARIANTS = ("floating", "planar")
 ROBOT_LINKS = ("chassis", "lift_link", "link1", "link2", "link3", "link4", "link5", "tool")
 
-# (alpha_{i-1}, a_{i-1}, d_{i-1}) placing joint i, then (sign_i, offset_i): spec section 2.2.
+# (alpha_{i-1}, a_{i-1}, d_{i-1}) placing joint i, then (sign_i, offset_i): docs/papers/purl2.md §2.2.
 _DH_SIGNS = (1, 1, -1, -1, 1)
 _DH_OFFSETS = (0.0, 0.0, 0.0, math.pi / 2, -math.pi / 2)
 _DH_ALPHA = (math.pi / 2, 0.0, 0.0, math.pi / 2, 0.0)

@@ -410,7 +410,7 @@ def placement_reachable(point: Sequence[float], support: tuple[float, float, flo
 
     Tries platform poses around the point (8 bearings, 4 distances, facing the point or side
     on), lift heights over the lift range and the approach elevations -90..0 degrees, and asks
-    the closed-form IK (spec section 2.5) for an arm configuration inside the joint limits with
+    the closed-form IK (docs/papers/purl2.md §2.5) for an arm configuration inside the joint limits with
     the tool point ``CUBE_SIZE / 2`` beyond the cube centre along the approach axis. With a
     ``support = (x, y, top)`` (a table), the chassis footprint must clear the table top by
     ``margin``, the wrist centre must not be below the table top and the elbow must be 5 cm
