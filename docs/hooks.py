@@ -34,6 +34,7 @@ from purl_gym.robots.actions import ACTION_FIELDS, ActionMapping
 
 ENV_DIR = "envs"
 ANIMATIONS = "../media/animations"
+MK_FIGURE = "../media/figures/measures/mk_fig2_compliance_R2.png"
 _PLACEHOLDER = re.compile(r"<!-- purl-gym:([a-z-]+) -->")
 _SECTION = re.compile(r"^\*\*(.+?)\*\*\s*(.*)$")
 _TABLE_RULE = re.compile(r"^=+(\s+=+)+\s*$")
@@ -279,6 +280,9 @@ def _mk_page(env_id: str) -> str:
                        [("context", env.observation_space.shape[0], "(T / 22, k, admittance)")])
     out = [f"# {env_id}", "", summary_of(cls.__doc__), "",
            _table(("fact", "value"), [*_summary_rows(env_id, env), ("reward", f"`{u.reward_kind}`")]), "",
+           f"![The MK robot's motion patterns]({MK_FIGURE})", "",
+           "*The MK robot's paths and compliance ellipsoids at the paper's optima of Table 1, our "
+           "model (cf. the paper's Fig. 2; `python docs/make_media.py`).*", "",
            "## Description", "", markdown_of_rest("\n\n".join(body)), "",
            f"## Spaces (default keywords: `table=None`, `harmonics={k}`)", "",
            space_table(rows), "",
