@@ -9,6 +9,7 @@ theme:
   features:
     - navigation.sections
     - navigation.top
+    - toc.integrate
     - content.code.copy
   palette:
     primary: blue grey
