@@ -231,9 +231,9 @@ def write_images(result: DemoResult, out: str | Path) -> tuple[Path, Path]:
 def comparison(result: DemoResult, reported: dict[str, Any]) -> list[tuple[str, str, str]]:
     """Rows ``(quantity, ours, paper)`` of the run beside the paper's reported numbers.
 
-    The paper prints its wheel distances with the wheels' labels swapped, so they are shown
-    in our labelling, (right, left). Quantities the paper does not report
-    for the scenario show ``-``.
+    The paper prints its wheel distances with the wheels' labels swapped
+    (docs/papers/purl2.md §1), so they are shown in our labelling, (right, left). Quantities
+    the paper does not report for the scenario show ``-``.
     """
     def vec(values: Any, digits: int = 2) -> str:
         return "(" + ", ".join(f"{v:.{digits}f}" for v in values) + ")"
@@ -285,9 +285,9 @@ def run(args: argparse.Namespace) -> dict:
         print(f"  {name:<{width}}  {ours:<28}{theirs}")
     print("  (lengths m, angles deg; the paper's numbers are its real robot's, and its "
           "experiment-1 end state satisfies no cost of the form (29): see purl-gym reproduce "
-          "scenarios. W_m is eq. (30)'s; its w_z is 1 / eps_z = 100 when the tool starts the "
-          "plan at the goal's height. purl-gym demo --help says why these differ from "
-          "reproduce scenarios.)")
+          "scenarios and docs/papers/purl2.md §2.6. W_m is eq. (30)'s; its w_z is 1 / eps_z = "
+          "100 when the tool starts the plan at the goal's height. purl-gym demo --help says "
+          "why these differ from reproduce scenarios.)")
     images = {}
     if not args.render:
         gif, strip = write_images(result, args.out)
