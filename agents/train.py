@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 
+from purl_gym_agents.numerics import numerics_record, pin_numerics
+
 __all__ = ["ALGORITHMS", "TrainResult", "add_demonstrations", "check_train_arguments",
            "load_hyperparams", "parse_zoo_value", "train"]
 
@@ -324,7 +326,11 @@ def train(
     demonstrations
         Episodes of the paper's planner policy put into the replay buffer before learning
         (:func:`add_demonstrations`; off-policy algorithms only).
+
+    The reproducible kernels (:func:`~purl_gym_agents.numerics.pin_numerics`) are put in force
+    where unset; they only act if no torch computation ran in this process before.
     """
+    pin_numerics()
     import stable_baselines3 as sb3
     import torch
     import yaml
@@ -380,7 +386,8 @@ def train(
              "hyperparams": _plain(params),
              "policy": policy, "versions": {"purl-gym": purl_gym.__version__,
                                             "stable-baselines3": sb3.__version__,
-                                            "torch": str(torch.__version__)}}
+                                            "torch": str(torch.__version__)},
+             "numerics": numerics_record()}
     if demonstrations:
         saved["demonstration_success"] = add_demonstrations(model, env_id, demonstrations, seed,
                                                             kwargs)

@@ -33,6 +33,8 @@ import os
 import sys
 from collections.abc import Sequence
 
+from purl_gym_agents.numerics import pin_numerics
+
 __all__ = ["COMMANDS", "JSON_HELP", "main"]
 
 # words -> (module, one-line help). A command is one word ("plan") or a group and a word
@@ -148,6 +150,7 @@ def build_parser(argv: Sequence[str]) -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``purl-gym`` console script; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    pin_numerics()  # before any command computes with torch: runs reproduce across CPUs
     parser = build_parser(argv)
     args = parser.parse_args(argv)
     module = getattr(args, "_module", None)

@@ -143,19 +143,30 @@ def test_every_subcommand_has_a_bad_invocation():
         assert any(t[: len(words)] == words for t in tried), words
 
 
-@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0, reason="root writes anywhere")
-def test_read_only_out_is_refused(workdir, capsys):
-    locked = workdir / "locked"
-    locked.mkdir()
-    locked.chmod(stat.S_IRUSR | stat.S_IXUSR)
-    try:
-        for argv in (["train", "--env", "PurlReach-v0", "--algo", "sac", "--out", "locked/r"],
-                     ["benchmark", "--envs", "PurlReach-v0", "--policies", "random",
-                      "--out", "locked/b"],
-                     ["demo", "--out", "locked/d"], ["figures", "--out", "locked/f"]):
-            assert "not writable" in _one_line_error(capsys, main(argv))
-    finally:
+@pytest.fixture
+def read_only_dir(workdir):
+    """A directory this process cannot write in: a mode-0500 one, or for root (who writes
+    anywhere the mode allows) a path on the read-only sysfs."""
+    if os.name != "posix":
+        pytest.skip("POSIX permissions")
+    if os.geteuid() != 0:
+        locked = workdir / "locked"
+        locked.mkdir()
+        locked.chmod(stat.S_IRUSR | stat.S_IXUSR)
+        yield locked
         locked.chmod(stat.S_IRWXU)
+    elif os.path.isdir("/sys/kernel"):
+        yield Path("/sys/kernel")
+    else:
+        pytest.skip("root without a read-only filesystem to write to")
+
+
+def test_read_only_out_is_refused(read_only_dir, capsys):
+    for argv in (["train", "--env", "PurlReach-v0", "--algo", "sac", "--out"],
+                 ["benchmark", "--envs", "PurlReach-v0", "--policies", "random", "--out"],
+                 ["demo", "--out"], ["figures", "--out"]):
+        error = _one_line_error(capsys, main([*argv, str(read_only_dir / "purl-gym-run")]))
+        assert "not writable" in error, (argv, error)
 
 
 def test_non_empty_out_is_refused_and_overwrite_replaces_only_a_run(workdir, capsys):

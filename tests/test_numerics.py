@@ -1,0 +1,64 @@
+"""Training arithmetic reproduces across CPUs with the pinned kernels (purl_gym_agents.numerics).
+
+Another machine is emulated on this one: ``MKL_ENABLE_INSTRUCTIONS=AVX2`` and
+``ATEN_CPU_CAPABILITY=avx2`` make MKL and ATen dispatch as on a CPU without AVX-512. A SAC-sized
+update loop (two 64-unit layers, Adam, batch 256) then gives other weights than the native run,
+unless the reproducible kernels are pinned, which makes the two runs bitwise equal.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+import torch
+
+from purl_gym_agents.numerics import REPRODUCIBLE_NUMERICS, pin_numerics
+
+UPDATES = """
+import hashlib, torch
+torch.set_num_threads(1)
+g = torch.Generator().manual_seed(0)
+net = torch.nn.Sequential(torch.nn.Linear(40, 64), torch.nn.ReLU(), torch.nn.Linear(64, 64),
+                          torch.nn.ReLU(), torch.nn.Linear(64, 9))
+with torch.no_grad():
+    for p in net.parameters():
+        p.copy_(torch.randn(p.shape, generator=g) * 0.1)
+opt = torch.optim.Adam(net.parameters(), lr=3e-4)
+x, y = torch.randn(256, 40, generator=g), torch.randn(256, 9, generator=g)
+for _ in range(50):
+    loss = ((net(x) - y) ** 2).mean()
+    opt.zero_grad(); loss.backward(); opt.step()
+print(hashlib.sha256(b"".join(p.detach().numpy().tobytes() for p in net.parameters())).hexdigest())
+"""
+AVX2_MACHINE = {"MKL_ENABLE_INSTRUCTIONS": "AVX2", "ATEN_CPU_CAPABILITY": "avx2"}
+
+
+def _digest(pinned: bool, emulate_avx2: bool) -> str:
+    env = {k: v for k, v in os.environ.items() if k not in (*REPRODUCIBLE_NUMERICS, *AVX2_MACHINE)}
+    env["OMP_NUM_THREADS"] = "1"
+    if emulate_avx2:
+        env.update(AVX2_MACHINE)
+    if pinned:
+        env.update({k: v for k, v in REPRODUCIBLE_NUMERICS.items() if k not in env})
+    out = subprocess.run([sys.executable, "-c", UPDATES], env=env, capture_output=True, text=True,
+                         check=True, timeout=120)
+    return out.stdout.split()[-1]
+
+
+def test_pinned_kernels_give_the_same_weights_on_another_instruction_set():
+    assert _digest(pinned=True, emulate_avx2=False) == _digest(pinned=True, emulate_avx2=True)
+
+
+@pytest.mark.skipif(torch.backends.cpu.get_cpu_capability() != "AVX512",
+                    reason="the machine dependence shows between AVX-512 and AVX2 dispatch")
+def test_without_the_pin_the_instruction_set_changes_the_weights():
+    assert _digest(pinned=False, emulate_avx2=False) != _digest(pinned=False, emulate_avx2=True)
+
+
+def test_pin_keeps_a_value_the_user_set(monkeypatch):
+    monkeypatch.setenv("MKL_CBWR", "COMPATIBLE")
+    monkeypatch.delenv("ATEN_CPU_CAPABILITY", raising=False)
+    assert pin_numerics() == {"MKL_CBWR": "COMPATIBLE", "ATEN_CPU_CAPABILITY": "avx2"}
