@@ -570,4 +570,6 @@ def test_bench_measures_command_on_a_small_problem(capsys):
     mk = out["mk_compliance"]
     assert mk["rel_error_ours"] < 1e-6 and mk["rel_error_batched"] == mk["rel_error_ours"]
     assert mk["speedup_batched"] > 0 and mk["speedup_single"] > 0  # timings: no ordering asserted
-    assert main(["bench", "measures", "--repeats", "0"]) == 2
+    with pytest.raises(SystemExit) as exit_info:  # a usage error: argparse exits with 2
+        main(["bench", "measures", "--repeats", "0"])
+    assert exit_info.value.code == 2
