@@ -39,7 +39,7 @@ def numerics_record() -> dict[str, Any]:
     import torch
 
     return {**{name: os.environ.get(name) for name in REPRODUCIBLE_NUMERICS},
-            "torch": torch.__version__, "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(),
+            "torch": str(torch.__version__), "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(),
             "torch_threads": torch.get_num_threads(), "machine": platform.machine(),
             "processor": _processor()}
 

@@ -340,6 +340,7 @@ def train(
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     import purl_gym
+    from purl_gym_agents.curves import WallClock
 
     if env_id not in purl_gym.ENV_IDS:
         raise ValueError(f"unknown environment id {env_id!r}; expected one of {purl_gym.ENV_IDS}")
@@ -395,7 +396,8 @@ def train(
     callbacks = [
         EvalCallback(eval_env, n_eval_episodes=eval_episodes,
                      eval_freq=max(eval_freq // n_envs, 1), log_path=str(out / "eval"),
-                     best_model_save_path=str(out / "eval"), deterministic=True, verbose=0),
+                     best_model_save_path=str(out / "eval"), deterministic=True, verbose=0,
+                     callback_after_eval=WallClock(out / "eval" / "wall_time.csv")),
         CheckpointCallback(save_freq=max(checkpoint_freq // n_envs, 1),
                            save_path=str(out / "checkpoints"), name_prefix=algo),
     ]

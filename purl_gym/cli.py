@@ -66,6 +66,8 @@ COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
     ("train",): ("purl_gym.commands.train", "train a stable-baselines3 agent"),
     ("benchmark",): ("purl_gym.commands.benchmark",
                      "planners against learners on identical seeded episodes"),
+    ("curves",): ("purl_gym.commands.curves",
+                  "learning curves of training runs (success against steps and wall time)"),
     ("collect",): ("purl_gym.commands.collect", "record policy rollouts as a Minari dataset"),
 }
 

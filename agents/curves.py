@@ -1,0 +1,147 @@
+"""Learning curves: success rate against environment steps and against wall time, from runs.
+
+A run directory of :func:`purl_gym_agents.train.train` holds its periodic evaluations
+(``eval/evaluations.npz``, stable-baselines3's ``EvalCallback``) and the wall time of each
+(``eval/wall_time.csv``, written by :class:`WallClock`; for runs without it, the wall times of
+the ``eval/success_rate`` TensorBoard scalars). Seeds of one env are drawn as a band (their
+minimum to maximum) around the median.
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+__all__ = ["LearningCurve", "WallClock", "load_curve", "plot_learning_curves"]
+
+
+class WallClock(BaseCallback):
+    """Appends ``(timesteps, seconds since training started)`` to a CSV after each evaluation
+    (pass it as ``EvalCallback(callback_after_eval=...)``)."""
+
+    def __init__(self, path: str | Path) -> None:
+        super().__init__()
+        self.path = Path(path)
+        self._start = time.perf_counter()
+
+    def _on_training_start(self) -> None:
+        self._start = time.perf_counter()
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.path.write_text("timesteps,wall_time_s\n")
+
+    def _on_step(self) -> bool:
+        with self.path.open("a") as f:
+            f.write(f"{self.num_timesteps},{time.perf_counter() - self._start:.3f}\n")
+        return True
+
+
+@dataclass(frozen=True)
+class LearningCurve:
+    """One run's evaluations: steps, success rate, wall time (s; NaN where unknown)."""
+
+    run: Path
+    env_id: str
+    timesteps: np.ndarray
+    success: np.ndarray
+    wall_time_s: np.ndarray
+
+
+def _wall_times(run: Path, timesteps: np.ndarray) -> np.ndarray:
+    table = run / "eval" / "wall_time.csv"
+    if table.is_file():
+        with table.open() as f:
+            rows = {int(r["timesteps"]): float(r["wall_time_s"]) for r in csv.DictReader(f)}
+    else:
+        rows = _tensorboard_wall_times(run)
+    return np.array([rows.get(int(t), np.nan) for t in timesteps])
+
+
+def _tensorboard_wall_times(run: Path) -> dict[int, float]:
+    files = sorted((run / "tb").glob("*/events.out.tfevents.*"))
+    if not files:
+        return {}
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    events = EventAccumulator(str(files[0]))
+    events.Reload()
+    if "eval/success_rate" not in events.Tags()["scalars"]:
+        return {}
+    start = events.FirstEventTimestamp()
+    return {e.step: e.wall_time - start for e in events.Scalars("eval/success_rate")}
+
+
+def load_curve(run: str | Path) -> LearningCurve:
+    """The learning curve of one run directory.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the directory has no ``config.yml`` or no ``eval/evaluations.npz``.
+    """
+    import yaml
+
+    run = Path(run)
+    config, evaluations = run / "config.yml", run / "eval" / "evaluations.npz"
+    for path in (config, evaluations):
+        if not path.is_file():
+            raise FileNotFoundError(f"{run} is not a training run with evaluations: no {path.name}")
+    data = np.load(evaluations)
+    if "successes" not in data:
+        raise ValueError(f"{evaluations} holds no success flags (an env without is_success?)")
+    timesteps = data["timesteps"]
+    env_id = yaml.safe_load(config.read_text())["env_id"]
+    return LearningCurve(run, env_id, timesteps, data["successes"].mean(axis=1),
+                         _wall_times(run, timesteps))
+
+
+def _band(ax, curves: Sequence[LearningCurve], x_of, label: str) -> None:
+    """Median and min-max band of the seeds' success on a common grid of ``x``."""
+    xs = [x_of(c) for c in curves]
+    ok = [np.isfinite(x) for x in xs]
+    if not all(m.any() for m in ok):
+        ax.text(0.5, 0.5, "no wall times recorded", ha="center", transform=ax.transAxes)
+        return
+    grid = np.unique(np.concatenate([x[m] for x, m in zip(xs, ok, strict=True)]))
+    grid = grid[grid <= min(x[m].max() for x, m in zip(xs, ok, strict=True))]
+    ys = np.array([np.interp(grid, x[m], c.success[m]) for c, x, m in zip(curves, xs, ok, strict=True)])
+    ax.fill_between(grid, ys.min(0), ys.max(0), alpha=0.25, label=f"{label}, min-max")
+    ax.plot(grid, np.median(ys, axis=0), lw=2, label=f"{label}, median")
+
+
+def plot_learning_curves(curves: Sequence[LearningCurve], out_dir: str | Path,
+                         label: str = "seeds") -> dict[str, Path]:
+    """One PNG per env: success against env steps (left) and wall time (right).
+
+    Returns ``{env_id: path}``.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = {}
+    for env_id in sorted({c.env_id for c in curves}):
+        group = [c for c in curves if c.env_id == env_id]
+        fig, (steps_ax, wall_ax) = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
+        _band(steps_ax, group, lambda c: c.timesteps.astype(float), f"{len(group)} {label}")
+        _band(wall_ax, group, lambda c: c.wall_time_s / 60.0, f"{len(group)} {label}")
+        steps_ax.set(xlabel="environment steps", ylabel="success rate (evaluations)",
+                     ylim=(-0.02, 1.02), title=env_id)
+        wall_ax.set(xlabel="wall time (min)", title=f"{env_id}, against wall time")
+        for ax in (steps_ax, wall_ax):
+            ax.grid(alpha=0.3)
+            ax.legend(loc="lower right", fontsize=8)
+        fig.tight_layout()
+        path = out / f"learning_curves_{env_id}.png"
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        written[env_id] = path
+    return written
