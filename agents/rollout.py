@@ -140,7 +140,10 @@ def summarize(records: list[EpisodeRecord]) -> dict[str, float]:
     return {
         "episodes": n,
         "success_rate": p,
-        "success_ci95": [max(0.0, centre - half), min(1.0, centre + half)],
+        # The Wilson bounds at k = 0 and k = n are exactly 0 and 1 (the formula's rounding
+        # leaves ~1e-17 there).
+        "success_ci95": [0.0 if k == 0 else max(0.0, centre - half),
+                         1.0 if k == n else min(1.0, float(centre + half))],
         "success_once_rate": float(np.mean([r.success_once for r in records])),
         "final_distance": float(np.mean([r.final_distance for r in records])),
         "steps_to_success": float(np.mean(reached)) if reached else None,

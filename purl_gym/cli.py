@@ -66,6 +66,12 @@ COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
     ("train",): ("purl_gym.commands.train", "train a stable-baselines3 agent"),
     ("benchmark",): ("purl_gym.commands.benchmark",
                      "planners against learners on identical seeded episodes"),
+    ("results", "table"): ("purl_gym.commands.results_table",
+                           "the learner table, generated from results/learners.json"),
+    ("results", "record"): ("purl_gym.commands.results_record",
+                            "evaluate a training run and append its record to the results file"),
+    ("reproduce", "learners"): ("purl_gym.commands.reproduce_learners",
+                                "re-run the cheapest recorded training run of an env, ours beside it"),
     ("curves",): ("purl_gym.commands.curves",
                   "learning curves of training runs (success against steps and wall time)"),
     ("collect",): ("purl_gym.commands.collect", "record policy rollouts as a Minari dataset"),
@@ -73,7 +79,9 @@ COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
 
 GROUP_HELP = {
     "bench": "performance benchmarks, each reported against a reference measured in the same run",
-    "reproduce": "re-run the papers' numerical results and print ours beside theirs",
+    "reproduce": "re-run the papers' numerical results and the recorded learner runs, and print "
+                 "ours beside theirs",
+    "results": "the learner results file and the tables generated from it",
 }
 
 

@@ -1,0 +1,72 @@
+"""``purl-gym results record``: evaluate a training run and append its record to the results file."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import subprocess
+from pathlib import Path
+
+from purl_gym.commands.arguments import bounded_int, seed
+from purl_gym.commands.results_table import RESULTS_FILE
+
+DESCRIPTION = """\
+Evaluate the model of a training run (its 100 seeded episodes by default, exactly as the
+recorded evaluate command says) and append one record to the results file: env, world,
+algorithm, seed, budget, commit, the training and evaluation commands, success with its 95 %
+Wilson interval, the run's wall time, and the numerics settings it was trained with.
+
+Example:
+  purl-gym results record --run runs/reach-s0 \\
+      --train-command "purl-gym train --env PurlReach-v0 --algo sac --her --seed 0 --out runs/reach-s0"
+"""
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--run", type=Path, required=True, metavar="DIR",
+                        help="a directory written by purl-gym train")
+    parser.add_argument("--train-command", required=True,
+                        help="the exact purl-gym train command that made the run (quoted)")
+    parser.add_argument("--episodes", type=bounded_int(1), default=100,
+                        help="evaluation episodes (default 100)")
+    parser.add_argument("--seed", type=seed, default=0,
+                        help="seed of the first evaluation episode (default 0)")
+    parser.add_argument("--commit", default=None,
+                        help="commit the run was trained at (default: git rev-parse HEAD here)")
+    parser.add_argument("--file", type=Path, default=RESULTS_FILE,
+                        help=f"the results file to append to (default {RESULTS_FILE})")
+
+
+def run(args: argparse.Namespace) -> dict:
+    import yaml
+
+    from purl_gym.commands import evaluate
+    from purl_gym_agents.results import check_record
+
+    config = yaml.safe_load((args.run / "config.yml").read_text())
+    trained = json.loads((args.run / "result.json").read_text())
+    if not shlex.split(args.train_command)[:2] == ["purl-gym", "train"]:
+        raise ValueError("--train-command must be the purl-gym train command line of the run")
+    commit = args.commit or subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True,
+                                           text=True, check=True).stdout.strip()
+    evaluate_command = (f"purl-gym evaluate --model {args.run}/model.zip --env {config['env_id']} "
+                        f"--episodes {args.episodes} --seed {args.seed}")
+    parser = argparse.ArgumentParser()
+    evaluate.configure(parser)
+    summary = evaluate.run(parser.parse_args(shlex.split(evaluate_command)[2:]))
+    record = check_record({
+        "env": config["env_id"], "base_model": config["env_kwargs"].get("base_model", "kinematic"),
+        "algo": config["algo"], "method": config["algo"] + ("+her" if config["her"] else ""),
+        "seed": config["seed"], "timesteps": config["timesteps"], "commit": commit,
+        "train_command": args.train_command, "evaluate_command": evaluate_command,
+        "success_rate": summary["success_rate"], "success_ci95": summary["success_ci95"],
+        "wall_time_s": trained["wall_time_s"], "success_once": summary["success_once_rate"],
+        "numerics": config.get("numerics")})
+    data = json.loads(args.file.read_text()) if args.file.exists() else {"records": []}
+    data["records"].append(record)
+    args.file.parent.mkdir(parents=True, exist_ok=True)
+    args.file.write_text(json.dumps(data, indent=1) + "\n")
+    print(f"{args.file}: recorded {record['env']} seed {record['seed']}: "
+          f"{100 * record['success_rate']:.0f} % ({len(data['records'])} records)")
+    return record

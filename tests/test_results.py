@@ -1,0 +1,115 @@
+"""The learner results file, the tables generated from it, and the commands around it."""
+
+from __future__ import annotations
+
+import json
+import shlex
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from purl_gym.cli import main
+from purl_gym.commands.reproduce_learners import _with_option, cheapest_record
+from purl_gym_agents.results import (
+    RECORD_KEYS,
+    check_record,
+    learner_table,
+    load_records,
+    render_tables,
+    success_difference,
+)
+from purl_gym_agents.train import load_hyperparams, train
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_the_page_shows_the_file():
+    """docs/learners.md's learner table is exactly the one made from results/learners.json."""
+    records = load_records(REPO / "results" / "learners.json")
+    page = (REPO / "docs" / "learners.md").read_text()
+    assert render_tables(page, records) == page, "run purl-gym results table --write"
+    assert all(set(RECORD_KEYS) <= set(r) for r in records)
+
+
+def _record(env="PurlReach-v0", seed=0, rate=0.5, wall=100.0, steps=1000):
+    return {"env": env, "base_model": "kinematic", "algo": "sac", "seed": seed, "timesteps": steps,
+            "commit": "abc1234", "train_command": f"purl-gym train --env {env} --seed {seed} --out r",
+            "evaluate_command": f"purl-gym evaluate --model r/model.zip --env {env}",
+            "success_rate": rate, "success_ci95": [max(rate - 0.1, 0), min(rate + 0.1, 1)],
+            "wall_time_s": wall}
+
+
+def test_a_row_per_configuration_with_its_seeds_and_spread():
+    table = learner_table([_record(seed=s, rate=r) for s, r in ((2, 0.9), (0, 0.5), (1, 0.7))]
+                          + [_record(env="PurlNavigate-v0", rate=0.2, steps=50_000)])
+    rows = table.splitlines()[2:]
+    assert len(rows) == 2
+    assert "| 3 | 70 % (50 %-90 %) | 0: 50 % (40-60); 1: 70 % (60-80); 2: 90 % (80-100) |" in rows[0]
+    assert "| 50 000 | 1 | 20 % (20 %) |" in rows[1]
+
+
+@pytest.mark.parametrize(("change", "match"), [
+    ({"commit": "HEAD"}, "not a git hash"),
+    ({"success_rate": 0.95}, "outside its interval"),
+])
+def test_bad_records_are_refused(change, match):
+    with pytest.raises(ValueError, match=match):
+        check_record({**_record(), **change})
+    broken = _record()
+    del broken["wall_time_s"]
+    with pytest.raises(ValueError, match="wall_time_s"):
+        check_record(broken)
+
+
+def test_render_needs_its_markers():
+    with pytest.raises(ValueError, match="exactly one"):
+        render_tables("# no table here\n", [_record()])
+
+
+def test_difference_interval():
+    diff, (lo, hi) = success_difference([0.9, 0.95, 1.0], [0.5, 0.6, 0.55])
+    assert diff == pytest.approx(0.4) and 0.3 < lo < diff < hi < 0.5
+    _, (lo, hi) = success_difference([0.5, 0.9], [0.5, 0.9])
+    assert lo < 0 < hi  # no difference: the interval covers 0
+    with pytest.raises(ValueError, match="two seeds"):
+        success_difference([1.0], [0.5, 0.6])
+
+
+def test_the_cheapest_record_and_its_commands():
+    records = [_record(seed=0, wall=300), _record(seed=1, wall=100), _record(env="PurlNavigate-v0")]
+    assert cheapest_record(records, "PurlReach-v0")["seed"] == 1
+    with pytest.raises(ValueError, match="recorded envs: PurlNavigate-v0, PurlReach-v0"):
+        cheapest_record(records, "PurlCarry-v0")
+    tokens = shlex.split(records[1]["train_command"])
+    assert _with_option(tokens, "--out", "new")[-2:] == ["--out", "new"]
+    assert _with_option(tokens, "--timesteps", "5")[-2:] == ["--timesteps", "5"]
+
+
+def test_table_check_fails_on_a_stale_page(tmp_path, capsys):
+    file = tmp_path / "learners.json"
+    file.write_text(json.dumps({"records": [_record()]}))
+    page = tmp_path / "page.md"
+    page.write_text("x\n<!-- learners table: generated from results/learners.json -->\nold\n"
+                    "<!-- end of learners table -->\n")
+    argv = ["results", "table", "--file", str(file), "--page", str(page)]
+    assert main([*argv, "--check"]) == 2
+    assert "differs" in capsys.readouterr().err
+    assert main([*argv, "--write"]) == 0 and main([*argv, "--check"]) == 0
+
+
+def test_record_appends_an_evaluated_run(tmp_path, monkeypatch, capsys):
+    params = load_hyperparams("PurlReach-v0", "sac")
+    params = {**params, "buffer_size": 2000, "batch_size": 32, "learning_starts": 260,
+              "policy_kwargs": {**params["policy_kwargs"], "net_arch": [32, 32]}}
+    monkeypatch.chdir(tmp_path)
+    train("PurlReach-v0", "sac", "run", timesteps=300, seed=4, her=True, eval_freq=300,
+          eval_episodes=1, checkpoint_freq=10_000, hyperparams=params, progress=False)
+    command = "purl-gym train --env PurlReach-v0 --algo sac --her --seed 4 --out run"
+    assert main(["results", "record", "--run", "run", "--train-command", command, "--episodes",
+                 "3", "--commit", "0123abc", "--file", "learners.json"]) == 0
+    (record,) = load_records(tmp_path / "learners.json")
+    assert record["seed"] == 4 and record["timesteps"] == 300 and record["method"] == "sac+her"
+    assert record["evaluate_command"].endswith("--episodes 3 --seed 0")
+    assert record["numerics"]["MKL_CBWR"] == "AVX2"
+    assert np.isclose(record["success_rate"] * 3, round(record["success_rate"] * 3))
