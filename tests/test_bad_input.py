@@ -26,6 +26,16 @@ BAD_CONFIG_DIR = "badrun"
 
 BAD: list[tuple[str, list[str]]] = [
     # (what is wrong, argv)
+    ("curves of a directory that is no run", ["curves", "--runs", FILE, "--out", "c"]),
+    ("results table without a results file", ["results", "table", "--file", "none.json"]),
+    ("results record of a missing run", ["results", "record", "--run", "nowhere",
+                                         "--train-command", "purl-gym train"]),
+    ("results record of a run with a bad config", ["results", "record", "--run", BAD_CONFIG_DIR,
+                                                   "--train-command", "purl-gym train"]),
+    ("reproduce learners without records", ["reproduce", "learners", "--env", "PurlReach-v0",
+                                            "--out", "r", "--file", "none.json"]),
+    ("reproduce learners zero budget", ["reproduce", "learners", "--env", "PurlReach-v0",
+                                        "--budget", "0", "--out", "r"]),
     ("unknown id", ["evaluate", "--policy", "planner", "--env", "NoSuch-v0", "--episodes", "1"]),
     ("bandit id", ["evaluate", "--policy", "planner", "--env", "MKMotionPattern-v0"]),
     ("zero episodes", ["evaluate", "--policy", "random", "--env", "PurlReach-v0", "--episodes", "0"]),
