@@ -214,6 +214,7 @@ def train(
     progress: bool = True,
     vec_env: str = "dummy",
     demonstrations: int = 0,
+    backend: str = "auto",
 ) -> TrainResult:
     """Train one SB3 agent and save everything under ``out_dir``.
 
@@ -238,6 +239,9 @@ def train(
     demonstrations
         Episodes of the paper's planner policy put into the replay buffer before learning
         (:func:`add_demonstrations`; off-policy algorithms only).
+    backend
+        ``"auto"`` (the JAX learner where it applies and is installed), ``"jax"`` or
+        ``"torch"`` (stock SB3, the reference): :mod:`purl_gym_agents.learners`.
     """
     import stable_baselines3 as sb3
     import torch
@@ -248,6 +252,7 @@ def train(
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     import purl_gym
+    from purl_gym_agents.learners import make_learner, resolve_backend
 
     if env_id not in purl_gym.ENV_IDS:
         raise ValueError(f"unknown environment id {env_id!r}; expected one of {purl_gym.ENV_IDS}")
@@ -286,11 +291,11 @@ def train(
     env = make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=kwargs, vec_env_cls=vec_cls)
     eval_env = make_vec_env(env_id, n_envs=1, seed=seed + 10_000, env_kwargs=kwargs)
     policy = params.pop("policy", "MultiInputPolicy")
-    model_cls = getattr(sb3, algo.upper())
-    model = model_cls(policy, env, seed=seed, verbose=0, tensorboard_log=str(out / "tb"), **params)
+    learner = resolve_backend(backend, algo, {"policy": policy, **params})
+    model = make_learner(algo, learner, env, seed, {"policy": policy, **params}, str(out / "tb"))
     saved = {"env_id": env_id, "algo": algo, "seed": seed, "timesteps": budget, "n_envs": n_envs,
              "her": uses_her, "env_kwargs": kwargs, "torch_threads": torch_threads,
-             "demonstrations": demonstrations,
+             "demonstrations": demonstrations, "backend": learner,
              "hyperparams": _plain(params),
              "policy": policy, "versions": {"purl-gym": purl_gym.__version__,
                                             "stable-baselines3": sb3.__version__,

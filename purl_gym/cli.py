@@ -39,6 +39,8 @@ COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
                             "agility / mobility evaluation cost against solve_ivp and env steps"),
     ("bench", "planner"): ("purl_gym.commands.bench_planner",
                            "planner solvers against scipy.optimize.minimize"),
+    ("bench", "train"): ("purl_gym.commands.bench_train",
+                         "training steps per second, ours against stock stable-baselines3"),
     ("reproduce", "scenarios"): ("purl_gym.commands.reproduce_scenarios",
                                  "the PURL-II paper's Figs. 10-12 and experiments, ours beside theirs"),
     ("reproduce", "wheeled-jack"): ("purl_gym.commands.reproduce_wheeled_jack",

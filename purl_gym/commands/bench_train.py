@@ -1,0 +1,179 @@
+"""``purl-gym bench train``: training steps per second, the project's pipeline against stock SB3."""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import statistics
+import time
+from collections.abc import Callable
+from typing import Any
+
+DESCRIPTION = """\
+Environment steps per second of off-policy training, the project's pipeline (the back end
+`purl-gym train` picks: the JAX learner where it applies, purl_gym_agents.learners) against
+stock stable-baselines3 + torch with the same hyperparameters (agents/hyperparams/<algo>.yml),
+measured in one run. Both are built and warmed up first (learning_starts steps and the first
+updates, so compilation is not timed); then --rounds rounds alternate between them, --steps
+training steps each, so a shared machine's drift affects both alike. Times are CPU times of
+the process (time.process_time: other load on a shared machine does not count); wall-clock
+rates are in the --json output too. Each step's time is split into the environment
+(VecEnv.step), replay sampling (replay_buffer.sample), the gradient update (train, less its
+sampling) and the rest (acting, storing, callbacks). Medians over the rounds; the ratio is
+ours over stock. Evaluations are not part of it.
+
+Target: ratio >= 5 with --her on PurlReach-v0 and PurlPickAndPlace-v0.
+
+Example:
+  purl-gym bench train --env PurlReach-v0 --algo sac --her"""
+
+PARTS = ("env", "sample", "update", "rest")
+
+
+def configure(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--env", required=True, metavar="ID", help="environment id")
+    parser.add_argument("--algo", required=True, choices=("sac", "td3", "ddpg"))
+    her = parser.add_mutually_exclusive_group()
+    her.add_argument("--her", dest="her", action="store_true", default=None,
+                     help="use hindsight experience replay")
+    her.add_argument("--no-her", dest="her", action="store_false")
+    parser.add_argument("--steps", type=int, default=1000,
+                        help="timed training steps per pipeline and round (default 1000)")
+    parser.add_argument("--rounds", type=int, default=3, help="rounds; medians reported (default 3)")
+    parser.add_argument("--warmup", type=int, default=200,
+                        help="untimed training steps after learning_starts (default 200)")
+    parser.add_argument("--seed", type=int, default=0)
+
+
+class _PartClock:
+    """CPU and wall seconds spent in the wrapped calls of one model, by part."""
+
+    def __init__(self) -> None:
+        self.cpu = dict.fromkeys(PARTS, 0.0)
+
+    def wrap(self, part: str, call: Callable[..., Any]) -> Callable[..., Any]:
+        """``call``, adding its CPU time to ``part``."""
+        def timed(*args: Any, **kwargs: Any) -> Any:
+            start = time.process_time()
+            out = call(*args, **kwargs)
+            self.cpu[part] += time.process_time() - start
+            return out
+
+        return timed
+
+
+def _instrument(model: Any) -> _PartClock:
+    """Wrap ``model``'s env step, replay sampling and update so their CPU time is counted.
+
+    The update's time includes its sampling; :func:`_round` takes it off.
+    """
+    clock = _PartClock()
+    model.env.step = clock.wrap("env", model.env.step)
+    model.replay_buffer.sample = clock.wrap("sample", model.replay_buffer.sample)
+    model.train = clock.wrap("update", model.train)
+    return clock
+
+
+def _round(model: Any, clock: _PartClock, steps: int) -> dict[str, float]:
+    """Train ``steps`` more steps; the CPU and wall time and the per-part CPU time of each step."""
+    before = dict(clock.cpu)
+    cpu, wall = time.process_time(), time.perf_counter()
+    model.learn(steps, reset_num_timesteps=False)
+    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+    spent = {part: clock.cpu[part] - before[part] for part in PARTS}
+    spent["update"] -= spent["sample"]
+    spent["rest"] = cpu - spent["env"] - spent["sample"] - spent["update"]
+    return {"cpu_s": cpu, "wall_s": wall, **{f"{p}_ms_per_step": 1e3 * spent[p] / steps for p in PARTS}}
+
+
+def _replay(params: dict[str, Any], her: bool | None) -> None:
+    """Set ``params``' replay buffer as ``purl-gym train`` does: ``HerReplayBuffer`` where the
+    file or ``her`` asks for it (default goal sampling: future, 4 goals), else the plain one."""
+    from stable_baselines3 import HerReplayBuffer
+
+    uses_her = params.get("replay_buffer_class") in ("HerReplayBuffer", HerReplayBuffer) if her is None \
+        else her
+    if uses_her:
+        params["replay_buffer_class"] = HerReplayBuffer
+        params.setdefault("replay_buffer_kwargs", {"goal_selection_strategy": "future",
+                                                   "n_sampled_goal": 4})
+    else:
+        params.pop("replay_buffer_class", None)
+        params.pop("replay_buffer_kwargs", None)
+
+
+def _build(env_id: str, algo: str, backend: str, her: bool | None, seed: int) -> tuple[Any, Any]:
+    """A model of ``backend`` with the file's hyperparameters for ``env_id``, and its env."""
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from purl_gym_agents.learners import make_learner
+    from purl_gym_agents.train import load_hyperparams
+
+    params = load_hyperparams(env_id, algo)
+    kwargs = params.pop("env_kwargs", {})
+    for key in ("n_timesteps", "n_envs", "normalize"):
+        params.pop(key, None)
+    _replay(params, her)
+    env = make_vec_env(env_id, n_envs=1, seed=seed, env_kwargs=kwargs)
+    return make_learner(algo, backend, env, seed, params), env
+
+
+def _summary(rounds: list[dict[str, float]], steps: int) -> dict[str, Any]:
+    median = {key: statistics.median(r[key] for r in rounds) for key in rounds[0]}
+    rates = [steps / r["cpu_s"] for r in rounds]
+    return {"steps_per_second": statistics.median(rates), "steps_per_second_range": [min(rates), max(rates)],
+            "wall_steps_per_second": statistics.median(steps / r["wall_s"] for r in rounds),
+            "ms_per_step": {p: median[f"{p}_ms_per_step"] for p in PARTS}, "rounds": rounds}
+
+
+def measure(env_id: str, algo: str, her: bool | None, steps: int, rounds: int, warmup: int,
+            seed: int) -> dict[str, Any]:
+    """Steps per second and per-part split of the project's pipeline and of stock SB3."""
+    import torch
+
+    from purl_gym_agents.learners import resolve_backend
+    from purl_gym_agents.train import load_hyperparams
+
+    torch.set_num_threads(1)
+    ours_backend = resolve_backend("auto", algo, load_hyperparams(env_id, algo))
+    subjects = {"ours": ours_backend, "stock": "torch"}
+    models, envs, clocks = {}, [], {}
+    try:
+        for name, backend in subjects.items():
+            model, env = _build(env_id, algo, backend, her, seed)
+            envs.append(env)
+            model.learn(model.learning_starts + warmup)
+            models[name], clocks[name] = model, _instrument(model)
+        samples: dict[str, list] = {name: [] for name in subjects}
+        for _ in range(rounds):
+            for name, model in models.items():
+                samples[name].append(_round(model, clocks[name], steps))
+    finally:
+        for env in envs:
+            env.close()
+    results = {name: {"backend": subjects[name], **_summary(samples[name], steps)} for name in subjects}
+    results["ratio"] = results["ours"]["steps_per_second"] / results["stock"]["steps_per_second"]
+    return results
+
+
+def run(args: argparse.Namespace) -> dict:
+    import purl_gym
+
+    if args.env not in purl_gym.ENV_IDS:
+        raise ValueError(f"unknown environment id {args.env!r}; expected one of {purl_gym.ENV_IDS}")
+    if args.steps < 10 or args.rounds < 1 or args.warmup < 0:
+        raise ValueError("--steps must be >= 10, --rounds >= 1 and --warmup >= 0")
+    results = measure(args.env, args.algo, args.her, args.steps, args.rounds, args.warmup, args.seed)
+    print(f"{args.env} {args.algo}{' + HER' if args.her else ''}: {args.rounds} rounds of "
+          f"{args.steps} steps (CPU time; ms per step: env, replay sampling, update, rest)")
+    print(f"{'pipeline':<22}{'steps/s':>9}{'env':>8}{'sample':>8}{'update':>8}{'rest':>8}")
+    for name in ("ours", "stock"):
+        r = results[name]
+        ms = r["ms_per_step"]
+        print(f"{name + ' (' + r['backend'] + ')':<22}{r['steps_per_second']:>9.0f}"
+              + "".join(f"{ms[p]:>8.2f}" for p in PARTS))
+    print(f"ratio {results['ratio']:.2f} (target >= 5)")
+    return {"env": args.env, "algo": args.algo, "her": args.her, "steps": args.steps,
+            "rounds": args.rounds, "seed": args.seed, **results,
+            "machine": {"python": platform.python_version(),
+                        "processor": platform.processor() or platform.machine()}}
