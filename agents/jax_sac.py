@@ -92,11 +92,13 @@ class EgocentricCritic(nn.Module):
             egocentric_inputs(flat, self.goal_dim), action)
 
 
-@jax.jit
-def _explore(actor_state: Any, observations: jax.Array, key: jax.Array) -> tuple[jax.Array, jax.Array]:
-    """A sampled action and the next key, in one compiled call."""
+@functools.partial(jax.jit, static_argnums=0)
+def _explore(apply_fn: Any, params: Any, observations: jax.Array,
+             key: jax.Array) -> tuple[jax.Array, jax.Array]:
+    """A sampled action and the next key, in one compiled call that takes only the actor's
+    parameters (not its optimiser state)."""
     key, noise_key = jax.random.split(key)
-    return actor_state.apply_fn(actor_state.params, observations).sample(seed=noise_key), key
+    return apply_fn(params, observations).sample(seed=noise_key), key
 
 
 class EgocentricSACPolicy(SACPolicy):
@@ -113,7 +115,8 @@ class EgocentricSACPolicy(SACPolicy):
     def _predict(self, observation: np.ndarray, deterministic: bool = False) -> jax.Array:  # type: ignore[override]
         if deterministic:
             return BaseJaxPolicy.select_action(self.actor_state, observation)
-        action, self.key = _explore(self.actor_state, observation, self.key)
+        action, self.key = _explore(self.actor_state.apply_fn, self.actor_state.params, observation,
+                                    self.key)
         return action
 
 

@@ -214,7 +214,7 @@ def train(
     progress: bool = True,
     vec_env: str = "dummy",
     demonstrations: int = 0,
-    backend: str = "auto",
+    backend: str = "torch",
 ) -> TrainResult:
     """Train one SB3 agent and save everything under ``out_dir``.
 
@@ -240,8 +240,8 @@ def train(
         Episodes of the paper's planner policy put into the replay buffer before learning
         (:func:`add_demonstrations`; off-policy algorithms only).
     backend
-        ``"auto"`` (the JAX learner where it applies and is installed), ``"jax"`` or
-        ``"torch"`` (stock SB3, the reference): :mod:`purl_gym_agents.learners`.
+        ``"torch"`` (stock SB3, the reference), ``"jax"`` (the fast learner) or ``"auto"``
+        (the JAX learner where it applies and is installed): :mod:`purl_gym_agents.learners`.
     """
     import stable_baselines3 as sb3
     import torch

@@ -10,8 +10,8 @@ from collections.abc import Callable
 from typing import Any
 
 DESCRIPTION = """\
-Environment steps per second of off-policy training, the project's pipeline (the back end
-`purl-gym train` picks: the JAX learner where it applies, purl_gym_agents.learners) against
+Environment steps per second of off-policy training, the project's fast pipeline (the JAX
+learner, purl_gym_agents.learners; SAC only, needs purl-gym[fast]) against
 stock stable-baselines3 + torch with the same hyperparameters (agents/hyperparams/<algo>.yml),
 measured in one run. Both are built and warmed up first (learning_starts steps and the first
 updates, so compilation is not timed); then --rounds rounds alternate between them, --steps
@@ -32,7 +32,8 @@ PARTS = ("env", "sample", "update", "rest")
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", required=True, metavar="ID", help="environment id")
-    parser.add_argument("--algo", required=True, choices=("sac", "td3", "ddpg"))
+    parser.add_argument("--algo", required=True, choices=("sac",),
+                        help="the algorithm (the fast pipeline implements SAC)")
     her = parser.add_mutually_exclusive_group()
     her.add_argument("--her", dest="her", action="store_true", default=None,
                      help="use hindsight experience replay")
@@ -135,7 +136,7 @@ def measure(env_id: str, algo: str, her: bool | None, steps: int, rounds: int, w
     from purl_gym_agents.train import load_hyperparams
 
     torch.set_num_threads(1)
-    ours_backend = resolve_backend("auto", algo, load_hyperparams(env_id, algo))
+    ours_backend = resolve_backend("jax", algo, load_hyperparams(env_id, algo))
     subjects = {"ours": ours_backend, "stock": "torch"}
     models, envs, clocks = {}, [], {}
     try:
