@@ -300,6 +300,7 @@ def train(
     progress: bool = True,
     vec_env: str = "dummy",
     demonstrations: int = 0,
+    backend: str = "torch",
 ) -> TrainResult:
     """Train one SB3 agent and save everything under ``out_dir``.
 
@@ -326,6 +327,9 @@ def train(
     demonstrations
         Episodes of the paper's planner policy put into the replay buffer before learning
         (:func:`add_demonstrations`; off-policy algorithms only).
+    backend
+        ``"torch"`` (stock SB3, the reference), ``"jax"`` (the fast learner) or ``"auto"``
+        (the JAX learner where it applies and is installed): :mod:`purl_gym_agents.learners`.
 
     The reproducible kernels (:func:`~purl_gym_agents.numerics.pin_numerics`) are put in force
     where unset; they only act if no torch computation ran in this process before.
@@ -341,6 +345,7 @@ def train(
 
     import purl_gym
     from purl_gym_agents.curves import WallClock
+    from purl_gym_agents.learners import make_learner, resolve_backend
 
     if env_id not in purl_gym.ENV_IDS:
         raise ValueError(f"unknown environment id {env_id!r}; expected one of {purl_gym.ENV_IDS}")
@@ -379,11 +384,11 @@ def train(
     env = make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=kwargs, vec_env_cls=vec_cls)
     eval_env = make_vec_env(env_id, n_envs=1, seed=seed + 10_000, env_kwargs=kwargs)
     policy = params.pop("policy", "MultiInputPolicy")
-    model_cls = getattr(sb3, algo.upper())
-    model = model_cls(policy, env, seed=seed, verbose=0, tensorboard_log=str(out / "tb"), **params)
+    learner = resolve_backend(backend, algo, {"policy": policy, **params})
+    model = make_learner(algo, learner, env, seed, {"policy": policy, **params}, str(out / "tb"))
     saved = {"env_id": env_id, "algo": algo, "seed": seed, "timesteps": budget, "n_envs": n_envs,
              "her": uses_her, "env_kwargs": kwargs, "torch_threads": torch_threads,
-             "demonstrations": demonstrations,
+             "demonstrations": demonstrations, "backend": learner,
              "hyperparams": _plain(params),
              "policy": policy, "versions": {"purl-gym": purl_gym.__version__,
                                             "stable-baselines3": sb3.__version__,

@@ -56,6 +56,11 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--demos", type=bounded_int(0), default=0, metavar="N",
                         help="episodes of the planner policy put into the replay buffer before "
                              "learning (off-policy algorithms; default 0)")
+    parser.add_argument("--backend", choices=("torch", "jax", "auto"), default="torch",
+                        help="the learner: stock SB3 in torch (the reference), the JAX SAC of "
+                             "purl-gym[fast] (about 2.8x the steps per second on PurlReach-v0 "
+                             "here, but it learned more slowly in three seeds: opt-in), or auto "
+                             "(JAX where it applies and is installed)")
 
 
 def run(args: argparse.Namespace) -> dict:
@@ -70,7 +75,8 @@ def run(args: argparse.Namespace) -> dict:
     result = train(env_id, args.algo, out, timesteps=args.timesteps, seed=args.seed,
                    her=args.her, n_envs=args.n_envs, torch_threads=args.torch_threads,
                    eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
-                   hyperparams=params, vec_env=args.vec_env, demonstrations=args.demos)
+                   hyperparams=params, vec_env=args.vec_env, demonstrations=args.demos,
+                   backend=args.backend)
     print(f"{result.env_id} {result.algo} seed {result.seed}: {result.timesteps} steps in "
           f"{result.wall_time_s:.0f} s, success rate {result.success_rate:.2f} over "
           f"{result.eval_episodes} episodes; model {result.model_path}")
