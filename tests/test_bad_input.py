@@ -27,6 +27,9 @@ BAD_CONFIG_DIR = "badrun"
 BAD: list[tuple[str, list[str]]] = [
     # (what is wrong, argv)
     ("curves of a directory that is no run", ["curves", "--runs", FILE, "--out", "c"]),
+    ("bench train zero steps", ["bench", "train", "--env", "PurlReach-v0", "--algo", "sac",
+                                "--steps", "0"]),
+    ("bench train of a bandit", ["bench", "train", "--env", "MKMotionPattern-v0", "--algo", "sac"]),
     ("results table without a results file", ["results", "table", "--file", "none.json"]),
     ("results record of a missing run", ["results", "record", "--run", "nowhere",
                                          "--train-command", "purl-gym train"]),
