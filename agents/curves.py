@@ -112,6 +112,7 @@ def _band(ax, curves: Sequence[LearningCurve], x_of, label: str) -> None:
     ys = np.array([np.interp(grid, x[m], c.success[m]) for c, x, m in zip(curves, xs, ok, strict=True)])
     ax.fill_between(grid, ys.min(0), ys.max(0), alpha=0.25, label=f"{label}, min-max")
     ax.plot(grid, np.median(ys, axis=0), lw=2, label=f"{label}, median")
+    ax.legend(loc="lower right", fontsize=8)
 
 
 def plot_learning_curves(curves: Sequence[LearningCurve], out_dir: str | Path,
@@ -138,7 +139,6 @@ def plot_learning_curves(curves: Sequence[LearningCurve], out_dir: str | Path,
         wall_ax.set(xlabel="wall time (min)", title=f"{env_id}, against wall time")
         for ax in (steps_ax, wall_ax):
             ax.grid(alpha=0.3)
-            ax.legend(loc="lower right", fontsize=8)
         fig.tight_layout()
         path = out / f"learning_curves_{env_id}.png"
         fig.savefig(path, dpi=100)
