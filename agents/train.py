@@ -30,7 +30,7 @@ import numpy as np
 from purl_gym_agents.numerics import numerics_record, pin_numerics
 
 __all__ = ["ALGORITHMS", "TrainResult", "add_demonstrations", "check_train_arguments",
-           "load_hyperparams", "parse_zoo_value", "train"]
+           "load_hyperparams", "parse_zoo_value", "set_replay_buffer", "train"]
 
 ALGORITHMS = ("sac", "td3", "ddpg", "ppo")
 _CLASSES = {"purl_gym_agents.features": ("EgocentricGoalExtractor",)}
@@ -283,6 +283,24 @@ def _progress_callback(total: int):
     return TqdmCallback()
 
 
+
+def set_replay_buffer(params: dict[str, Any], her: bool | None) -> bool:
+    """Set ``params``' replay buffer in place: ``HerReplayBuffer`` where ``her`` (or, for
+    ``None``, the file) asks for it, with future goal sampling of 4 goals unless the file says
+    otherwise; else the plain buffer. Returns whether HER is used."""
+    from stable_baselines3 import HerReplayBuffer
+
+    uses_her = params.get("replay_buffer_class") in ("HerReplayBuffer", HerReplayBuffer) \
+        if her is None else her
+    if uses_her:
+        params["replay_buffer_class"] = HerReplayBuffer
+        params.setdefault("replay_buffer_kwargs", {"goal_selection_strategy": "future",
+                                                   "n_sampled_goal": 4})
+    else:
+        params.pop("replay_buffer_class", None)
+        params.pop("replay_buffer_kwargs", None)
+    return uses_her
+
 def train(
     env_id: str,
     algo: str,
@@ -338,7 +356,6 @@ def train(
     import stable_baselines3 as sb3
     import torch
     import yaml
-    from stable_baselines3 import HerReplayBuffer
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -369,16 +386,7 @@ def train(
     kwargs = {**params.pop("env_kwargs", {}), **(env_kwargs or {})}
     if budget < 1 or n_envs < 1:
         raise ValueError("timesteps and n_envs must be positive")
-    uses_her = params.get("replay_buffer_class") in ("HerReplayBuffer", HerReplayBuffer)
-    if her is not None:
-        uses_her = her
-    if uses_her:
-        params["replay_buffer_class"] = HerReplayBuffer
-        params.setdefault("replay_buffer_kwargs", {"goal_selection_strategy": "future",
-                                                   "n_sampled_goal": 4})
-    else:
-        params.pop("replay_buffer_class", None)
-        params.pop("replay_buffer_kwargs", None)
+    uses_her = set_replay_buffer(params, her)
     out.mkdir(parents=True, exist_ok=True)
     vec_cls = SubprocVecEnv if vec_env == "subproc" else DummyVecEnv
     env = make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=kwargs, vec_env_cls=vec_cls)

@@ -87,34 +87,18 @@ def _round(model: Any, clock: _PartClock, steps: int) -> dict[str, float]:
     return {"cpu_s": cpu, "wall_s": wall, **{f"{p}_ms_per_step": 1e3 * spent[p] / steps for p in PARTS}}
 
 
-def _replay(params: dict[str, Any], her: bool | None) -> None:
-    """Set ``params``' replay buffer as ``purl-gym train`` does: ``HerReplayBuffer`` where the
-    file or ``her`` asks for it (default goal sampling: future, 4 goals), else the plain one."""
-    from stable_baselines3 import HerReplayBuffer
-
-    uses_her = params.get("replay_buffer_class") in ("HerReplayBuffer", HerReplayBuffer) if her is None \
-        else her
-    if uses_her:
-        params["replay_buffer_class"] = HerReplayBuffer
-        params.setdefault("replay_buffer_kwargs", {"goal_selection_strategy": "future",
-                                                   "n_sampled_goal": 4})
-    else:
-        params.pop("replay_buffer_class", None)
-        params.pop("replay_buffer_kwargs", None)
-
-
 def _build(env_id: str, algo: str, backend: str, her: bool | None, seed: int) -> tuple[Any, Any]:
     """A model of ``backend`` with the file's hyperparameters for ``env_id``, and its env."""
     from stable_baselines3.common.env_util import make_vec_env
 
     from purl_gym_agents.learners import make_learner
-    from purl_gym_agents.train import load_hyperparams
+    from purl_gym_agents.train import load_hyperparams, set_replay_buffer
 
     params = load_hyperparams(env_id, algo)
     kwargs = params.pop("env_kwargs", {})
     for key in ("n_timesteps", "n_envs", "normalize"):
         params.pop(key, None)
-    _replay(params, her)
+    set_replay_buffer(params, her)
     env = make_vec_env(env_id, n_envs=1, seed=seed, env_kwargs=kwargs)
     return make_learner(algo, backend, env, seed, params), env
 
