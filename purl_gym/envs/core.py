@@ -208,7 +208,7 @@ class PurlEnv(gym.Env):
         for _ in range(self.task.settle_steps(episode)):  # hold still, the gripper closing
             robot.apply_command(0.0, 0.0, 0.0, np.zeros(5), 0.0)
             robot.step()
-            self.task.update()
+        self.task.update()  # the task's bodies as the episode starts
         self.sim.detect_collisions()  # the contacts of the start state (info["collision"])
         self._episode, self._draws, self._actions, self._failed = episode, draws, [], False
         self.camera_rig.framed = False
@@ -218,7 +218,7 @@ class PurlEnv(gym.Env):
         self.meter.start(state)
         contacts = self.robot.contacts(self._object)
         raw = self._raw_observation(state)
-        failure = robot_failure(raw, state, self.base_model == "wheels") or self.task.failure()
+        failure = self._failure(raw, state)
         if failure is not None:  # a start state that is already broken cannot be used
             raise RuntimeError(f"physics failure at reset ({failure})")
         self._desired = np.clip(self.task.desired_goal(), self._goal_low,
@@ -262,7 +262,7 @@ class PurlEnv(gym.Env):
         state = robot.state()
         self.task.update()
         raw = self._raw_observation(state)
-        failure = robot_failure(raw, state, self.base_model == "wheels") or self.task.failure()
+        failure = self._failure(raw, state)
         if failure is not None:
             return self._fail(failure)
         self.meter.advance(state)
@@ -282,6 +282,10 @@ class PurlEnv(gym.Env):
         return copy.deepcopy(obs), self._last_failure[2], True, False, copy.deepcopy(info)
 
     # ------------------------------------------------------------------ read-out
+    def _failure(self, raw: np.ndarray, state: RobotState) -> str | None:
+        """Why the world is no longer valid (the robot's watchdog, then the task's), or None."""
+        return robot_failure(raw, state, self.base_model == "wheels") or self.task.failure()
+
     def _raw_observation(self, state: RobotState) -> np.ndarray:
         """The ``observation`` vector before noise and clipping (float64)."""
         parts = robot_observation(state)

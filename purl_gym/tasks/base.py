@@ -327,7 +327,6 @@ class ObjectTask(Task):
         else:
             pos, orn = episode.object_pose
         self.sim.set_pose(self.object, tuple(pos), tuple(orn))
-        self.update()
 
     def settle_steps(self, episode: Episode) -> int:
         return SETTLE_STEPS if episode.object_in_gripper else 0
