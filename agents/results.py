@@ -9,7 +9,9 @@ disagree; ``purl-gym results table --check`` and the tests check it.
 
 Runs of one configuration (env, world, algorithm, budget) are one row: their seeds, the median
 and range of their success, and each seed's success with its interval, as the RL evaluation
-literature asks (Agarwal et al. 2021): one seed is one draw of a distribution.
+literature asks (Agarwal et al. 2021): one seed is one draw of a distribution. A configuration
+is a published result only with enough seeds (:func:`enough_seeds`: five, or three where a run
+costs :data:`LONG_RUN_S` or more); the others are listed apart, as single draws.
 """
 
 from __future__ import annotations
@@ -22,12 +24,15 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["RECORD_KEYS", "TABLE_MARKERS", "check_record", "learner_table", "load_records",
-           "render_tables", "success_difference"]
+__all__ = ["LONG_RUN_S", "RECORD_KEYS", "TABLE_MARKERS", "check_record", "enough_seeds",
+           "kernels", "learner_table", "load_records", "render_tables", "success_difference"]
 
 RECORD_KEYS = ("env", "base_model", "algo", "seed", "timesteps", "commit", "train_command",
                "evaluate_command", "success_rate", "success_ci95", "wall_time_s")
 """Keys every record has (a public contract); records may carry more (``method``, ``note``)."""
+
+LONG_RUN_S = 1800.0
+"""A configuration whose runs take this long (median wall time, s) needs three seeds, not five."""
 
 TABLE_MARKERS = ("<!-- learners table: generated from results/learners.json -->",
                  "<!-- end of learners table -->")
@@ -61,9 +66,16 @@ def load_records(path: str | Path) -> list[dict[str, Any]]:
     return [check_record(r) for r in data["records"]]
 
 
+def kernels(record: dict[str, Any]) -> str:
+    """The CPU kernels a run trained with: ``MKL_CBWR=...`` where pinned, else ``unpinned``
+    (runs from before :mod:`purl_gym_agents.numerics`, reproducible on their machine only)."""
+    pinned = (record.get("numerics") or {}).get("MKL_CBWR")
+    return f"MKL_CBWR={pinned}" if pinned else "unpinned"
+
+
 def _configuration(record: dict[str, Any]) -> tuple:
     return (record["env"], record["base_model"], record.get("method", record["algo"]),
-            record["timesteps"])
+            kernels(record), record["timesteps"])
 
 
 def _percent(value: float) -> str:
@@ -76,15 +88,19 @@ def _span(values: Sequence[float], show: Callable[[float], str]) -> str:
     return lo if lo == hi else f"{lo}-{hi}"
 
 
-def learner_table(records: Iterable[dict[str, Any]]) -> str:
-    """The Markdown table: one row per configuration, its seeds and their spread."""
-    groups: dict[tuple, list[dict[str, Any]]] = {}
-    for record in records:
-        groups.setdefault(_configuration(record), []).append(record)
-    lines = ["| env | world | method | steps | seeds | median (min-max) | each seed: success "
-             "(95 % CI) | wall time per run | commit | training command (first seed) |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
-    for (env, world, method, steps), runs in groups.items():
+def enough_seeds(runs: Sequence[dict[str, Any]]) -> bool:
+    """Whether the runs of one configuration are a result: at least five seeds, or three where
+    the median run takes :data:`LONG_RUN_S` or more."""
+    seeds = len({r["seed"] for r in runs})
+    long = float(np.median([r["wall_time_s"] for r in runs])) >= LONG_RUN_S
+    return seeds >= 5 or (long and seeds >= 3)
+
+
+def _rows(groups: dict[tuple, list[dict[str, Any]]]) -> list[str]:
+    lines = ["| env | world | method | kernels | steps | seeds | median (min-max) | each seed: "
+             "success (95 % CI) | wall time per run | commit | training command (first seed) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for (env, world, method, kernel, steps), runs in groups.items():
         runs = sorted(runs, key=lambda r: r["seed"])
         rates = [r["success_rate"] for r in runs]
         each = "; ".join(f"{r['seed']}: {_percent(r['success_rate'])} "
@@ -94,10 +110,49 @@ def learner_table(records: Iterable[dict[str, Any]]) -> str:
         commits = ", ".join(sorted({r["commit"][:7] for r in runs}))
         budget = f"{steps:,}".replace(",", " ")
         lines.append(
-            f"| {env} | {world} | {method} | {budget} | {len(runs)} | "
+            f"| {env} | {world} | {method} | {kernel} | {budget} | {len(runs)} | "
             f"{_percent(float(np.median(rates)))} ({_span(rates, _percent)}) | "
             f"{each} | {_span(walls, lambda v: f'{v:.0f} s')} | {commits} | "
             f"`{runs[0]['train_command']}` |")
+    return lines
+
+
+def _label(configuration: tuple) -> str:
+    _, world, method, kernel, steps = configuration
+    budget = f"{steps:,}".replace(",", " ")
+    return f"{method} {budget} steps ({world}, {kernel})"
+
+
+def _comparisons(results: dict[tuple, list[dict[str, Any]]]) -> list[str]:
+    """One line per pair of results of one env: the difference of their seeds' mean success
+    with its bootstrap interval (:func:`success_difference`)."""
+    lines = []
+    keys = list(results)
+    for i, a in enumerate(keys):
+        for b in keys[i + 1:]:
+            if a[0] != b[0]:
+                continue
+            diff, (lo, hi) = success_difference([r["success_rate"] for r in results[a]],
+                                                [r["success_rate"] for r in results[b]])
+            lines.append(f"- {a[0]}: {_label(a)} minus {_label(b)}: {100 * diff:+.0f} points "
+                         f"(95 % bootstrap interval over seeds {100 * lo:+.0f} to {100 * hi:+.0f})")
+    return ["", "Differences between results (mean success over seeds):", "", *lines] \
+        if lines else []
+
+
+def learner_table(records: Iterable[dict[str, Any]]) -> str:
+    """The Markdown tables: one row per configuration, its seeds and their spread; the
+    configurations with :func:`enough_seeds` first, the others under a heading of their own."""
+    groups: dict[tuple, list[dict[str, Any]]] = {}
+    for record in records:
+        groups.setdefault(_configuration(record), []).append(record)
+    results = {k: v for k, v in groups.items() if enough_seeds(v)}
+    draws = {k: v for k, v in groups.items() if k not in results}
+    lines = _rows(results) if results else ["(No configuration has enough seeds yet.)"]
+    lines += _comparisons(results)
+    if draws:
+        lines += ["", "Runs with too few seeds to be a result (single draws of a distribution, "
+                  "kept for the record):", "", *_rows(draws)]
     return "\n".join(lines)
 
 

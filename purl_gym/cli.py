@@ -104,8 +104,8 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
     def _get_help_string(self, action: argparse.Action) -> str:
         text = action.help or ""
         if "default" in text.lower() or action.required or action.default is None \
-                or action.default is False or action.default is argparse.SUPPRESS \
-                or not action.option_strings:
+                or action.nargs == 0 or action.default is argparse.SUPPRESS \
+                or not action.option_strings:  # a flag (nargs 0) has no default to show
             return text
         default = ",".join(map(str, action.default)) if isinstance(action.default, list | tuple) \
             else str(action.default)

@@ -14,6 +14,7 @@ from purl_gym.commands.reproduce_learners import _with_option, cheapest_record
 from purl_gym_agents.results import (
     RECORD_KEYS,
     check_record,
+    enough_seeds,
     learner_table,
     load_records,
     render_tables,
@@ -41,12 +42,34 @@ def _record(env="PurlReach-v0", seed=0, rate=0.5, wall=100.0, steps=1000):
 
 
 def test_a_row_per_configuration_with_its_seeds_and_spread():
-    table = learner_table([_record(seed=s, rate=r) for s, r in ((2, 0.9), (0, 0.5), (1, 0.7))]
+    table = learner_table([_record(seed=s, rate=r, wall=2000.0)
+                           for s, r in ((2, 0.9), (0, 0.5), (1, 0.7))]
                           + [_record(env="PurlNavigate-v0", rate=0.2, steps=50_000)])
-    rows = table.splitlines()[2:]
-    assert len(rows) == 2
+    results, draws = table.split("too few seeds")
+    rows = [line for line in results.splitlines() if line.startswith("| Purl")]
+    assert len(rows) == 1
     assert "| 3 | 70 % (50 %-90 %) | 0: 50 % (40-60); 1: 70 % (60-80); 2: 90 % (80-100) |" in rows[0]
-    assert "| 50 000 | 1 | 20 % (20 %) |" in rows[1]
+    assert "| 50 000 | 1 | 20 % (20 %) |" in draws
+
+
+def test_results_of_one_env_are_compared_by_an_interval_on_the_difference():
+    short = [_record(seed=s, rate=0.9 + 0.02 * s, wall=600.0) for s in range(5)]
+    long = [_record(seed=s, rate=0.5 + 0.05 * s, wall=2000.0, steps=200_000) for s in range(3)]
+    table = learner_table(short + long)
+    line = next(x for x in table.splitlines() if x.startswith("- PurlReach-v0"))
+    diff, (lo, hi) = success_difference([r["success_rate"] for r in short],
+                                        [r["success_rate"] for r in long])
+    assert f"{100 * diff:+.0f} points" in line and f"{100 * lo:+.0f} to {100 * hi:+.0f}" in line
+    assert "sac 1 000 steps (kinematic, unpinned) minus sac 200 000 steps" in line
+
+
+def test_a_result_needs_five_seeds_or_three_long_runs():
+    short = [_record(seed=s, wall=600.0) for s in range(5)]
+    long = [_record(seed=s, wall=1800.0) for s in range(3)]
+    assert enough_seeds(short) and not enough_seeds(short[:4])
+    assert enough_seeds(long) and not enough_seeds(long[:2])
+    assert not enough_seeds([_record(seed=0, wall=600.0)] * 5)  # one seed five times is one
+    assert learner_table(short[:4]).startswith("(No configuration has enough seeds yet.)")
 
 
 @pytest.mark.parametrize(("change", "match"), [

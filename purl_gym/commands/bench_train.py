@@ -36,8 +36,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="the algorithm (the fast pipeline implements SAC)")
     her = parser.add_mutually_exclusive_group()
     her.add_argument("--her", dest="her", action="store_true", default=None,
-                     help="use hindsight experience replay")
-    her.add_argument("--no-her", dest="her", action="store_false")
+                     help="use hindsight experience replay (default: as the hyperparameter "
+                          "file says)")
+    her.add_argument("--no-her", dest="her", action="store_false",
+                     help="a plain replay buffer, whatever the file says")
     parser.add_argument("--steps", type=int, default=1000,
                         help="timed training steps per pipeline and round (default 1000)")
     parser.add_argument("--rounds", type=int, default=3, help="rounds; medians reported (default 3)")
