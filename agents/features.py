@@ -17,7 +17,8 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
 from purl_gym.envs import observation_slices
 
-__all__ = ["HEADING_SLICE", "EgocentricGoalExtractor", "egocentric_goal"]
+__all__ = ["HEADING_SLICE", "EgocentricGoalExtractor", "StandardisedEgocentricExtractor",
+           "egocentric_goal"]
 
 HEADING_SLICE = observation_slices("reach")["heading_cos_sin"]
 """Where ``cos theta, sin theta`` of the platform sit in every task's ``observation`` (every
@@ -72,3 +73,38 @@ class EgocentricGoalExtractor(BaseFeaturesExtractor):
         achieved, desired = observations["achieved_goal"], observations["desired_goal"]
         return torch.cat([obs, achieved, desired, egocentric_goal(obs, achieved, desired)],
                          dim=1)
+
+
+class StandardisedEgocentricExtractor(EgocentricGoalExtractor):
+    """:class:`EgocentricGoalExtractor`'s features, each shifted and scaled to zero mean and unit
+    spread by statistics of a data set (:meth:`standardise`; identity until then), then clipped
+    to +-:attr:`CLIP` as stable-baselines3's ``VecNormalize`` does.
+
+    A feature that barely varies in the data (a joint at rest in every demonstration) keeps the
+    scale :attr:`SCALE_FLOOR`: dividing by its tiny spread would turn the first deviation the
+    learner makes into a huge input, and the network's output into saturated actions.
+
+    The statistics are buffers of the module, so they are saved and loaded with the policy.
+    Behaviour cloning uses it (the observation mixes metres, radians and m/s up to +-200); the
+    RL files keep the plain extractor, whose statistics would drift with the replay buffer.
+    """
+
+    CLIP = 10.0
+    SCALE_FLOOR = 0.01
+
+    def __init__(self, observation_space: gym.spaces.Dict) -> None:
+        super().__init__(observation_space)
+        self.register_buffer("shift", torch.zeros(self.features_dim))
+        self.register_buffer("scale", torch.ones(self.features_dim))
+
+    @torch.no_grad()
+    def standardise(self, observations: dict[str, torch.Tensor]) -> None:
+        """Set the shift and scale to the mean and standard deviation of the features of
+        ``observations`` (a batch), the scale at least :attr:`SCALE_FLOOR`."""
+        features = super().forward(observations)
+        self.shift.copy_(features.mean(dim=0))
+        self.scale.copy_(features.std(dim=0).clamp(min=self.SCALE_FLOOR))
+
+    def forward(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
+        standard = (super().forward(observations) - self.shift) / self.scale
+        return standard.clamp(-self.CLIP, self.CLIP)

@@ -14,7 +14,9 @@ loop. :func:`load_policy` builds one from a short spec string:
     the PURL-II paper's two-phase scheme (:mod:`purl_gym_agents.planner_policy`);
 ``sac:PATH``, ``td3:PATH``, ``ddpg:PATH``, ``ppo:PATH``
     a saved SB3 model; ``model:PATH`` reads the algorithm from the ``config.yml`` that
-    :func:`purl_gym_agents.train.train` wrote beside it.
+    :func:`purl_gym_agents.train.train` wrote beside it;
+``bc:PATH``
+    a planner clone of :func:`purl_gym_agents.dagger.imitate` (an SB3 SAC model).
 """
 
 from __future__ import annotations
@@ -28,7 +30,9 @@ import numpy as np
 __all__ = ["POLICY_KINDS", "Policy", "RandomPolicy", "load_policy", "parse_policy_spec",
            "policy_env_kwargs", "training_config"]
 
-POLICY_KINDS = ("random", "planner", "sac", "td3", "ddpg", "ppo", "model")
+POLICY_KINDS = ("random", "planner", "sac", "td3", "ddpg", "ppo", "bc", "model")
+_SB3_CLASS = {"bc": "SAC"}
+"""The SB3 class of a kind whose name is not one (a bc model is a SAC actor)."""
 
 
 @runtime_checkable
@@ -81,7 +85,8 @@ def _sb3_model(algo: str, path: Path, env: gym.Env):
     if not zipfile.is_zipfile(path):
         raise ValueError(f"{path} is not a saved SB3 model (not a zip archive)")
     try:
-        return getattr(sb3, algo.upper()).load(str(path), env=env, device="cpu")
+        return getattr(sb3, _SB3_CLASS.get(algo, algo.upper())).load(str(path), env=env,
+                                                                      device="cpu")
     except (zipfile.BadZipFile, KeyError, EOFError, RuntimeError, TypeError) as exc:
         raise ValueError(f"{path} is not a readable {algo.upper()} model "
                          f"({type(exc).__name__}: {' '.join(str(exc).split())})") from None
@@ -100,7 +105,7 @@ def parse_policy_spec(spec: str) -> tuple[str, Path | None]:
     kind, _, arg = spec.partition(":")
     if kind not in POLICY_KINDS:
         raise ValueError(f"unknown policy {spec!r}; expected one of random, planner, "
-                         "sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH, model:PATH")
+                         "sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH, bc:PATH, model:PATH")
     needs_path = kind not in ("random", "planner")
     if needs_path and not arg:
         raise ValueError(f"policy {kind!r} needs a path: {kind}:PATH")

@@ -29,11 +29,17 @@ import numpy as np
 
 from purl_gym_agents.numerics import numerics_record, pin_numerics
 
-__all__ = ["ALGORITHMS", "TrainResult", "add_demonstrations", "check_train_arguments",
-           "load_hyperparams", "parse_zoo_value", "set_replay_buffer", "train"]
+__all__ = ["ALGORITHMS", "IMITATION", "TrainResult", "add_demonstrations",
+           "check_train_arguments", "load_hyperparams", "parse_zoo_value", "set_replay_buffer",
+           "train", "yaml_ready"]
 
 ALGORITHMS = ("sac", "td3", "ddpg", "ppo")
-_CLASSES = {"purl_gym_agents.features": ("EgocentricGoalExtractor",)}
+"""The stable-baselines3 algorithms :func:`train` runs."""
+IMITATION = "bc"
+"""Behaviour cloning and DAgger from the planner (:mod:`purl_gym_agents.dagger`), whose
+hyperparameters live beside the SB3 ones, in ``agents/hyperparams/bc.yml``."""
+_CLASSES = {"purl_gym_agents.features": ("EgocentricGoalExtractor",
+                                          "StandardisedEgocentricExtractor")}
 """The classes a hyperparameter expression may name, by module. The files name them as
 ``importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor``, an expression
 rl-baselines3-zoo evaluates as it stands (its ``eval`` sees ``importlib``); the bare class
@@ -180,14 +186,14 @@ def parse_zoo_value(text: str) -> Any:
     return _resolve(tree.body, text)
 
 
-def _plain(value: Any) -> Any:
+def yaml_ready(value: Any) -> Any:
     """``value`` with every class replaced by its name, so it can be written as YAML."""
     if isinstance(value, type):
         return value.__name__
     if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
+        return {k: yaml_ready(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
+        return [yaml_ready(v) for v in value]
     return value
 
 
@@ -207,8 +213,8 @@ def load_hyperparams(env_id: str, algo: str, path: str | Path | None = None) -> 
     """
     import yaml
 
-    if algo not in ALGORITHMS:
-        raise ValueError(f"unknown algorithm {algo!r}; expected one of {ALGORITHMS}")
+    if algo not in (*ALGORITHMS, IMITATION):
+        raise ValueError(f"unknown algorithm {algo!r}; expected one of {(*ALGORITHMS, IMITATION)}")
     source = Path(path) if path else \
         resources.files("purl_gym_agents").joinpath(f"hyperparams/{algo}.yml")
     if path and not source.is_file():
@@ -397,7 +403,7 @@ def train(
     saved = {"env_id": env_id, "algo": algo, "seed": seed, "timesteps": budget, "n_envs": n_envs,
              "her": uses_her, "env_kwargs": kwargs, "torch_threads": torch_threads,
              "demonstrations": demonstrations, "backend": learner,
-             "hyperparams": _plain(params),
+             "hyperparams": yaml_ready(params),
              "policy": policy, "versions": {"purl-gym": purl_gym.__version__,
                                             "stable-baselines3": sb3.__version__,
                                             "torch": str(torch.__version__)},

@@ -84,3 +84,30 @@ def test_hyperparameter_files_may_name_the_extractor_and_nothing_else():
     assert kwargs["features_extractor_class"] is EgocentricGoalExtractor
     with pytest.raises(ValueError, match="allowed"):
         parse_zoo_value("dict(features_extractor_class=FlattenExtractor)")
+
+
+def test_standardised_features_have_zero_mean_unit_spread_and_survive_save_and_load(tmp_path):
+    from stable_baselines3 import SAC
+
+    from purl_gym_agents.features import StandardisedEgocentricExtractor
+
+    env = gym.make("PurlCarry-v0")
+    batch = [env.reset(seed=s)[0] for s in range(16)]
+    obs = {k: torch.as_tensor(np.stack([b[k] for b in batch])) for k in batch[0]}
+    model = SAC("MultiInputPolicy", env, buffer_size=1, seed=0, device="cpu",
+                policy_kwargs={"features_extractor_class": StandardisedEgocentricExtractor})
+    extractor = model.policy.actor.features_extractor
+    plain = EgocentricGoalExtractor(env.observation_space)(obs)
+    torch.testing.assert_close(extractor(obs), plain)  # the identity before standardise
+    extractor.standardise(obs)
+    features = extractor(obs)
+    varying = plain.std(dim=0) > StandardisedEgocentricExtractor.SCALE_FLOOR
+    torch.testing.assert_close(features.mean(dim=0), torch.zeros(features.shape[1]),
+                               atol=1e-4, rtol=0)
+    assert features.abs().max() <= StandardisedEgocentricExtractor.CLIP
+    torch.testing.assert_close(features.std(dim=0)[varying],
+                               torch.ones(int(varying.sum())), atol=1e-4, rtol=0)
+    model.save(tmp_path / "m.zip")
+    loaded = SAC.load(tmp_path / "m.zip", env=env, device="cpu")
+    torch.testing.assert_close(loaded.policy.actor.features_extractor(obs), features)
+    env.close()

@@ -19,8 +19,8 @@ earlier benchmark there, one with a benchmark.json). Ids, policy specs and --out
 before any episode runs. In benchmark.json and --json, steps_to_success is null for a cell
 with no success.
 
-Policies: planner, random, and trained models as sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH or
-model:PATH (a model written by purl-gym train).
+Policies: planner, random, and trained models as sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH,
+bc:PATH (a planner clone of train --algo bc) or model:PATH (a model written by purl-gym train).
 
 Example:
   purl-gym benchmark --envs PurlReach-v0,PurlNavigate-v0 --policies planner,random \\

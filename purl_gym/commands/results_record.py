@@ -57,7 +57,8 @@ def run(args: argparse.Namespace) -> dict:
     summary = evaluate.run(parser.parse_args(shlex.split(evaluate_command)[2:]))
     record = check_record({
         "env": config["env_id"], "base_model": config["env_kwargs"].get("base_model", "kinematic"),
-        "algo": config["algo"], "method": config["algo"] + ("+her" if config["her"] else ""),
+        "algo": config["algo"],
+        "method": config.get("method", config["algo"] + ("+her" if config.get("her") else "")),
         "seed": config["seed"], "timesteps": config["timesteps"], "commit": commit,
         "train_command": args.train_command, "evaluate_command": evaluate_command,
         "success_rate": summary["success_rate"], "success_ci95": summary["success_ci95"],

@@ -9,7 +9,10 @@ from purl_gym.commands.arguments import bounded_int, purl_env_id, run_directory,
 DESCRIPTION = """Train an SB3 agent with the versioned hyperparameters of
 agents/hyperparams/<algo>.yml (rl-baselines3-zoo format). HerReplayBuffer is used for the goal
 environments where the file says so (force it with --her / --no-her); PPO is meant for the
-Dense twins. Writes under --out: config.yml (the exact configuration), model.zip, checkpoints/,
+Dense twins. --algo bc clones the paper's planner instead: behaviour cloning on --demos planner
+episodes, then --dagger-rounds rounds in which the learner acts and the planner labels the
+states it visits (agents/hyperparams/bc.yml; the model is an SB3 SAC actor, loaded as bc:PATH
+or model:PATH). Writes under --out: config.yml (the exact configuration), model.zip, checkpoints/,
 eval/ (periodic success-rate evaluations, best model), tb/ (TensorBoard) and result.json.
 
 --out holds one run: a directory that is not empty is refused (--overwrite replaces an
@@ -25,8 +28,9 @@ Example:
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", required=True, metavar="ID",
                         help="environment id, one of the Purl* ids of purl-gym list")
-    parser.add_argument("--algo", required=True, choices=("sac", "td3", "ddpg", "ppo"),
-                        help="the SB3 algorithm; its file agents/hyperparams/ALGO.yml is read")
+    parser.add_argument("--algo", required=True, choices=("sac", "td3", "ddpg", "ppo", "bc"),
+                        help="the SB3 algorithm, or bc (behaviour cloning + DAgger from the "
+                             "planner); its file agents/hyperparams/ALGO.yml is read")
     her = parser.add_mutually_exclusive_group()
     her.add_argument("--her", dest="her", action="store_true", default=None,
                      help="use HerReplayBuffer (off-policy algorithms; default: as the file says)")
@@ -48,14 +52,19 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--torch-threads", type=bounded_int(1, 256), default=1,
                         help="torch intra-op threads")
     parser.add_argument("--eval-freq", type=bounded_int(1), default=5000,
-                        help="env steps between two success-rate evaluations")
+                        help="env steps between two success-rate evaluations (bc: one "
+                             "evaluation after each round)")
     parser.add_argument("--eval-episodes", type=bounded_int(1), default=20,
                         help="episodes of each evaluation and of the final one")
     parser.add_argument("--hyperparams", metavar="YAML",
                         help="another zoo-format file (default: the shipped ALGO.yml)")
-    parser.add_argument("--demos", type=bounded_int(0), default=0, metavar="N",
+    parser.add_argument("--demos", type=bounded_int(0), metavar="N",
                         help="episodes of the planner policy put into the replay buffer before "
-                             "learning (off-policy algorithms; default 0)")
+                             "learning (off-policy algorithms; default 0), or cloned in round 0 "
+                             "(bc; default: the file's demonstrations)")
+    parser.add_argument("--dagger-rounds", type=bounded_int(0, 1000), metavar="N",
+                        help="bc only: DAgger rounds after behaviour cloning, 0 for plain "
+                             "behaviour cloning (default: the file's dagger_rounds)")
     parser.add_argument("--backend", choices=("torch", "jax", "auto"), default="torch",
                         help="the learner: stock SB3 in torch (the reference), the JAX SAC of "
                              "purl-gym[fast] (about 2.8x the steps per second on PurlReach-v0 "
@@ -70,14 +79,40 @@ def run(args: argparse.Namespace) -> dict:
 
     env_id = purl_env_id(args.env, "train")
     params = load_hyperparams(env_id, args.algo, args.hyperparams)
-    check_train_arguments(args.algo, params, her=args.her, demonstrations=args.demos)
-    out = run_directory(args.out, "config.yml", args.overwrite)
-    result = train(env_id, args.algo, out, timesteps=args.timesteps, seed=args.seed,
-                   her=args.her, n_envs=args.n_envs, torch_threads=args.torch_threads,
-                   eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
-                   hyperparams=params, vec_env=args.vec_env, demonstrations=args.demos,
-                   backend=args.backend)
+    if args.algo == "bc":
+        result = _imitate(env_id, params, args)
+    else:
+        if args.dagger_rounds is not None:
+            raise ValueError("--dagger-rounds is an option of --algo bc")
+        check_train_arguments(args.algo, params, her=args.her, demonstrations=args.demos or 0)
+        out = run_directory(args.out, "config.yml", args.overwrite)
+        result = train(env_id, args.algo, out, timesteps=args.timesteps, seed=args.seed,
+                       her=args.her, n_envs=args.n_envs, torch_threads=args.torch_threads,
+                       eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
+                       hyperparams=params, vec_env=args.vec_env,
+                       demonstrations=args.demos or 0, backend=args.backend)
     print(f"{result.env_id} {result.algo} seed {result.seed}: {result.timesteps} steps in "
           f"{result.wall_time_s:.0f} s, success rate {result.success_rate:.2f} over "
           f"{result.eval_episodes} episodes; model {result.model_path}")
     return asdict(result)
+
+
+_NOT_FOR_BC = {"her": None, "timesteps": None, "n_envs": None, "vec_env": "dummy",
+               "backend": "torch", "eval_freq": 5000}
+"""Options of the RL algorithms and their defaults: bc's budget is its rounds."""
+
+
+def _imitate(env_id: str, params: dict, args: argparse.Namespace):
+    from purl_gym_agents.dagger import check_imitation_arguments, imitate
+
+    given = [f"--{k.replace('_', '-')}" for k, default in _NOT_FOR_BC.items()
+             if getattr(args, k) != default]
+    if given:
+        raise ValueError(f"{', '.join(given)} do not apply to --algo bc (its budget is --demos "
+                         "and --dagger-rounds)")
+    if args.demos is not None:
+        params = {**params, "demonstrations": args.demos}
+    check_imitation_arguments(params)
+    out = run_directory(args.out, "config.yml", args.overwrite)
+    return imitate(env_id, out, params, seed=args.seed, eval_episodes=args.eval_episodes,
+                   torch_threads=args.torch_threads, dagger_rounds=args.dagger_rounds)

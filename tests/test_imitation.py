@@ -1,0 +1,148 @@
+"""Behaviour cloning and DAgger from the planner (purl_gym_agents.imitation, .dagger)."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+import purl_gym  # noqa: F401  (registers the ids)
+from purl_gym.cli import main
+from purl_gym_agents.curves import load_curve
+from purl_gym_agents.dagger import check_imitation_arguments
+from purl_gym_agents.imitation import (
+    Demonstrations,
+    action_error,
+    fit_actor,
+    label_episodes,
+    mean_action_error,
+)
+from purl_gym_agents.planner_policy import PlannerPolicy
+from purl_gym_agents.policies import load_policy
+from purl_gym_agents.train import load_hyperparams
+
+KW = {"base_model": "kinematic", "control_type": "twist"}
+
+
+def make_reach() -> gym.Env:
+    return gym.make("PurlReach-v0", **KW)
+
+
+class Recording:
+    """A policy that remembers the actions it took."""
+
+    def __init__(self, policy) -> None:
+        self.policy, self.actions = policy, []
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        action, state = self.policy.predict(obs, state, episode_start, deterministic)
+        self.actions.append(np.asarray(action, np.float32))
+        return action, state
+
+
+@pytest.fixture(scope="module")
+def reach_demos() -> Demonstrations:
+    env = make_reach()
+    expert = PlannerPolicy(env.unwrapped)
+    data, records = label_episodes(expert, expert, make_reach, 6, 100)
+    env.close()
+    assert all(r.success for r in records)
+    return data
+
+
+def test_the_labeller_labels_every_state_the_actor_meets_but_the_last() -> None:
+    env = make_reach()
+    actor = Recording(PlannerPolicy(env.unwrapped))
+    data, records = label_episodes(actor, PlannerPolicy(env.unwrapped), make_reach, 2, 7)
+    env.close()
+    # the same planner in shadow labels exactly what the acting planner did
+    assert len(data) == sum(r.steps for r in records)
+    np.testing.assert_array_equal(data.actions, np.stack(actor.actions))
+
+
+def test_labels_of_a_random_actor_are_the_experts_actions_at_its_states() -> None:
+    env = make_reach()
+    actor = load_policy("random", env, seed=3)
+    data, _ = label_episodes(actor, PlannerPolicy(env.unwrapped), make_reach, 1, 11)
+    again, _ = label_episodes(actor, PlannerPolicy(env.unwrapped), make_reach, 1, 11)
+    env.close()
+    np.testing.assert_array_equal(data.actions, again.actions)  # seeded: reproducible
+    assert not np.allclose(data.actions, data.actions.mean(0))  # and not a constant
+
+
+def test_demonstrations_merge_and_subset(reach_demos: Demonstrations) -> None:
+    both = Demonstrations()
+    both.merge(reach_demos)
+    both.merge(reach_demos.subset(np.arange(5)))
+    assert len(both) == len(reach_demos) + 5
+    for key, value in both.observations.items():
+        np.testing.assert_array_equal(value[-5:], reach_demos.observations[key][:5])
+    np.testing.assert_array_equal(both.actions[-5:], reach_demos.actions[:5])
+
+
+def test_behaviour_cloning_beats_predicting_the_mean_on_held_out_steps(
+        reach_demos: Demonstrations) -> None:
+    from stable_baselines3 import SAC
+
+    from purl_gym_agents.features import EgocentricGoalExtractor
+
+    torch.manual_seed(0)
+    rng = np.random.default_rng(0)
+    order = rng.permutation(len(reach_demos))
+    held_out, train = reach_demos.subset(order[:100]), reach_demos.subset(order[100:])
+    env = make_reach()
+    model = SAC("MultiInputPolicy", env, buffer_size=1, seed=0, device="cpu",
+                policy_kwargs={"features_extractor_class": EgocentricGoalExtractor,
+                               "net_arch": [128, 128]})
+    env.close()
+    actor = model.policy.actor
+    before = action_error(actor, held_out)
+    optimizer = torch.optim.Adam(actor.parameters(), lr=1e-3)
+    fit_actor(actor, optimizer, train, epochs=40, batch_size=64, rng=rng)
+    baseline = mean_action_error(train, held_out)
+    after = action_error(actor, held_out)
+    assert after < 0.25 * baseline < before, (after, baseline, before)
+
+
+def test_bc_hyperparameters_are_checked() -> None:
+    params = load_hyperparams("PurlCarry-v0", "bc")
+    check_imitation_arguments(params)
+    with pytest.raises(ValueError, match="unknown bc hyperparameters"):
+        check_imitation_arguments({**params, "gamma": 0.9})
+    with pytest.raises(ValueError, match="dagger_rounds"):
+        check_imitation_arguments({**params, "dagger_rounds": -1})
+    with pytest.raises(ValueError, match="learning_rate"):
+        check_imitation_arguments({**params, "learning_rate": "fast"})
+
+
+EXTRACTOR = "importlib.import_module('purl_gym_agents.features').StandardisedEgocentricExtractor"
+TINY = f"""PurlReach-v0:
+  demonstrations: 2
+  dagger_rounds: 1
+  dagger_episodes: 1
+  epochs: 2
+  batch_size: 64
+  learning_rate: !!float 1e-3
+  policy_kwargs: "dict(features_extractor_class={EXTRACTOR}, net_arch=[32, 32])"
+  env_kwargs: {{base_model: kinematic, control_type: twist}}
+"""
+
+
+def test_train_bc_end_to_end_and_the_model_loads_like_any_other(tmp_path, capsys) -> None:
+    (tmp_path / "bc.yml").write_text(TINY)
+    out = tmp_path / "run"
+    assert main(["train", "--env", "PurlReach-v0", "--algo", "bc", "--hyperparams",
+                 str(tmp_path / "bc.yml"), "--eval-episodes", "1", "--out", str(out),
+                 "--json"]) == 0
+    result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert result["algo"] == "bc" and result["timesteps"] > 0
+    curve = load_curve(out)  # one evaluation after round 0 and one after the DAgger round
+    assert len(curve.timesteps) == 2 and curve.timesteps[1] > curve.timesteps[0]
+    for spec in (f"bc:{out / 'model.zip'}", f"model:{out / 'model.zip'}"):
+        assert main(["evaluate", "--model", spec, "--env", "PurlReach-v0", "--episodes", "1",
+                     "--json"]) == 0
+        report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+        assert report["control_type"] == "twist"
