@@ -52,7 +52,7 @@ def _run_chunk(cell: Cell, seeds: Sequence[int], first_episode: int) -> list[dic
     from purl_gym_agents.policies import load_policy, policy_env_kwargs
     from purl_gym_agents.rollout import run_episode
 
-    env = gym.make(cell.env_id, base_model=cell.base_model, **policy_env_kwargs(cell.policy))
+    env = gym.make(cell.env_id, **{**policy_env_kwargs(cell.policy), "base_model": cell.base_model})
     try:
         policy = load_policy(cell.policy, env, seed=seeds[0] if seeds else 0)
         return [run_episode(policy, env, seed, first_episode + k).as_dict()

@@ -27,7 +27,7 @@ from typing import Any, Protocol, runtime_checkable
 import gymnasium as gym
 import numpy as np
 
-__all__ = ["POLICY_KINDS", "Policy", "RandomPolicy", "load_policy", "parse_policy_spec",
+__all__ = ["POLICY_KINDS", "TRAINED_WITH", "Policy", "RandomPolicy", "load_policy", "parse_policy_spec",
            "policy_env_kwargs", "training_config"]
 
 POLICY_KINDS = ("random", "planner", "sac", "td3", "ddpg", "ppo", "bc", "model")
@@ -167,17 +167,22 @@ def _checked_config(config: Any, where: Path) -> dict[str, Any]:
     return config
 
 
-def policy_env_kwargs(spec: str) -> dict[str, Any]:
-    """The env arguments a policy needs: a trained model's ``control_type``.
+TRAINED_WITH = ("control_type", "base_model")
+"""The env arguments a trained model runs with unless told otherwise (:func:`policy_env_kwargs`)."""
 
-    A model acts in the action space it was trained in (twist or joint commands), so its
-    evaluation envs take the training's ``control_type``; the built-in policies work with
-    either and need nothing.
+
+def policy_env_kwargs(spec: str) -> dict[str, Any]:
+    """The env arguments a policy runs with by default: a trained model's ``control_type`` and
+    world (``base_model``), as its ``config.yml`` records them.
+
+    A model acts in the action space it was trained in (twist or joint commands), and is
+    evaluated in the world it learned in unless the caller overrides it (the benchmark runs
+    every policy in both worlds); the built-in policies work with either and need nothing.
     """
     _, path = parse_policy_spec(spec)
     config = training_config(path) if path is not None else None
-    control_type = (config or {}).get("env_kwargs", {}).get("control_type")
-    return {"control_type": control_type} if control_type else {}
+    trained = (config or {}).get("env_kwargs", {})
+    return {k: trained[k] for k in TRAINED_WITH if trained.get(k)}
 
 
 def load_policy(spec: str, env: gym.Env | str, seed: int | None = None) -> Policy:

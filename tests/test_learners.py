@@ -53,7 +53,8 @@ def test_each_algorithm_family_trains_end_to_end(tmp_path, env_id, algo, her):
     # Evaluations and the benchmark act in the training's action space.
     checkpoint = next((out / "checkpoints").glob("*.zip"))
     for spec in (f"model:{out / 'model.zip'}", f"{algo}:{checkpoint}"):
-        assert policy_env_kwargs(spec) == {"control_type": config["env_kwargs"]["control_type"]}
+        assert policy_env_kwargs(spec) == {k: config["env_kwargs"][k]
+                                           for k in ("control_type", "base_model")}
     assert policy_env_kwargs("planner") == {}
     # The saved model is usable through the common policy loader, egocentric features included.
     assert config["hyperparams"]["policy_kwargs"]["features_extractor_class"] == \

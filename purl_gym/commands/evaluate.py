@@ -31,7 +31,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="number of episodes (default 100)")
     parser.add_argument("--seed", type=seed, default=0, help="seed of the first episode (default 0)")
     parser.add_argument("--base-model", choices=("wheels", "kinematic"),
-                        help="override the env's base_model (default: the env's, kinematic)")
+                        help="override the world (default: a model's training base_model, "
+                             "else the env's, kinematic)")
     parser.add_argument("--control-type", choices=("joints", "twist"),
                         help="override the env's control_type (default: a model's training "
                              "control_type, else the env's)")
