@@ -136,3 +136,18 @@ def test_record_appends_an_evaluated_run(tmp_path, monkeypatch, capsys):
     assert record["evaluate_command"].endswith("--episodes 3 --seed 0")
     assert record["numerics"]["MKL_CBWR"] == "AVX2"
     assert np.isclose(record["success_rate"] * 3, round(record["success_rate"] * 3))
+
+
+def test_recording_outside_a_git_checkout_asks_for_the_commit(tmp_path, monkeypatch, capsys):
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "config.yml").write_text("env_id: PurlReach-v0\nalgo: sac\nseed: 0\ntimesteps: 10\n"
+                                    "her: true\nenv_kwargs: {}\n")
+    (run / "result.json").write_text('{"wall_time_s": 1.0}')
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("GIT_CEILING_DIRECTORIES", str(tmp_path.parent))
+    code = main(["results", "record", "--run", "run", "--train-command",
+                 "purl-gym train --env PurlReach-v0 --algo sac --out run"])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and err.startswith("purl-gym: error:") and "--commit" in err
+    assert not (tmp_path / "results").exists()

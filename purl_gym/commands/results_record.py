@@ -38,6 +38,24 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help=f"the results file to append to (default {RESULTS_FILE})")
 
 
+def _head_commit() -> str:
+    """``git rev-parse HEAD`` of the working directory.
+
+    Raises
+    ------
+    ValueError
+        Outside a git repository (or without git), asking for ``--commit``.
+    """
+    try:
+        done = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True)
+    except FileNotFoundError:
+        done = None
+    if done is None or done.returncode != 0:
+        raise ValueError("the working directory is not a git checkout: give the commit the run "
+                         "was trained at with --commit")
+    return done.stdout.strip()
+
+
 def run(args: argparse.Namespace) -> dict:
     import yaml
 
@@ -48,8 +66,7 @@ def run(args: argparse.Namespace) -> dict:
     trained = json.loads((args.run / "result.json").read_text())
     if not shlex.split(args.train_command)[:2] == ["purl-gym", "train"]:
         raise ValueError("--train-command must be the purl-gym train command line of the run")
-    commit = args.commit or subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True,
-                                           text=True, check=True).stdout.strip()
+    commit = args.commit or _head_commit()
     evaluate_command = (f"purl-gym evaluate --model {args.run}/model.zip --env {config['env_id']} "
                         f"--episodes {args.episodes} --seed {args.seed}")
     parser = argparse.ArgumentParser()
