@@ -102,6 +102,8 @@ def test_difference_interval():
 def test_the_cheapest_record_and_its_commands():
     records = [_record(seed=0, wall=300), _record(seed=1, wall=100), _record(env="PurlNavigate-v0")]
     assert cheapest_record(records, "PurlReach-v0")["seed"] == 1
+    pinned = {**_record(seed=2, wall=900), "numerics": {"MKL_CBWR": "AVX2"}}
+    assert cheapest_record([*records, pinned], "PurlReach-v0")["seed"] == 2  # repeats elsewhere
     with pytest.raises(ValueError, match="recorded envs: PurlNavigate-v0, PurlReach-v0"):
         cheapest_record(records, "PurlCarry-v0")
     tokens = shlex.split(records[1]["train_command"])

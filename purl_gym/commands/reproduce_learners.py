@@ -11,9 +11,11 @@ from purl_gym.commands.results_table import RESULTS_FILE
 
 DESCRIPTION = """\
 Re-run the cheapest recorded training run of an env (the record of results/learners.json with
-the shortest wall time) from its own training and evaluation commands, into --out, and print
-our success and wall time beside the recorded ones. --budget N trains for N steps instead of
-the record's budget (then the comparison is not like for like, and the output says so).
+the shortest wall time among those trained with pinned CPU kernels, which reproduce on another
+x86-64 machine with AVX2; among all where none is) from its own training and evaluation
+commands, into --out, and print our success and wall time beside the recorded ones.
+--budget N trains for N steps instead of the record's budget (then the comparison is not like
+for like, and the output says so).
 
 Example:
   purl-gym reproduce learners --env PurlReach-v0 --out runs/reproduce-reach
@@ -34,12 +36,16 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def cheapest_record(records: list[dict], env: str) -> dict:
-    """The record of ``env`` with the shortest wall time (then the smallest budget)."""
+    """The record of ``env`` with the shortest wall time (then the smallest budget), among the
+    runs with pinned kernels if there are any: only those are expected to repeat elsewhere."""
+    from purl_gym_agents.results import kernels
+
     mine = [r for r in records if r["env"] == env]
     if not mine:
         known = sorted({r["env"] for r in records})
         raise ValueError(f"no recorded run of {env!r}; recorded envs: {', '.join(known)}")
-    return min(mine, key=lambda r: (r["wall_time_s"], r["timesteps"]))
+    pinned = [r for r in mine if kernels(r) != "unpinned"]
+    return min(pinned or mine, key=lambda r: (r["wall_time_s"], r["timesteps"]))
 
 
 def _with_option(tokens: list[str], name: str, value: str) -> list[str]:
@@ -58,7 +64,7 @@ def _run(module, tokens: list[str]) -> dict:
 
 def run(args: argparse.Namespace) -> dict:
     from purl_gym.commands import evaluate, train
-    from purl_gym_agents.results import load_records
+    from purl_gym_agents.results import kernels, load_records
 
     record = cheapest_record(load_records(args.file), args.env)
     out = run_directory(args.out, "config.yml", overwrite=args.overwrite)
@@ -81,7 +87,8 @@ def run(args: argparse.Namespace) -> dict:
              f"{100 * ours['success_rate']:.0f} % "
              f"({100 * ours['success_ci95'][0]:.0f}-{100 * ours['success_ci95'][1]:.0f})"),
             ("wall time", f"{record['wall_time_s']:.0f} s", f"{trained['wall_time_s']:.0f} s"),
-            ("commit", record["commit"], "this checkout")]
+            ("commit", record["commit"], "this checkout"),
+            ("kernels", kernels(record), "pinned by the command line")]
     print(f"\n{args.env}, seed {record['seed']}" +
           ("" if like_for_like else " (another budget: not a like-for-like comparison)"))
     for name, theirs, mine in rows:
