@@ -18,9 +18,7 @@ The hyperparameters live in ``agents/hyperparams/bc.yml`` (one section per env i
 from __future__ import annotations
 
 import copy
-import json
 import time
-from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -82,8 +80,7 @@ def _write_evaluations(out: Path, steps: list[int], successes: list[list[bool]],
 
 
 def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int = 0,
-            eval_episodes: int = 20, torch_threads: int = 1, progress: bool = True,
-            dagger_rounds: int | None = None) -> Any:
+            eval_episodes: int = 20, torch_threads: int = 1, progress: bool = True) -> Any:
     """Clone the planner on ``env_id``, then run DAgger rounds; save the run under ``out_dir``.
 
     Round 0 labels ``demonstrations`` planner episodes (reset with ``seed + 50_000 + i``);
@@ -103,19 +100,21 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
     import yaml
     from tqdm.auto import tqdm
 
-    import purl_gym
     from purl_gym_agents.imitation import Demonstrations, fit_actor, label_episodes
     from purl_gym_agents.policies import load_policy
     from purl_gym_agents.rollout import run_episodes
-    from purl_gym_agents.train import DEMONSTRATION_SEED, TrainResult, evaluate_model, yaml_ready
+    from purl_gym_agents.train import (
+        DEMONSTRATION_SEED,
+        TrainResult,
+        empty_run_directory,
+        evaluate_model,
+        library_versions,
+        yaml_ready,
+    )
 
     params = copy.deepcopy(params)
-    if dagger_rounds is not None:
-        params["dagger_rounds"] = dagger_rounds
     check_imitation_arguments(params)
-    out = Path(out_dir)
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise FileExistsError(f"{out} is not an empty directory: a run directory holds one run")
+    out = empty_run_directory(out_dir)
     torch.set_num_threads(torch_threads)
     env_kwargs = params.get("env_kwargs", {})
     make_env = lambda: gym.make(env_id, **env_kwargs)  # noqa: E731
@@ -131,9 +130,7 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
              "method": "bc+dagger" if params["dagger_rounds"] else "bc", "seed": seed,
              "env_kwargs": env_kwargs,
              "torch_threads": torch_threads, "hyperparams": yaml_ready(params),
-             "versions": {"purl-gym": purl_gym.__version__,
-                          "stable-baselines3": sb3.__version__, "torch": str(torch.__version__)},
-             "numerics": numerics_record()}
+             "versions": library_versions(), "numerics": numerics_record()}
     (out / "config.yml").write_text(yaml.safe_dump(saved, sort_keys=False))
     actor = model.policy.actor
     optimizer = torch.optim.Adam(actor.parameters(), lr=params["learning_rate"])
@@ -172,5 +169,5 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
     success = evaluate_model(out / "model.zip", env_id, eval_episodes, seed + 20_000, env_kwargs)
     result = TrainResult(env_id, "bc", seed, steps, wall, success, eval_episodes,
                          str(out / "model.zip"))
-    (out / "result.json").write_text(json.dumps(asdict(result), indent=2))
+    result.save(out)
     return result

@@ -30,8 +30,8 @@ import numpy as np
 from purl_gym_agents.numerics import numerics_record, pin_numerics
 
 __all__ = ["ALGORITHMS", "IMITATION", "TrainResult", "add_demonstrations",
-           "check_train_arguments", "load_hyperparams", "parse_zoo_value", "set_replay_buffer",
-           "train", "yaml_ready"]
+           "check_train_arguments", "empty_run_directory", "library_versions", "load_hyperparams",
+           "parse_zoo_value", "set_replay_buffer", "train", "yaml_ready"]
 
 ALGORITHMS = ("sac", "td3", "ddpg", "ppo")
 """The stable-baselines3 algorithms :func:`train` runs."""
@@ -63,6 +63,36 @@ class TrainResult:
     success_rate: float
     eval_episodes: int
     model_path: str
+
+    def save(self, out: Path) -> None:
+        """Write the run's ``result.json``."""
+        (out / "result.json").write_text(json.dumps(asdict(self), indent=2))
+
+
+def empty_run_directory(out_dir: str | Path) -> Path:
+    """``out_dir`` as a path, if it is missing or an empty directory (a run directory holds
+    one run).
+
+    Raises
+    ------
+    FileExistsError
+        If it is a file or a directory that is not empty.
+    """
+    out = Path(out_dir)
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise FileExistsError(f"{out} is not an empty directory: a run directory holds one run")
+    return out
+
+
+def library_versions() -> dict[str, str]:
+    """The versions a run's ``config.yml`` records: purl-gym, stable-baselines3, torch."""
+    import stable_baselines3 as sb3
+    import torch
+
+    import purl_gym
+
+    return {"purl-gym": purl_gym.__version__, "stable-baselines3": sb3.__version__,
+            "torch": str(torch.__version__)}
 
 
 DEMONSTRATION_SEED = 50_000
@@ -359,7 +389,6 @@ def train(
     where unset; they only act if no torch computation ran in this process before.
     """
     pin_numerics()
-    import stable_baselines3 as sb3
     import torch
     import yaml
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
@@ -376,9 +405,7 @@ def train(
         raise ValueError(f"vec_env must be 'dummy' or 'subproc', got {vec_env!r}")
     if eval_freq < 1 or eval_episodes < 1 or checkpoint_freq < 1:
         raise ValueError("eval_freq, eval_episodes and checkpoint_freq must be positive")
-    out = Path(out_dir)
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise FileExistsError(f"{out} is not an empty directory: a run directory holds one run")
+    out = empty_run_directory(out_dir)
     # A deep copy: SB3 writes into policy_kwargs, which must not leak into the caller's dict.
     params = copy.deepcopy(hyperparams) if hyperparams is not None else \
         load_hyperparams(env_id, algo)
@@ -404,10 +431,7 @@ def train(
              "her": uses_her, "env_kwargs": kwargs, "torch_threads": torch_threads,
              "demonstrations": demonstrations, "backend": learner,
              "hyperparams": yaml_ready(params),
-             "policy": policy, "versions": {"purl-gym": purl_gym.__version__,
-                                            "stable-baselines3": sb3.__version__,
-                                            "torch": str(torch.__version__)},
-             "numerics": numerics_record()}
+             "policy": policy, "versions": library_versions(), "numerics": numerics_record()}
     if demonstrations:
         saved["demonstration_success"] = add_demonstrations(model, env_id, demonstrations, seed,
                                                             kwargs)
@@ -434,7 +458,7 @@ def train(
     success = evaluate_model(out / "model.zip", env_id, eval_episodes, seed + 20_000, kwargs)
     result = TrainResult(env_id, algo, seed, budget, wall, success, eval_episodes,
                          str(out / "model.zip"))
-    (out / "result.json").write_text(json.dumps(asdict(result), indent=2))
+    result.save(out)
     return result
 
 

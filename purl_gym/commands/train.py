@@ -25,6 +25,12 @@ Example:
   purl-gym train --env PurlReach-v0 --algo sac --her --timesteps 30000 --seed 0 --out runs/reach-s0"""
 
 
+RL_ONLY = {"her": None, "timesteps": None, "n_envs": None, "vec_env": "dummy",
+           "backend": "torch", "eval_freq": 5000}
+"""The options of the RL algorithms, by dest, with their defaults (``configure`` reads them
+here): ``--algo bc`` refuses any of them set otherwise, its budget is its rounds."""
+
+
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", required=True, metavar="ID",
                         help="environment id, one of the Purl* ids of purl-gym list")
@@ -47,11 +53,11 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="empty --out first if it holds an earlier training run")
     parser.add_argument("--n-envs", type=bounded_int(1, 256),
                         help="parallel environments (default: the file's n_envs, else 1)")
-    parser.add_argument("--vec-env", choices=("dummy", "subproc"), default="dummy",
+    parser.add_argument("--vec-env", choices=("dummy", "subproc"), default=RL_ONLY["vec_env"],
                         help="in-process (dummy) or one process per env (subproc)")
     parser.add_argument("--torch-threads", type=bounded_int(1, 256), default=1,
                         help="torch intra-op threads")
-    parser.add_argument("--eval-freq", type=bounded_int(1), default=5000,
+    parser.add_argument("--eval-freq", type=bounded_int(1), default=RL_ONLY["eval_freq"],
                         help="env steps between two success-rate evaluations (bc: one "
                              "evaluation after each round)")
     parser.add_argument("--eval-episodes", type=bounded_int(1), default=20,
@@ -65,7 +71,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dagger-rounds", type=bounded_int(0, 1000), metavar="N",
                         help="bc only: DAgger rounds after behaviour cloning, 0 for plain "
                              "behaviour cloning (default: the file's dagger_rounds)")
-    parser.add_argument("--backend", choices=("torch", "jax", "auto"), default="torch",
+    parser.add_argument("--backend", choices=("torch", "jax", "auto"), default=RL_ONLY["backend"],
                         help="the learner: stock SB3 in torch (the reference), the JAX SAC of "
                              "purl-gym[fast] (about 2.8x the steps per second on PurlReach-v0 "
                              "here, but it learned more slowly in three seeds: opt-in), or auto "
@@ -97,22 +103,19 @@ def run(args: argparse.Namespace) -> dict:
     return asdict(result)
 
 
-_NOT_FOR_BC = {"her": None, "timesteps": None, "n_envs": None, "vec_env": "dummy",
-               "backend": "torch", "eval_freq": 5000}
-"""Options of the RL algorithms and their defaults: bc's budget is its rounds."""
 
 
 def _imitate(env_id: str, params: dict, args: argparse.Namespace):
     from purl_gym_agents.dagger import check_imitation_arguments, imitate
 
-    given = [f"--{k.replace('_', '-')}" for k, default in _NOT_FOR_BC.items()
+    given = [f"--{k.replace('_', '-')}" for k, default in RL_ONLY.items()
              if getattr(args, k) != default]
     if given:
         raise ValueError(f"{', '.join(given)} do not apply to --algo bc (its budget is --demos "
                          "and --dagger-rounds)")
-    if args.demos is not None:
-        params = {**params, "demonstrations": args.demos}
+    overrides = {"demonstrations": args.demos, "dagger_rounds": args.dagger_rounds}
+    params = {**params, **{k: v for k, v in overrides.items() if v is not None}}
     check_imitation_arguments(params)
     out = run_directory(args.out, "config.yml", args.overwrite)
     return imitate(env_id, out, params, seed=args.seed, eval_episodes=args.eval_episodes,
-                   torch_threads=args.torch_threads, dagger_rounds=args.dagger_rounds)
+                   torch_threads=args.torch_threads)
