@@ -16,9 +16,10 @@ import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
 from purl_gym.envs import observation_slices
+from purl_gym_agents.residual import PLANNER_ACTION
 
-__all__ = ["HEADING_SLICE", "EgocentricGoalExtractor", "StandardisedEgocentricExtractor",
-           "egocentric_goal"]
+__all__ = ["HEADING_SLICE", "EgocentricGoalExtractor", "PlannerActionExtractor",
+           "StandardisedEgocentricExtractor", "egocentric_goal"]
 
 HEADING_SLICE = observation_slices("reach")["heading_cos_sin"]
 """Where ``cos theta, sin theta`` of the platform sit in every task's ``observation`` (every
@@ -108,3 +109,19 @@ class StandardisedEgocentricExtractor(EgocentricGoalExtractor):
     def forward(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
         standard = (super().forward(observations) - self.shift) / self.scale
         return standard.clamp(-self.CLIP, self.CLIP)
+
+
+class PlannerActionExtractor(EgocentricGoalExtractor):
+    """:class:`EgocentricGoalExtractor`'s features plus the planner's proposed action, for the
+    residual learner (:class:`purl_gym_agents.residual.ResidualPlannerEnv`, whose observation
+    carries it under ``planner_action``)."""
+
+    def __init__(self, observation_space: gym.spaces.Dict) -> None:
+        super().__init__(observation_space)
+        if PLANNER_ACTION not in observation_space.spaces:
+            raise ValueError(f"PlannerActionExtractor needs the key {PLANNER_ACTION!r} of the residual "
+                             f"env's observation, got {observation_space}")
+        self._features_dim += observation_space[PLANNER_ACTION].shape[0]
+
+    def forward(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
+        return torch.cat([super().forward(observations), observations[PLANNER_ACTION]], dim=1)

@@ -16,7 +16,13 @@ loop. :func:`load_policy` builds one from a short spec string:
     a saved SB3 model; ``model:PATH`` reads the algorithm from the ``config.yml`` that
     :func:`purl_gym_agents.train.train` wrote beside it;
 ``bc:PATH``
-    a planner clone of :func:`purl_gym_agents.dagger.imitate` (an SB3 SAC model).
+    a planner clone of :func:`purl_gym_agents.dagger.imitate` (an SB3 SAC model);
+``residual:PATH``
+    a learned correction on the planner's action (:mod:`purl_gym_agents.residual`), with the
+    scale its ``config.yml`` records;
+``pretrained:ID[/WORLD]``
+    a model shipped with the package (:mod:`purl_gym_agents.pretrained`), trained in ``WORLD``
+    (default ``kinematic``).
 """
 
 from __future__ import annotations
@@ -28,11 +34,18 @@ import gymnasium as gym
 import numpy as np
 
 __all__ = ["POLICY_KINDS", "TRAINED_WITH", "Policy", "RandomPolicy", "load_policy", "parse_policy_spec",
-           "policy_env_kwargs", "training_config"]
+           "policy_env_kwargs", "sb3_class_name", "training_config"]
 
-POLICY_KINDS = ("random", "planner", "sac", "td3", "ddpg", "ppo", "bc", "model")
-_SB3_CLASS = {"bc": "SAC"}
-"""The SB3 class of a kind whose name is not one (a bc model is a SAC actor)."""
+POLICY_KINDS = ("random", "planner", "sac", "td3", "ddpg", "ppo", "bc", "residual", "model",
+                "pretrained")
+_SB3_CLASS = {"bc": "SAC", "residual": "SAC"}
+"""The SB3 class of a kind whose name is not one (a bc model is a SAC actor, a residual
+learner a SAC model)."""
+
+
+def sb3_class_name(kind: str) -> str:
+    """The stable-baselines3 class that saves and loads models of ``kind`` (``"SAC"``, ...)."""
+    return _SB3_CLASS.get(kind, kind.upper())
 
 
 @runtime_checkable
@@ -85,7 +98,7 @@ def _sb3_model(algo: str, path: Path, env: gym.Env):
     if not zipfile.is_zipfile(path):
         raise ValueError(f"{path} is not a saved SB3 model (not a zip archive)")
     try:
-        return getattr(sb3, _SB3_CLASS.get(algo, algo.upper())).load(str(path), env=env,
+        return getattr(sb3, sb3_class_name(algo)).load(str(path), env=env,
                                                                       device="cpu")
     except (zipfile.BadZipFile, KeyError, EOFError, RuntimeError, TypeError) as exc:
         raise ValueError(f"{path} is not a readable {algo.upper()} model "
@@ -93,19 +106,25 @@ def _sb3_model(algo: str, path: Path, env: gym.Env):
 
 
 def parse_policy_spec(spec: str) -> tuple[str, Path | None]:
-    """Split a policy spec into its kind and model path, checking both.
+    """Split a policy spec into its kind and model path, checking both; a shipped model
+    (``pretrained:NAME``) is returned as ``("model", its path)``.
 
     Raises
     ------
     ValueError
-        On an unknown kind, a missing or superfluous path.
+        On an unknown kind, a missing or superfluous path, an unknown pretrained name.
     FileNotFoundError
         If a model path does not exist.
     """
     kind, _, arg = spec.partition(":")
     if kind not in POLICY_KINDS:
         raise ValueError(f"unknown policy {spec!r}; expected one of random, planner, "
-                         "sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH, bc:PATH, model:PATH")
+                         "sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH, bc:PATH, residual:PATH, "
+                         "model:PATH, pretrained:ID[/WORLD]")
+    if kind == "pretrained":
+        from purl_gym_agents.pretrained import pretrained_model
+
+        return "model", pretrained_model(arg)
     needs_path = kind not in ("random", "planner")
     if needs_path and not arg:
         raise ValueError(f"policy {kind!r} needs a path: {kind}:PATH")
@@ -136,7 +155,7 @@ def training_config(path: Path) -> dict[str, Any] | None:
     return None
 
 
-_ALGOS = tuple(k for k in POLICY_KINDS if k not in ("random", "planner", "model"))
+_ALGOS = tuple(k for k in POLICY_KINDS if k not in ("random", "planner", "model", "pretrained"))
 
 
 def _checked_config(config: Any, where: Path) -> dict[str, Any]:
@@ -185,6 +204,25 @@ def policy_env_kwargs(spec: str) -> dict[str, Any]:
     return {k: trained[k] for k in TRAINED_WITH if trained.get(k)}
 
 
+def _residual_policy(path: Path, env: gym.Env) -> Policy:
+    """The residual learner saved at ``path`` with its planner, at its recorded scale.
+
+    Raises
+    ------
+    ValueError
+        If no ``config.yml`` of a residual run lies beside the model.
+    """
+    from purl_gym_agents.residual import ResidualPlannerEnv, ResidualPolicy
+
+    config = training_config(path) or {}
+    scale = config.get("residual_scale")
+    if config.get("algo") != "residual" or not isinstance(scale, int | float):
+        raise ValueError(f"residual:{path} needs the config.yml of its purl-gym train --algo "
+                         "residual run beside it (it records the residual_scale)")
+    wrapped = ResidualPlannerEnv(env, scale)
+    return ResidualPolicy(_sb3_model("residual", path, wrapped), env.unwrapped, scale)
+
+
 def load_policy(spec: str, env: gym.Env | str, seed: int | None = None) -> Policy:
     """Build a policy from ``spec`` (see the module docstring) for ``env``.
 
@@ -211,6 +249,8 @@ def load_policy(spec: str, env: gym.Env | str, seed: int | None = None) -> Polic
                                             "it by purl-gym train; name the algorithm instead, "
                                             "e.g. sac:PATH")
                 kind = config["algo"]
+            if kind == "residual":
+                return _residual_policy(path, target)
             # HER models need an env with compute_reward to rebuild their replay buffer.
             return _sb3_model(kind, path, target)
         if kind == "random":

@@ -33,18 +33,23 @@ __all__ = ["ALGORITHMS", "IMITATION", "TrainResult", "add_demonstrations",
            "check_train_arguments", "empty_run_directory", "library_versions", "load_hyperparams",
            "parse_zoo_value", "set_replay_buffer", "train", "yaml_ready"]
 
-ALGORITHMS = ("sac", "td3", "ddpg", "ppo")
-"""The stable-baselines3 algorithms :func:`train` runs."""
+ALGORITHMS = ("sac", "td3", "ddpg", "ppo", "residual")
+"""The algorithms :func:`train` runs: stable-baselines3's, and ``residual``, SAC learning a
+correction to the planner's action (:mod:`purl_gym_agents.residual`)."""
+RESIDUAL = "residual"
+RESIDUAL_KEYS = ("residual_scale",)
+"""Keys of a ``residual.yml`` section beyond SAC's: the largest change of a gain on the
+planner's commands (gains in ``[1 - residual_scale, 1 + residual_scale]``)."""
 IMITATION = "bc"
 """Behaviour cloning and DAgger from the planner (:mod:`purl_gym_agents.dagger`), whose
 hyperparameters live beside the SB3 ones, in ``agents/hyperparams/bc.yml``."""
-_CLASSES = {"purl_gym_agents.features": ("EgocentricGoalExtractor",
+_CLASSES = {"purl_gym_agents.features": ("EgocentricGoalExtractor", "PlannerActionExtractor",
                                           "StandardisedEgocentricExtractor")}
 """The classes a hyperparameter expression may name, by module. The files name them as
 ``importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor``, an expression
 rl-baselines3-zoo evaluates as it stands (its ``eval`` sees ``importlib``); the bare class
 name is read too, for files meant only for ``purl-gym train``."""
-OFF_POLICY = ("sac", "td3", "ddpg")
+OFF_POLICY = ("sac", "td3", "ddpg", "residual")
 ZOO_KEYS = ("policy", "n_timesteps", "n_envs", "env_kwargs", "normalize")
 """Keys of a zoo section that are not arguments of the algorithm's constructor."""
 # Keys whose values the zoo writes as Python expressions.
@@ -283,13 +288,20 @@ def check_train_arguments(algo: str, params: dict[str, Any], her: bool | None = 
 
     import stable_baselines3 as sb3
 
+    from purl_gym_agents.policies import sb3_class_name
+
     if algo not in ALGORITHMS:
         raise ValueError(f"unknown algorithm {algo!r}; expected one of {ALGORITHMS}")
-    accepted = set(inspect.signature(getattr(sb3, algo.upper())).parameters) - {"env", "self"}
-    unknown = sorted(set(params) - accepted - set(ZOO_KEYS))
+    cls = sb3_class_name(algo)
+    own = RESIDUAL_KEYS if algo == RESIDUAL else ()
+    accepted = set(inspect.signature(getattr(sb3, cls)).parameters) - {"env", "self"}
+    unknown = sorted(set(params) - accepted - set(ZOO_KEYS) - set(own))
     if unknown:
-        raise ValueError(f"unknown {algo} hyperparameters {unknown}; {algo.upper()} takes "
-                         f"{sorted(accepted - {'policy'})} and the zoo keys {list(ZOO_KEYS)}")
+        raise ValueError(f"unknown {algo} hyperparameters {unknown}; {cls} takes "
+                         f"{sorted(accepted - {'policy'})}, the zoo keys {list(ZOO_KEYS)}"
+                         + (f" and {list(own)}" if own else ""))
+    if algo == RESIDUAL:
+        _check_residual(params, her, demonstrations)
     if not isinstance(params.get("env_kwargs", {}), dict):
         raise ValueError(f"env_kwargs must be a mapping, got {params['env_kwargs']!r}")
     if her and algo not in OFF_POLICY:
@@ -297,6 +309,21 @@ def check_train_arguments(algo: str, params: dict[str, Any], her: bool | None = 
     if demonstrations < 0 or (demonstrations and algo not in OFF_POLICY):
         raise ValueError(f"demonstrations must be >= 0, and need an off-policy algorithm "
                          f"{OFF_POLICY}; got {demonstrations} for {algo!r}")
+
+
+def _check_residual(params: dict[str, Any], her: bool | None, demonstrations: int) -> None:
+    """The residual learner's own conditions (see :func:`check_train_arguments`)."""
+    scale = params.get("residual_scale")
+    if not isinstance(scale, int | float) or isinstance(scale, bool) or \
+            not 0.0 < scale < 1.0:
+        raise ValueError(f"residual_scale must be a number in (0, 1), got {scale!r}")
+    if her or params.get("replay_buffer_class") is not None:
+        raise ValueError("--algo residual learns without HER: the planner's action in its "
+                         "observation depends on the desired goal, so a relabelled goal would "
+                         "not match the stored transition")
+    if demonstrations:
+        raise ValueError("--algo residual starts from the planner itself (a zero correction); "
+                         "--demos does not apply")
 
 
 def _progress_callback(total: int):
@@ -337,6 +364,16 @@ def set_replay_buffer(params: dict[str, Any], her: bool | None) -> bool:
         params.pop("replay_buffer_kwargs", None)
     return uses_her
 
+def residual_wrapper(scale: float):
+    """The ``wrapper_class`` that turns a purl-gym env into the residual learner's
+    (:class:`~purl_gym_agents.residual.ResidualPlannerEnv` with ``scale``)."""
+    from functools import partial
+
+    from purl_gym_agents.residual import ResidualPlannerEnv
+
+    return partial(ResidualPlannerEnv, scale=scale)
+
+
 def train(
     env_id: str,
     algo: str,
@@ -365,7 +402,8 @@ def train(
     out_dir
         The run's directory, missing or empty (a run directory holds one run).
     algo
-        ``sac``, ``td3``, ``ddpg`` or ``ppo``.
+        ``sac``, ``td3``, ``ddpg``, ``ppo`` or ``residual`` (SAC on a correction to the
+        planner's action, :mod:`purl_gym_agents.residual`; without HER).
     timesteps
         Training budget; default the file's ``n_timesteps``.
     her
@@ -419,11 +457,15 @@ def train(
     kwargs = {**params.pop("env_kwargs", {}), **(env_kwargs or {})}
     if budget < 1 or n_envs < 1:
         raise ValueError("timesteps and n_envs must be positive")
-    uses_her = set_replay_buffer(params, her)
+    residual_scale = params.pop("residual_scale", None)
+    uses_her = set_replay_buffer(params, her) if residual_scale is None else False
+    wrapper = None if residual_scale is None else residual_wrapper(residual_scale)
     out.mkdir(parents=True, exist_ok=True)
     vec_cls = SubprocVecEnv if vec_env == "subproc" else DummyVecEnv
-    env = make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=kwargs, vec_env_cls=vec_cls)
-    eval_env = make_vec_env(env_id, n_envs=1, seed=seed + 10_000, env_kwargs=kwargs)
+    env = make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=kwargs, vec_env_cls=vec_cls,
+                       wrapper_class=wrapper)
+    eval_env = make_vec_env(env_id, n_envs=1, seed=seed + 10_000, env_kwargs=kwargs,
+                            wrapper_class=wrapper)
     policy = params.pop("policy", "MultiInputPolicy")
     learner = resolve_backend(backend, algo, {"policy": policy, **params})
     model = make_learner(algo, learner, env, seed, {"policy": policy, **params}, str(out / "tb"))
@@ -432,6 +474,11 @@ def train(
              "demonstrations": demonstrations, "backend": learner,
              "hyperparams": yaml_ready(params),
              "policy": policy, "versions": library_versions(), "numerics": numerics_record()}
+    if residual_scale is not None:
+        from purl_gym_agents.residual import zero_residual
+
+        zero_residual(model)
+        saved["residual_scale"] = residual_scale
     if demonstrations:
         saved["demonstration_success"] = add_demonstrations(model, env_id, demonstrations, seed,
                                                             kwargs)
@@ -464,10 +511,19 @@ def train(
 
 def evaluate_model(model_path: str | Path, env_id: str, episodes: int, seed: int,
                    env_kwargs: dict[str, Any] | None = None) -> float:
-    """Success rate of a saved SB3 model over ``episodes`` seeded episodes (deterministic)."""
+    """Success rate of a saved SB3 model over ``episodes`` seeded episodes (deterministic),
+    in the env made with ``env_kwargs`` (the policy is built for that env: a residual learner's
+    planner converts its commands in the env's control type)."""
+    import gymnasium as gym
+
     from purl_gym_agents.policies import load_policy
     from purl_gym_agents.rollout import run_episodes
 
-    policy = load_policy(f"model:{model_path}", env_id)
-    records = run_episodes(policy, env_id, episodes, seed, env_kwargs=env_kwargs, progress=False)
+    env = gym.make(env_id, **(env_kwargs or {}))
+    try:
+        policy = load_policy(f"model:{model_path}", env)
+    except BaseException:
+        env.close()
+        raise
+    records = run_episodes(policy, lambda: env, episodes, seed, progress=False)
     return float(np.mean([r.success for r in records]))

@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch
+from recording import Recording
 
 import purl_gym  # noqa: F401  (registers the ids)
 from purl_gym.cli import main
@@ -29,18 +30,6 @@ KW = {"base_model": "kinematic", "control_type": "twist"}
 
 def make_reach() -> gym.Env:
     return gym.make("PurlReach-v0", **KW)
-
-
-class Recording:
-    """A policy that remembers the actions it took."""
-
-    def __init__(self, policy) -> None:
-        self.policy, self.actions = policy, []
-
-    def predict(self, obs, state=None, episode_start=None, deterministic=True):
-        action, state = self.policy.predict(obs, state, episode_start, deterministic)
-        self.actions.append(np.asarray(action, np.float32))
-        return action, state
 
 
 @pytest.fixture(scope="module")

@@ -12,8 +12,11 @@ environments where the file says so (force it with --her / --no-her); PPO is mea
 Dense twins. --algo bc clones the paper's planner instead: behaviour cloning on --demos planner
 episodes, then --dagger-rounds rounds in which the learner acts and the planner labels the
 states it visits (agents/hyperparams/bc.yml; the model is an SB3 SAC actor, loaded as bc:PATH
-or model:PATH). Writes under --out: config.yml (the exact configuration), model.zip, checkpoints/,
-eval/ (periodic success-rate evaluations, best model), tb/ (TensorBoard) and result.json.
+or model:PATH). --algo residual trains SAC to set gains on the planner's motion commands,
+starting from the planner itself (agents/hyperparams/residual.yml, no HER; loaded as
+residual:PATH or model:PATH). Writes under --out: config.yml (the exact configuration),
+model.zip, checkpoints/, eval/ (periodic success-rate evaluations, best model), tb/
+(TensorBoard) and result.json.
 
 --out holds one run: a directory that is not empty is refused (--overwrite replaces an
 earlier training run there, one with a config.yml). The environment id, the hyperparameter
@@ -34,9 +37,10 @@ here): ``--algo bc`` refuses any of them set otherwise, its budget is its rounds
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", required=True, metavar="ID",
                         help="environment id, one of the Purl* ids of purl-gym list")
-    parser.add_argument("--algo", required=True, choices=("sac", "td3", "ddpg", "ppo", "bc"),
-                        help="the SB3 algorithm, or bc (behaviour cloning + DAgger from the "
-                             "planner); its file agents/hyperparams/ALGO.yml is read")
+    parser.add_argument("--algo", required=True, choices=("sac", "td3", "ddpg", "ppo", "bc", "residual"),
+                        help="the SB3 algorithm, bc (behaviour cloning + DAgger from the "
+                             "planner) or residual (SAC learning a correction to the planner's "
+                             "action, without HER); its file agents/hyperparams/ALGO.yml is read")
     her = parser.add_mutually_exclusive_group()
     her.add_argument("--her", dest="her", action="store_true", default=None,
                      help="use HerReplayBuffer (off-policy algorithms; default: as the file says)")
