@@ -10,24 +10,20 @@ environment and policy from the spec strings, so nothing unpicklable crosses pro
 from __future__ import annotations
 
 import csv
-import multiprocessing
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from purl_gym_agents.executors import BACKENDS, RAY_CONNECT_TIMEOUT_S, check_backend, run_jobs
 from purl_gym_agents.rollout import EpisodeRecord, strict_json, summarize
 
 __all__ = ["BACKENDS", "LABEL_WIDTH", "RAY_CONNECT_TIMEOUT_S", "Cell", "cell_label",
            "check_benchmark_arguments", "run_benchmark", "write_outputs"]
 
-BACKENDS = ("process", "ray")
 BASE_MODELS = ("kinematic", "wheels")
-RAY_CONNECT_TIMEOUT_S = 10.0
-"""Seconds a Ray ``address`` has to accept a connection before the benchmark gives up."""
 
 
 @dataclass(frozen=True)
@@ -61,29 +57,6 @@ def _run_chunk(cell: Cell, seeds: Sequence[int], first_episode: int) -> list[dic
         env.close()
 
 
-def _ray_address_answers(address: str, timeout: float = RAY_CONNECT_TIMEOUT_S) -> None:
-    """Check that the Ray head at ``address`` (``HOST:PORT`` or ``ray://HOST:PORT``) accepts a
-    TCP connection within ``timeout`` s (``ray.init`` itself would wait much longer).
-
-    Raises
-    ------
-    ValueError
-        If the address is not ``HOST:PORT``.
-    ConnectionError
-        If nothing answers there in time.
-    """
-    import socket
-
-    host, _, port = address.removeprefix("ray://").rpartition(":")
-    if not host or not port.isdigit():
-        raise ValueError(f"Ray address must be HOST:PORT or ray://HOST:PORT, got {address!r}")
-    try:
-        socket.create_connection((host, int(port)), timeout=timeout).close()
-    except OSError as exc:
-        raise ConnectionError(f"no Ray head answers at {address} within {timeout:g} s "
-                              f"({exc.strerror or exc})") from None
-
-
 def check_benchmark_arguments(env_ids: Sequence[str], policies: Sequence[str], episodes: int,
                               base_models: Sequence[str] = BASE_MODELS, workers: int = 1,
                               backend: str = "process", address: str | None = None) -> None:
@@ -104,17 +77,14 @@ def check_benchmark_arguments(env_ids: Sequence[str], policies: Sequence[str], e
     unknown = [e for e in env_ids if e not in purl_gym.ENV_IDS]
     if unknown:
         raise ValueError(f"unknown environment ids {unknown}; expected some of {purl_gym.ENV_IDS}")
-    if backend not in BACKENDS:
-        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
     bad = [b for b in base_models if b not in BASE_MODELS]
     if bad:
         raise ValueError(f"unknown base models {bad}; expected 'kinematic' and/or 'wheels'")
-    if episodes < 1 or workers < 1:
-        raise ValueError("episodes and workers must be positive")
+    if episodes < 1:
+        raise ValueError(f"episodes must be positive, got {episodes}")
     for spec in policies:  # fail fast on malformed specs, before any worker starts
         parse_policy_spec(spec)
-    if backend == "ray" and address not in (None, "auto", "local"):
-        _ray_address_answers(address)
+    check_backend(backend, workers, address)
 
 
 def _chunks(episodes: int, seed: int, workers: int) -> list[tuple[list[int], int]]:
@@ -150,33 +120,9 @@ def run_benchmark(
     bar = tqdm(total=len(cells) * episodes, desc="benchmark episodes",
                unit="ep", disable=not progress)
     results: dict[Cell, list[dict[str, Any]]] = {cell: [] for cell in cells}
-    if backend == "ray":
-        import ray
-
-        ray.init(address=address, ignore_reinit_error=True, log_to_driver=False,
-                 include_dashboard=False)
-        remote = ray.remote(num_cpus=1)(_run_chunk)
-        pending = {remote.remote(*job): job[0] for job in jobs}
-        while pending:
-            done, _ = ray.wait(list(pending), num_returns=1)
-            cell = pending.pop(done[0])
-            rows = ray.get(done[0])
-            results[cell].extend(rows)
-            bar.update(len(rows))
-    elif workers == 1:
-        for job in jobs:
-            rows = _run_chunk(*job)
-            results[job[0]].extend(rows)
-            bar.update(len(rows))
-    else:
-        # Spawned workers: a forked PyBullet client would be shared with the parent.
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = {pool.submit(_run_chunk, *job): job[0] for job in jobs}
-            for future in as_completed(futures):
-                rows = future.result()
-                results[futures[future]].extend(rows)
-                bar.update(len(rows))
+    for i, rows in run_jobs(_run_chunk, jobs, backend, workers, address):
+        results[jobs[i][0]].extend(rows)
+        bar.update(len(rows))
     bar.close()
     return {cell: [EpisodeRecord(**row) for row in sorted(rows, key=lambda r: r["episode"])]
             for cell, rows in results.items()}

@@ -120,7 +120,7 @@ def test_every_task_has_a_residual_section() -> None:
         check_train_arguments("residual", load_hyperparams(env_id, "residual"))
 
 
-def test_a_tiny_residual_run_trains_saves_and_evaluates_through_the_cli(tmp_path, capsys) -> None:
+def test_a_tiny_wheeled_residual_run_trains_saves_and_evaluates_through_the_cli(tmp_path, capsys) -> None:
     section = {**load_hyperparams("PurlReach-v0", "residual"), "learning_starts": 50,
                "batch_size": 32}
     section["policy_kwargs"] = ("dict(features_extractor_class=PlannerActionExtractor, "
@@ -129,15 +129,16 @@ def test_a_tiny_residual_run_trains_saves_and_evaluates_through_the_cli(tmp_path
     out = tmp_path / "run"
     assert main(["train", "--env", "PurlReach-v0", "--algo", "residual", "--hyperparams",
                  str(tmp_path / "res.yml"), "--timesteps", "150", "--eval-freq", "100",
-                 "--eval-episodes", "1", "--out", str(out), "--json"]) == 0
+                 "--eval-episodes", "1", "--base-model", "wheels", "--out", str(out),
+                 "--json"]) == 0
     config = yaml.safe_load((out / "config.yml").read_text())
     assert config["algo"] == "residual" and config["residual_scale"] == 0.5
-    assert config["her"] is False
+    assert config["her"] is False and config["env_kwargs"]["base_model"] == "wheels"
     capsys.readouterr()
     assert main(["evaluate", "--model", str(out / "model.zip"), "--env", "PurlReach-v0",
                  "--episodes", "1", "--json"]) == 0
     report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert report["base_model"] == "kinematic" and report["control_type"] == "twist"
+    assert report["base_model"] == "wheels" and report["control_type"] == "twist"
     for kind in ("residual", "model"):
         assert isinstance(load_policy(f"{kind}:{out / 'model.zip'}", make()), ResidualPolicy)
 
@@ -149,3 +150,31 @@ def test_a_residual_model_without_its_config_is_refused(tmp_path) -> None:
     with pytest.raises(ValueError, match="residual_scale"):
         load_policy(f"residual:{tmp_path / 'model.zip'}", env)
     env.close()
+
+
+def test_seeds_side_by_side_train_as_the_same_seeds_alone(tmp_path, capsys) -> None:
+    """--seeds 0,1 in two processes writes, for each seed, the run --seed S writes alone."""
+    import torch
+
+    section = {**load_hyperparams("PurlReach-v0", "residual"), "learning_starts": 40,
+               "batch_size": 16}
+    section["policy_kwargs"] = "dict(features_extractor_class=PlannerActionExtractor, net_arch=[8])"
+    (tmp_path / "res.yml").write_text(yaml.safe_dump({"PurlReach-v0": section}))
+    common = ["train", "--env", "PurlReach-v0", "--algo", "residual", "--hyperparams",
+              str(tmp_path / "res.yml"), "--timesteps", "60", "--eval-freq", "1000",
+              "--eval-episodes", "1"]
+    assert main([*common, "--seeds", "0,1", "--workers", "2", "--out", str(tmp_path / "both"),
+                 "--json"]) == 0
+    report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert [r["seed"] for r in report["runs"]] == [0, 1]
+    assert main([*common, "--seed", "1", "--out", str(tmp_path / "one")]) == 0
+    summary = json.loads((tmp_path / "both" / "seeds.json").read_text())
+    assert summary["seeds"] == [0, 1] and len(summary["runs"]) == 2
+
+    def weights(run):
+        return SAC.load(run / "model.zip", device="cpu").policy.state_dict()
+
+    alone, side = weights(tmp_path / "one"), weights(tmp_path / "both" / "seed-1")
+    assert all(torch.equal(alone[k], side[k]) for k in alone)
+    other = weights(tmp_path / "both" / "seed-0")
+    assert not all(torch.equal(alone[k], other[k]) for k in alone)

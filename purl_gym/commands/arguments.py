@@ -15,6 +15,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 
 __all__ = ["MAX_COUNT", "SEED_LIMIT", "bounded_int", "output_files", "purl_env_id", "run_directory", "seed",
+           "seed_list",
            "writable_directory"]
 
 MAX_COUNT = 10_000_000
@@ -44,6 +45,14 @@ SEED_LIMIT = 2**31 - 1
 def seed(text: str) -> int:
     """An argparse ``type``: a seed in ``[0, SEED_LIMIT]``."""
     return bounded_int(0, SEED_LIMIT)(text)
+
+
+def seed_list(text: str) -> list[int]:
+    """An argparse ``type``: distinct comma-separated seeds, e.g. ``0,1,2``."""
+    seeds = [seed(part.strip()) for part in text.split(",")]
+    if len(set(seeds)) != len(seeds):
+        raise argparse.ArgumentTypeError(f"seeds must be distinct, got {text!r}")
+    return seeds
 
 
 def purl_env_id(env_id: str, command: str) -> str:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from purl_gym.commands.arguments import bounded_int, purl_env_id, run_directory, seed
+from purl_gym.commands.arguments import bounded_int, purl_env_id, run_directory, seed, seed_list
 
 DESCRIPTION = """Train an SB3 agent with the versioned hyperparameters of
 agents/hyperparams/<algo>.yml (rl-baselines3-zoo format). HerReplayBuffer is used for the goal
@@ -22,16 +22,24 @@ model.zip, checkpoints/, eval/ (periodic success-rate evaluations, best model), 
 earlier training run there, one with a config.yml). The environment id, the hyperparameter
 file and --out are checked before anything is built or trained.
 
+--seeds 0,1,2 trains several seeds side by side (--workers processes, or Ray tasks with
+--backend ray), seed S into --out/seed-S exactly as --seed S would, and prints one table.
+
 Torch runs on one thread unless --torch-threads says otherwise.
 
-Example:
-  purl-gym train --env PurlReach-v0 --algo sac --her --timesteps 30000 --seed 0 --out runs/reach-s0"""
+Examples:
+  purl-gym train --env PurlReach-v0 --algo sac --her --timesteps 30000 --seed 0 --out runs/reach-s0
+  purl-gym train --env PurlCarry-v0 --algo residual --seeds 0,1,2 --workers 2 --out runs/carry-res"""
 
 
 RL_ONLY = {"her": None, "timesteps": None, "n_envs": None, "vec_env": "dummy",
-           "backend": "torch", "eval_freq": 5000}
+           "learner": "torch", "eval_freq": 5000, "seeds": None}
 """The options of the RL algorithms, by dest, with their defaults (``configure`` reads them
 here): ``--algo bc`` refuses any of them set otherwise, its budget is its rounds."""
+
+
+BACKENDS = ("process", "ray")
+"""Where --seeds runs go (:data:`purl_gym_agents.executors.BACKENDS`)."""
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -48,9 +56,14 @@ def configure(parser: argparse.ArgumentParser) -> None:
                      help="a plain replay buffer, whatever the file says")
     parser.add_argument("--timesteps", type=bounded_int(1),
                         help="training budget in env steps (default: the file's n_timesteps)")
-    parser.add_argument("--seed", type=seed, default=0,
-                        help="seed of the model and the training envs; evaluations use seed + "
-                             "10000 and + 20000")
+    which = parser.add_mutually_exclusive_group()
+    which.add_argument("--seed", type=seed, default=0,
+                       help="seed of the model and the training envs; evaluations use seed + "
+                            "10000 and + 20000")
+    which.add_argument("--seeds", type=seed_list, metavar="S,S",
+                       help="several seeds side by side (not bc): seed S trains as --seed S "
+                            "would, into --out/seed-S; --out/seeds.json and a table at the end "
+                            "give every seed's result (default: one run, --seed)")
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="output directory of this one run (created; must be empty)")
     parser.add_argument("--overwrite", action="store_true",
@@ -66,6 +79,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
                              "evaluation after each round)")
     parser.add_argument("--eval-episodes", type=bounded_int(1), default=20,
                         help="episodes of each evaluation and of the final one")
+    parser.add_argument("--base-model", choices=("kinematic", "wheels"),
+                        help="the world to train in (default: the file's env_kwargs, "
+                             "kinematic in the shipped files)")
     parser.add_argument("--hyperparams", metavar="YAML",
                         help="another zoo-format file (default: the shipped ALGO.yml)")
     parser.add_argument("--demos", type=bounded_int(0), metavar="N",
@@ -75,38 +91,73 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dagger-rounds", type=bounded_int(0, 1000), metavar="N",
                         help="bc only: DAgger rounds after behaviour cloning, 0 for plain "
                              "behaviour cloning (default: the file's dagger_rounds)")
-    parser.add_argument("--backend", choices=("torch", "jax", "auto"), default=RL_ONLY["backend"],
-                        help="the learner: stock SB3 in torch (the reference), the JAX SAC of "
+    parser.add_argument("--learner", choices=("torch", "jax", "auto"), default=RL_ONLY["learner"],
+                        help="stock SB3 in torch (the reference), the JAX SAC of "
                              "purl-gym[fast] (about 2.8x the steps per second on PurlReach-v0 "
                              "here, but it learned more slowly in three seeds: opt-in), or auto "
                              "(JAX where it applies and is installed)")
+    parser.add_argument("--workers", type=bounded_int(1, 256),
+                        help="with --seeds: runs at once (default: one per seed, at most the "
+                             "CPUs here)")
+    parser.add_argument("--backend", choices=BACKENDS, default="process",
+                        help="with --seeds: local processes, or Ray tasks (pip install "
+                             "'purl-gym[ray]'), as in benchmark")
+    parser.add_argument("--address",
+                        help="with --seeds --backend ray: the cluster's HOST:PORT (default: "
+                             "start a local Ray)")
 
 
 def run(args: argparse.Namespace) -> dict:
     from dataclasses import asdict
 
+    from purl_gym_agents.learners import resolve_backend
     from purl_gym_agents.train import check_train_arguments, load_hyperparams, train
 
     env_id = purl_env_id(args.env, "train")
     params = load_hyperparams(env_id, args.algo, args.hyperparams)
+    if args.base_model and isinstance(params.get("env_kwargs", {}), dict):  # else: checked below
+        params["env_kwargs"] = {**params.get("env_kwargs", {}), "base_model": args.base_model}
+    if (args.workers, args.backend, args.address) != (None, "process", None) and not args.seeds:
+        raise ValueError("--workers, --backend and --address place the runs of --seeds")
     if args.algo == "bc":
         result = _imitate(env_id, params, args)
     else:
         if args.dagger_rounds is not None:
             raise ValueError("--dagger-rounds is an option of --algo bc")
         check_train_arguments(args.algo, params, her=args.her, demonstrations=args.demos or 0)
+        resolve_backend(args.learner, args.algo, params)  # before --out is made
+        arguments = {"timesteps": args.timesteps, "her": args.her, "n_envs": args.n_envs,
+                     "torch_threads": args.torch_threads, "eval_freq": args.eval_freq,
+                     "eval_episodes": args.eval_episodes, "hyperparams": params,
+                     "vec_env": args.vec_env, "demonstrations": args.demos or 0,
+                     "backend": args.learner}
+        if args.seeds:
+            return _train_seeds(env_id, args, arguments)
         out = run_directory(args.out, "config.yml", args.overwrite)
-        result = train(env_id, args.algo, out, timesteps=args.timesteps, seed=args.seed,
-                       her=args.her, n_envs=args.n_envs, torch_threads=args.torch_threads,
-                       eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
-                       hyperparams=params, vec_env=args.vec_env,
-                       demonstrations=args.demos or 0, backend=args.backend)
+        result = train(env_id, args.algo, out, seed=args.seed, **arguments)
     print(f"{result.env_id} {result.algo} seed {result.seed}: {result.timesteps} steps in "
           f"{result.wall_time_s:.0f} s, success rate {result.success_rate:.2f} over "
           f"{result.eval_episodes} episodes; model {result.model_path}")
     return asdict(result)
 
 
+
+
+def _train_seeds(env_id: str, args: argparse.Namespace, arguments: dict) -> dict:
+    import statistics
+    from dataclasses import asdict
+
+    from purl_gym_agents.executors import check_backend
+    from purl_gym_agents.seeds import SEEDS_FILE, summary_table, train_seeds
+
+    check_backend(args.backend, args.workers or 1, args.address)
+    out = run_directory(args.out, SEEDS_FILE, args.overwrite)
+    results = train_seeds(env_id, args.algo, out, args.seeds, args.backend, args.workers,
+                          args.address, **arguments)
+    print(summary_table(results))
+    return {"env_id": env_id, "algo": args.algo, "seeds": args.seeds,
+            "runs": [asdict(r) for r in results],
+            "success_median": statistics.median(r.success_rate for r in results)}
 
 
 def _imitate(env_id: str, params: dict, args: argparse.Namespace):
