@@ -17,6 +17,12 @@ way); a gain in ``[1 - scale, 1 + scale]`` keeps every rest point and the sign o
 feedback, so the learner changes how fast the planner converges, not where to. A learner
 whose ``r`` is zero is the planner; training starts there (:func:`zero_residual`).
 
+Training pays an action cost ``penalty * mean(r^2)`` each step (``info["residual_cost"]``,
+subtracted from the reward and from ``compute_reward``): where the sparse reward says nothing
+(success lies beyond the discount horizon for most of a Carry or PickAndPlace episode) the
+critic's noise alone would move the gains, and without the cost the first learners here drifted
+to half the planner's forward speed and timed out; with it a gain leaves 1 only where that pays.
+
 :class:`ResidualPlannerEnv` is the environment the learner trains in (SAC, without HER: the
 planner's action depends on the desired goal, so a relabelled goal would not match the stored
 action); :class:`ResidualPolicy` runs a trained learner with its planner behind SB3's
@@ -88,13 +94,22 @@ class ResidualPlannerEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """A purl-gym env whose action sets gains on the planner's (see the module docstring).
 
     The observation is the env's dict plus ``planner_action`` (the planner's action for it);
-    the action space is ``[-1, 1]^(n-1)``, a gain per motion command; rewards, flags, ``info``
-    and ``compute_reward`` are the env's.
+    the action space is ``[-1, 1]^(n-1)``, a gain per motion command; flags are the env's,
+    the reward is the env's less the action cost ``penalty * mean(r^2)``, which ``info``
+    carries as ``residual_cost`` so ``compute_reward`` gives the same reward.
+
+    Raises
+    ------
+    ValueError
+        On a scale outside ``(0, 1)`` or a negative penalty.
     """
 
-    def __init__(self, env: gym.Env, scale: float) -> None:
-        gym.utils.RecordConstructorArgs.__init__(self, scale=scale)
+    def __init__(self, env: gym.Env, scale: float, penalty: float = 0.0) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, scale=scale, penalty=penalty)
         gym.Wrapper.__init__(self, env)
+        if not float(penalty) >= 0.0:
+            raise ValueError(f"residual penalty must be >= 0, got {penalty!r}")
+        self.penalty = float(penalty)
         self.residual = ResidualPlanner(env.unwrapped, scale)
         inner = env.action_space
         self.action_space = gym.spaces.Box(-1.0, 1.0, (self.residual.gains,), inner.dtype)
@@ -111,16 +126,22 @@ class ResidualPlannerEnv(gym.Wrapper, gym.utils.RecordConstructorArgs):
 
     def compute_reward(self, achieved_goal: np.ndarray, desired_goal: np.ndarray,
                        info: Any) -> np.ndarray:
-        """The env's reward of the goals (vectorised): a correction changes no reward."""
-        return self.env.unwrapped.compute_reward(achieved_goal, desired_goal, info)
+        """The env's reward of the goals less each step's action cost (vectorised: ``info``
+        one dict, or one per row)."""
+        reward = self.env.unwrapped.compute_reward(achieved_goal, desired_goal, info)
+        cost = info.get("residual_cost", 0.0) if isinstance(info, dict) else \
+            np.array([i.get("residual_cost", 0.0) for i in info])
+        return reward - cost
 
     def step(self, action: np.ndarray):
         if self._base is None:
             raise RuntimeError("ResidualPlannerEnv.step before reset")
         obs, reward, terminated, truncated, info = self.env.step(
             self.residual.action(self._base, action))
+        cost = self.penalty * float(np.mean(np.square(np.clip(action, -1.0, 1.0))))
         self._base = self.residual.base(obs)
-        return self.residual.augment(obs, self._base), reward, terminated, truncated, info
+        return (self.residual.augment(obs, self._base), float(reward) - cost, terminated,
+                truncated, {**info, "residual_cost": cost})
 
 
 class ResidualPolicy:

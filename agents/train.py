@@ -37,9 +37,10 @@ ALGORITHMS = ("sac", "td3", "ddpg", "ppo", "residual")
 """The algorithms :func:`train` runs: stable-baselines3's, and ``residual``, SAC learning a
 correction to the planner's action (:mod:`purl_gym_agents.residual`)."""
 RESIDUAL = "residual"
-RESIDUAL_KEYS = ("residual_scale",)
+RESIDUAL_KEYS = ("residual_scale", "residual_penalty")
 """Keys of a ``residual.yml`` section beyond SAC's: the largest change of a gain on the
-planner's commands (gains in ``[1 - residual_scale, 1 + residual_scale]``)."""
+planner's commands (gains in ``[1 - residual_scale, 1 + residual_scale]``), and the weight of
+the action cost ``mean(r^2)`` (:class:`~purl_gym_agents.residual.ResidualPlannerEnv`)."""
 IMITATION = "bc"
 """Behaviour cloning and DAgger from the planner (:mod:`purl_gym_agents.dagger`), whose
 hyperparameters live beside the SB3 ones, in ``agents/hyperparams/bc.yml``."""
@@ -317,6 +318,9 @@ def _check_residual(params: dict[str, Any], her: bool | None, demonstrations: in
     if not isinstance(scale, int | float) or isinstance(scale, bool) or \
             not 0.0 < scale < 1.0:
         raise ValueError(f"residual_scale must be a number in (0, 1), got {scale!r}")
+    penalty = params.get("residual_penalty", 0.0)
+    if not isinstance(penalty, int | float) or isinstance(penalty, bool) or not penalty >= 0:
+        raise ValueError(f"residual_penalty must be a number >= 0, got {penalty!r}")
     if her or params.get("replay_buffer_class") is not None:
         raise ValueError("--algo residual learns without HER: the planner's action in its "
                          "observation depends on the desired goal, so a relabelled goal would "
@@ -364,14 +368,14 @@ def set_replay_buffer(params: dict[str, Any], her: bool | None) -> bool:
         params.pop("replay_buffer_kwargs", None)
     return uses_her
 
-def residual_wrapper(scale: float):
+def residual_wrapper(scale: float, penalty: float):
     """The ``wrapper_class`` that turns a purl-gym env into the residual learner's
-    (:class:`~purl_gym_agents.residual.ResidualPlannerEnv` with ``scale``)."""
+    (:class:`~purl_gym_agents.residual.ResidualPlannerEnv` with ``scale`` and ``penalty``)."""
     from functools import partial
 
     from purl_gym_agents.residual import ResidualPlannerEnv
 
-    return partial(ResidualPlannerEnv, scale=scale)
+    return partial(ResidualPlannerEnv, scale=scale, penalty=penalty)
 
 
 def train(
@@ -458,8 +462,10 @@ def train(
     if budget < 1 or n_envs < 1:
         raise ValueError("timesteps and n_envs must be positive")
     residual_scale = params.pop("residual_scale", None)
+    residual_penalty = params.pop("residual_penalty", 0.0)
     uses_her = set_replay_buffer(params, her) if residual_scale is None else False
-    wrapper = None if residual_scale is None else residual_wrapper(residual_scale)
+    wrapper = None if residual_scale is None else \
+        residual_wrapper(residual_scale, residual_penalty)
     out.mkdir(parents=True, exist_ok=True)
     vec_cls = SubprocVecEnv if vec_env == "subproc" else DummyVecEnv
     env = make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=kwargs, vec_env_cls=vec_cls,
@@ -479,6 +485,7 @@ def train(
 
         zero_residual(model)
         saved["residual_scale"] = residual_scale
+        saved["residual_penalty"] = residual_penalty
     if demonstrations:
         saved["demonstration_success"] = add_demonstrations(model, env_id, demonstrations, seed,
                                                             kwargs)

@@ -59,7 +59,7 @@ def test_a_gain_scales_each_motion_command_and_keeps_the_gripper_and_every_rest_
 
 
 def test_the_residual_env_passes_both_checkers_and_shows_the_planners_action() -> None:
-    env = ResidualPlannerEnv(make(), 0.3)
+    env = ResidualPlannerEnv(make(), 0.3, penalty=0.1)
     check_env(env, skip_render_check=True)
     sb3_check_env(env, warn=False)
     obs, _ = env.reset(seed=3)
@@ -67,6 +67,22 @@ def test_the_residual_env_passes_both_checkers_and_shows_the_planners_action() -
     expected, _ = planner.predict({k: v for k, v in obs.items() if k != PLANNER_ACTION},
                                   episode_start=True)
     np.testing.assert_array_equal(obs[PLANNER_ACTION], expected)
+    env.close()
+
+
+def test_the_action_cost_is_in_the_reward_and_in_compute_reward() -> None:
+    env = ResidualPlannerEnv(make(), 0.5, penalty=0.2)
+    env.reset(seed=4)
+    r = np.linspace(-1.0, 1.0, 8).astype(np.float32)
+    obs, reward, *_, info = env.step(r)
+    assert info["residual_cost"] == pytest.approx(0.2 * float(np.mean(r ** 2)))
+    task_reward = env.unwrapped.compute_reward(obs["achieved_goal"], obs["desired_goal"], info)
+    assert reward == pytest.approx(task_reward - info["residual_cost"])
+    batch = env.compute_reward(np.stack([obs["achieved_goal"]] * 2),
+                               np.stack([obs["desired_goal"]] * 2), [info, info])
+    np.testing.assert_allclose(batch, reward, rtol=1e-6)
+    with pytest.raises(ValueError, match="penalty"):
+        ResidualPlannerEnv(make(), 0.5, penalty=-1.0)
     env.close()
 
 
@@ -111,6 +127,8 @@ def test_residual_refuses_her_demonstrations_and_a_bad_scale() -> None:
     for scale in (0, 1.0, "big", True):
         with pytest.raises(ValueError, match="residual_scale"):
             check_train_arguments("residual", {**params, "residual_scale": scale})
+    with pytest.raises(ValueError, match="residual_penalty"):
+        check_train_arguments("residual", {**params, "residual_penalty": -0.1})
     with pytest.raises(ValueError, match="unknown sac hyperparameters"):
         check_train_arguments("sac", params)  # residual_scale is the residual learner's own
 

@@ -2,16 +2,19 @@
 # plus one key, residual_scale: the learner sets a gain in [1 - residual_scale, 1 + residual_scale]
 # on each of the planner policy's motion commands (purl_gym_agents.residual). SAC without
 # HER (the planner's action, part of the learner's observation, depends on the desired goal);
-# the actor's mean layer starts at zero (every gain 1), so the untrained learner acts as the planner.
+# the actor's mean layer starts at zero (every gain 1), so the untrained learner acts as the planner;
+# residual_penalty weighs the action cost mean(r^2) paid each step (a gain leaves 1 only where it
+# pays; without it the gains drifted where the sparse reward says nothing).
 # PlannerActionExtractor: the egocentric goal features plus the planner's action.
 
 PurlReach-v0:
   policy: 'MultiInputPolicy'
-  n_timesteps: !!float 2e4
+  n_timesteps: !!float 5e3
   residual_scale: 0.5
+  residual_penalty: 0.1
   buffer_size: 300000
   batch_size: 256
-  gamma: 0.98
+  gamma: 0.99
   learning_rate: !!float 3e-4
   learning_starts: 1000
   tau: 0.005
@@ -20,11 +23,12 @@ PurlReach-v0:
 
 PurlNavigate-v0:
   policy: 'MultiInputPolicy'
-  n_timesteps: !!float 2e4
+  n_timesteps: !!float 5e3
   residual_scale: 0.5
+  residual_penalty: 0.1
   buffer_size: 300000
   batch_size: 256
-  gamma: 0.98
+  gamma: 0.99
   learning_rate: !!float 3e-4
   learning_starts: 1000
   tau: 0.005
@@ -33,11 +37,12 @@ PurlNavigate-v0:
 
 PurlCarry-v0:
   policy: 'MultiInputPolicy'
-  n_timesteps: !!float 3e4
+  n_timesteps: !!float 1e4
   residual_scale: 0.5
+  residual_penalty: 0.1
   buffer_size: 300000
   batch_size: 256
-  gamma: 0.98
+  gamma: 0.99
   learning_rate: !!float 3e-4
   learning_starts: 1000
   tau: 0.005
@@ -46,11 +51,12 @@ PurlCarry-v0:
 
 PurlPickAndPlace-v0:
   policy: 'MultiInputPolicy'
-  n_timesteps: !!float 3e4
+  n_timesteps: !!float 1e4
   residual_scale: 0.5
+  residual_penalty: 0.1
   buffer_size: 300000
   batch_size: 256
-  gamma: 0.98
+  gamma: 0.99
   learning_rate: !!float 3e-4
   learning_starts: 1000
   tau: 0.005
