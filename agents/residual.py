@@ -21,7 +21,10 @@ Training pays an action cost ``penalty * mean(r^2)`` each step (``info["residual
 subtracted from the reward and from ``compute_reward``): where the sparse reward says nothing
 (success lies beyond the discount horizon for most of a Carry or PickAndPlace episode) the
 critic's noise alone would move the gains, and without the cost the first learners here drifted
-to half the planner's forward speed and timed out; with it a gain leaves 1 only where that pays.
+to half the planner's forward speed and timed out. The cost is on the scale of the task's
+reward (-1 a step until success): ``agents/hyperparams/residual.yml``'s penalty 4 makes one
+gain at its bound cost half a step's reward, every gain there four steps' worth, so a gain
+leaves 1 only where that pays.
 
 :class:`ResidualPlannerEnv` is the environment the learner trains in (SAC, without HER: the
 planner's action depends on the desired goal, so a relabelled goal would not match the stored

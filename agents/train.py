@@ -427,6 +427,8 @@ def train(
         ``"torch"`` (stock SB3, the reference), ``"jax"`` (the fast learner) or ``"auto"``
         (the JAX learner where it applies and is installed): :mod:`purl_gym_agents.learners`.
 
+    Notes
+    -----
     The reproducible kernels (:func:`~purl_gym_agents.numerics.pin_numerics`) are put in force
     where unset; they only act if no torch computation ran in this process before.
     """

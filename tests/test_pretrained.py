@@ -42,7 +42,7 @@ def test_an_id_alone_means_the_kinematic_model_and_unknown_names_list_the_shippe
     assert parse_policy_spec("pretrained:PurlCarry-v0") == \
         ("model", pretrained_model("PurlCarry-v0/kinematic"))
     for bad in ("Nope-v0", "PurlCarry-v0/moon", "", "PurlCarry-v0/wheels/x"):
-        with pytest.raises(ValueError, match="shipped: .*PurlCarry-v0/kinematic"):
+        with pytest.raises(ValueError, match=r"shipped: .*PurlCarry-v0/kinematic"):
             parse_policy_spec(f"pretrained:{bad}")
 
 

@@ -11,7 +11,7 @@ PurlReach-v0:
   policy: 'MultiInputPolicy'
   n_timesteps: !!float 5e3
   residual_scale: 0.5
-  residual_penalty: 0.1
+  residual_penalty: 4.0
   buffer_size: 300000
   batch_size: 256
   gamma: 0.99
@@ -25,7 +25,7 @@ PurlNavigate-v0:
   policy: 'MultiInputPolicy'
   n_timesteps: !!float 5e3
   residual_scale: 0.5
-  residual_penalty: 0.1
+  residual_penalty: 4.0
   buffer_size: 300000
   batch_size: 256
   gamma: 0.99
@@ -39,7 +39,7 @@ PurlCarry-v0:
   policy: 'MultiInputPolicy'
   n_timesteps: !!float 1e4
   residual_scale: 0.5
-  residual_penalty: 0.1
+  residual_penalty: 4.0
   buffer_size: 300000
   batch_size: 256
   gamma: 0.99
@@ -53,7 +53,7 @@ PurlPickAndPlace-v0:
   policy: 'MultiInputPolicy'
   n_timesteps: !!float 1e4
   residual_scale: 0.5
-  residual_penalty: 0.1
+  residual_penalty: 4.0
   buffer_size: 300000
   batch_size: 256
   gamma: 0.99
