@@ -138,6 +138,16 @@ def test_record_appends_an_evaluated_run(tmp_path, monkeypatch, capsys):
     assert record["evaluate_command"].endswith("--episodes 3 --seed 0")
     assert record["numerics"]["MKL_CBWR"] == "AVX2"
     assert np.isclose(record["success_rate"] * 3, round(record["success_rate"] * 3))
+    assert main(["results", "record", "--run", "run", "--train-command", command, "--episodes",
+                 "3", "--commit", "0123abc", "--file", "learners.json", "--model", "best"]) == 0
+    best = load_records(tmp_path / "learners.json")[1]
+    assert best["method"] == "sac+her, best evaluation"
+    assert best["evaluate_command"].startswith("purl-gym evaluate --model run/eval/best_model.zip")
+    (tmp_path / "run" / "eval" / "best_model.zip").unlink()
+    assert main(["results", "record", "--run", "run", "--train-command", command, "--commit",
+                 "0123abc", "--file", "learners.json", "--model", "best"]) == 2
+    assert "no best model" in capsys.readouterr().err
+    assert len(load_records(tmp_path / "learners.json")) == 2
 
 
 def test_recording_outside_a_git_checkout_asks_for_the_commit(tmp_path, monkeypatch, capsys):

@@ -17,6 +17,10 @@ recorded evaluate command says) and append one record to the results file: env, 
 algorithm, seed, budget, commit, the training and evaluation commands, success with its 95 %
 Wilson interval, the run's wall time, and the numerics settings it was trained with.
 
+--model best records the run's best evaluated model instead of its final one
+(eval/best_model.zip: the highest mean return of the periodic evaluations, whose episodes,
+seeded from seed + 10000, are not the recorded ones); its method is marked "best evaluation".
+
 Example:
   purl-gym results record --run runs/reach-s0 \\
       --train-command "purl-gym train --env PurlReach-v0 --algo sac --her --seed 0 --out runs/reach-s0"
@@ -34,8 +38,15 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="seed of the first evaluation episode (default 0)")
     parser.add_argument("--commit", default=None,
                         help="commit the run was trained at (default: git rev-parse HEAD here)")
+    parser.add_argument("--model", choices=tuple(MODELS), default="final",
+                        help="the run's final model.zip, or the best of its periodic "
+                             "evaluations, eval/best_model.zip")
     parser.add_argument("--file", type=Path, default=RESULTS_FILE,
                         help=f"the results file to append to (default {RESULTS_FILE})")
+
+
+MODELS = {"final": "model.zip", "best": "eval/best_model.zip"}
+"""The model of a run that ``--model`` names, by its path in the run directory."""
 
 
 def _head_commit() -> str:
@@ -67,20 +78,25 @@ def run(args: argparse.Namespace) -> dict:
     if not shlex.split(args.train_command)[:2] == ["purl-gym", "train"]:
         raise ValueError("--train-command must be the purl-gym train command line of the run")
     commit = args.commit or _head_commit()
-    evaluate_command = (f"purl-gym evaluate --model {args.run}/model.zip --env {config['env_id']} "
+    model = args.run / MODELS[args.model]
+    if not model.is_file():
+        raise ValueError(f"{model} does not exist: the run has no {args.model} model")
+    evaluate_command = (f"purl-gym evaluate --model {model} --env {config['env_id']} "
                         f"--episodes {args.episodes} --seed {args.seed}")
     parser = argparse.ArgumentParser()
     evaluate.configure(parser)
     summary = evaluate.run(parser.parse_args(shlex.split(evaluate_command)[2:]))
+    method = config.get("method", config["algo"] + ("+her" if config.get("her") else ""))
     record = check_record({
         "env": config["env_id"], "base_model": config["env_kwargs"].get("base_model", "kinematic"),
         "algo": config["algo"],
-        "method": config.get("method", config["algo"] + ("+her" if config.get("her") else "")),
+        "method": method + (", best evaluation" if args.model == "best" else ""),
         "seed": config["seed"], "timesteps": config["timesteps"], "commit": commit,
         "train_command": args.train_command, "evaluate_command": evaluate_command,
         "success_rate": summary["success_rate"], "success_ci95": summary["success_ci95"],
         "wall_time_s": trained["wall_time_s"], "success_once": summary["success_once_rate"],
-        "numerics": config.get("numerics")})
+        "steps_to_success": summary["steps_to_success"],
+        "final_distance_m": summary["final_distance"], "numerics": config.get("numerics")})
     data = json.loads(args.file.read_text()) if args.file.exists() else {"records": []}
     data["records"].append(record)
     args.file.parent.mkdir(parents=True, exist_ok=True)
