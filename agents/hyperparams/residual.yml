@@ -6,6 +6,8 @@
 # residual_penalty weighs the action cost mean(r^2) paid each step (a gain leaves 1 only where it
 # pays; without it the gains drifted where the sparse reward says nothing).
 # PlannerActionExtractor: the egocentric goal features plus the planner's action.
+# 5000 steps on every task: Carry and PickAndPlace were best at 2500-5000 steps and fell by
+# 10 000 (10-episode evaluations 100/100/80/70 % and 90/80/10/0 %, seed 0, docs/learners.md).
 
 PurlReach-v0:
   policy: 'MultiInputPolicy'
@@ -37,7 +39,7 @@ PurlNavigate-v0:
 
 PurlCarry-v0:
   policy: 'MultiInputPolicy'
-  n_timesteps: !!float 1e4
+  n_timesteps: !!float 5e3
   residual_scale: 0.5
   residual_penalty: 4.0
   buffer_size: 300000
@@ -51,7 +53,7 @@ PurlCarry-v0:
 
 PurlPickAndPlace-v0:
   policy: 'MultiInputPolicy'
-  n_timesteps: !!float 1e4
+  n_timesteps: !!float 5e3
   residual_scale: 0.5
   residual_penalty: 4.0
   buffer_size: 300000
