@@ -103,12 +103,10 @@ def make_learner(algo: str, backend: str, env: Any, seed: int, params: dict[str,
     params = dict(params)
     policy = params.pop("policy", "MultiInputPolicy")
     if backend == "torch":
-        import stable_baselines3 as sb3
+        from purl_gym_agents.policies import sb3_class
 
-        from purl_gym_agents.policies import sb3_class_name
-
-        return getattr(sb3, sb3_class_name(algo))(policy, env, seed=seed, verbose=0,
-                                          tensorboard_log=tensorboard_log, **params)
+        return sb3_class(algo)(policy, env, seed=seed, verbose=0,
+                               tensorboard_log=tensorboard_log, **params)
     os.environ.setdefault("XLA_FLAGS", _SINGLE_THREAD_XLA)
     from purl_gym_agents.jax_sac import EgocentricSAC
 

@@ -12,9 +12,9 @@ loop. :func:`load_policy` builds one from a short spec string:
     uniform random actions (seeded);
 ``planner``
     the PURL-II paper's two-phase scheme (:mod:`purl_gym_agents.planner_policy`);
-``sac:PATH``, ``td3:PATH``, ``ddpg:PATH``, ``ppo:PATH``
-    a saved SB3 model; ``model:PATH`` reads the algorithm from the ``config.yml`` that
-    :func:`purl_gym_agents.train.train` wrote beside it;
+``sac:PATH``, ``td3:PATH``, ``ddpg:PATH``, ``ppo:PATH``, ``tqc:PATH``
+    a saved SB3 model (``tqc``: sb3-contrib's TQC); ``model:PATH`` reads the algorithm from
+    the ``config.yml`` that :func:`purl_gym_agents.train.train` wrote beside it;
 ``bc:PATH``
     a planner clone of :func:`purl_gym_agents.dagger.imitate` (an SB3 SAC model);
 ``residual:PATH``
@@ -34,18 +34,25 @@ import gymnasium as gym
 import numpy as np
 
 __all__ = ["POLICY_KINDS", "TRAINED_WITH", "Policy", "RandomPolicy", "load_policy", "parse_policy_spec",
-           "policy_env_kwargs", "sb3_class_name", "training_config"]
+           "policy_env_kwargs", "sb3_class", "training_config"]
 
-POLICY_KINDS = ("random", "planner", "sac", "td3", "ddpg", "ppo", "bc", "residual", "model",
-                "pretrained")
+POLICY_KINDS = ("random", "planner", "sac", "td3", "ddpg", "ppo", "tqc", "bc", "residual",
+                "model", "pretrained")
 _SB3_CLASS = {"bc": "SAC", "residual": "SAC"}
 """The SB3 class of a kind whose name is not one (a bc model is a SAC actor, a residual
 learner a SAC model)."""
+_CONTRIB = ("tqc",)
+"""The kinds whose class is sb3-contrib's, not stable-baselines3's."""
 
 
-def sb3_class_name(kind: str) -> str:
-    """The stable-baselines3 class that saves and loads models of ``kind`` (``"SAC"``, ...)."""
-    return _SB3_CLASS.get(kind, kind.upper())
+def sb3_class(kind: str) -> type:
+    """The stable-baselines3 class (sb3-contrib's for ``tqc``) that saves and loads models of
+    ``kind``: ``SAC`` for ``sac``, ``bc`` and ``residual``, ``TQC`` for ``tqc``, ..."""
+    if kind in _CONTRIB:
+        import sb3_contrib as library
+    else:
+        import stable_baselines3 as library
+    return getattr(library, _SB3_CLASS.get(kind, kind.upper()))
 
 
 @runtime_checkable
@@ -93,13 +100,10 @@ def _sb3_model(algo: str, path: Path, env: gym.Env):
     """
     import zipfile
 
-    import stable_baselines3 as sb3
-
     if not zipfile.is_zipfile(path):
         raise ValueError(f"{path} is not a saved SB3 model (not a zip archive)")
     try:
-        return getattr(sb3, sb3_class_name(algo)).load(str(path), env=env,
-                                                                      device="cpu")
+        return sb3_class(algo).load(str(path), env=env, device="cpu")
     except (zipfile.BadZipFile, KeyError, EOFError, RuntimeError, TypeError) as exc:
         raise ValueError(f"{path} is not a readable {algo.upper()} model "
                          f"({type(exc).__name__}: {' '.join(str(exc).split())})") from None
@@ -119,7 +123,8 @@ def parse_policy_spec(spec: str) -> tuple[str, Path | None]:
     kind, _, arg = spec.partition(":")
     if kind not in POLICY_KINDS:
         raise ValueError(f"unknown policy {spec!r}; expected one of random, planner, "
-                         "sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH, bc:PATH, residual:PATH, "
+                         "sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH, tqc:PATH, bc:PATH, "
+                         "residual:PATH, "
                          "model:PATH, pretrained:ID[/WORLD]")
     if kind == "pretrained":
         from purl_gym_agents.pretrained import pretrained_model

@@ -33,9 +33,9 @@ __all__ = ["ALGORITHMS", "IMITATION", "TrainResult", "add_demonstrations",
            "check_train_arguments", "empty_run_directory", "library_versions", "load_hyperparams",
            "parse_zoo_value", "set_replay_buffer", "train", "yaml_ready"]
 
-ALGORITHMS = ("sac", "td3", "ddpg", "ppo", "residual")
-"""The algorithms :func:`train` runs: stable-baselines3's, and ``residual``, SAC learning a
-correction to the planner's action (:mod:`purl_gym_agents.residual`)."""
+ALGORITHMS = ("sac", "td3", "ddpg", "ppo", "tqc", "residual")
+"""The algorithms :func:`train` runs: stable-baselines3's, sb3-contrib's TQC, and ``residual``,
+SAC learning a correction to the planner's action (:mod:`purl_gym_agents.residual`)."""
 RESIDUAL = "residual"
 RESIDUAL_KEYS = ("residual_scale", "residual_penalty")
 """Keys of a ``residual.yml`` section beyond SAC's: the largest change of a gain on the
@@ -50,7 +50,7 @@ _CLASSES = {"purl_gym_agents.features": ("EgocentricGoalExtractor", "PlannerActi
 ``importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor``, an expression
 rl-baselines3-zoo evaluates as it stands (its ``eval`` sees ``importlib``); the bare class
 name is read too, for files meant only for ``purl-gym train``."""
-OFF_POLICY = ("sac", "td3", "ddpg", "residual")
+OFF_POLICY = ("sac", "td3", "ddpg", "tqc", "residual")
 ZOO_KEYS = ("policy", "n_timesteps", "n_envs", "env_kwargs", "normalize")
 """Keys of a zoo section that are not arguments of the algorithm's constructor."""
 # Keys whose values the zoo writes as Python expressions.
@@ -92,13 +92,14 @@ def empty_run_directory(out_dir: str | Path) -> Path:
 
 def library_versions() -> dict[str, str]:
     """The versions a run's ``config.yml`` records: purl-gym, stable-baselines3, torch."""
+    import sb3_contrib
     import stable_baselines3 as sb3
     import torch
 
     import purl_gym
 
     return {"purl-gym": purl_gym.__version__, "stable-baselines3": sb3.__version__,
-            "torch": str(torch.__version__)}
+            "sb3-contrib": sb3_contrib.__version__, "torch": str(torch.__version__)}
 
 
 DEMONSTRATION_SEED = 50_000
@@ -287,18 +288,16 @@ def check_train_arguments(algo: str, params: dict[str, Any], her: bool | None = 
     """
     import inspect
 
-    import stable_baselines3 as sb3
-
-    from purl_gym_agents.policies import sb3_class_name
+    from purl_gym_agents.policies import sb3_class
 
     if algo not in ALGORITHMS:
         raise ValueError(f"unknown algorithm {algo!r}; expected one of {ALGORITHMS}")
-    cls = sb3_class_name(algo)
+    cls = sb3_class(algo)
     own = RESIDUAL_KEYS if algo == RESIDUAL else ()
-    accepted = set(inspect.signature(getattr(sb3, cls)).parameters) - {"env", "self"}
+    accepted = set(inspect.signature(cls).parameters) - {"env", "self"}
     unknown = sorted(set(params) - accepted - set(ZOO_KEYS) - set(own))
     if unknown:
-        raise ValueError(f"unknown {algo} hyperparameters {unknown}; {cls} takes "
+        raise ValueError(f"unknown {algo} hyperparameters {unknown}; {cls.__name__} takes "
                          f"{sorted(accepted - {'policy'})}, the zoo keys {list(ZOO_KEYS)}"
                          + (f" and {list(own)}" if own else ""))
     if algo == RESIDUAL:

@@ -32,15 +32,17 @@ def test_rl_zoo_trains_from_the_shipped_file(algo, tmp_path):
 def test_shipped_files_read_the_same_in_purl_gym_train():
     import yaml
 
-    from purl_gym_agents.features import EgocentricGoalExtractor
+    from purl_gym_agents.features import EgocentricGoalExtractor, PlannerActionExtractor
     from purl_gym_agents.train import ALGORITHMS, check_train_arguments, load_hyperparams
 
     for algo in ALGORITHMS:
         table = yaml.safe_load((REPO / f"agents/hyperparams/{algo}.yml").read_text())
+        # the residual learner also sees the planner's action
+        features = PlannerActionExtractor if algo == "residual" else EgocentricGoalExtractor
         for env_id in table:
             params = load_hyperparams(env_id, algo)
             check_train_arguments(algo, params)
-            assert params["policy_kwargs"]["features_extractor_class"] is EgocentricGoalExtractor
+            assert params["policy_kwargs"]["features_extractor_class"] is features
 
 
 def test_hyperparameter_strings_cannot_run_code():

@@ -14,7 +14,7 @@ from stable_baselines3 import SAC, HerReplayBuffer
 from purl_gym.cli import main
 from purl_gym_agents.benchmark import run_benchmark, write_outputs
 from purl_gym_agents.features import EgocentricGoalExtractor
-from purl_gym_agents.policies import load_policy, policy_env_kwargs
+from purl_gym_agents.policies import load_policy, policy_env_kwargs, sb3_class
 from purl_gym_agents.rollout import run_episode, run_episodes, summarize
 from purl_gym_agents.train import DEMONSTRATION_SEED, add_demonstrations, load_hyperparams, train
 
@@ -35,6 +35,7 @@ def tiny_hyperparams(env_id: str, algo: str) -> dict:
     ("PurlNavigate-v0", "td3", True),
     ("PurlReach-v0", "ddpg", True),
     ("PurlReachDense-v0", "ppo", False),
+    ("PurlReach-v0", "tqc", True),
 ])
 def test_each_algorithm_family_trains_end_to_end(tmp_path, env_id, algo, her):
     out = tmp_path / algo
@@ -60,6 +61,7 @@ def test_each_algorithm_family_trains_end_to_end(tmp_path, env_id, algo, her):
     assert config["hyperparams"]["policy_kwargs"]["features_extractor_class"] == \
         "EgocentricGoalExtractor"
     policy = load_policy(f"model:{out / 'model.zip'}", env_id)
+    assert isinstance(policy, sb3_class(algo))
     extractor = policy.policy.features_extractor if algo == "ppo" else \
         policy.actor.features_extractor
     assert isinstance(extractor, EgocentricGoalExtractor)

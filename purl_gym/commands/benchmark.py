@@ -20,9 +20,10 @@ before any episode runs. In benchmark.json and --json, steps_to_success is null 
 with no success.
 
 Policies: planner, random, and trained models as sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH,
-bc:PATH (a planner clone of train --algo bc), residual:PATH (a correction learned on the planner,
-train --algo residual), model:PATH (a model written by purl-gym train), or pretrained:ID[/WORLD]
-(a model shipped with purl-gym, trained in WORLD, default kinematic).
+tqc:PATH (sb3-contrib's TQC), bc:PATH (a planner clone of train --algo bc), residual:PATH (a
+correction learned on the planner, train --algo residual), model:PATH (a model written by
+purl-gym train), or pretrained:ID[/WORLD] (a model shipped with purl-gym, trained in WORLD,
+default kinematic).
 
 Example:
   purl-gym benchmark --envs PurlReach-v0,PurlNavigate-v0 --policies planner,random \\

@@ -45,10 +45,12 @@ BACKENDS = ("process", "ray")
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", required=True, metavar="ID",
                         help="environment id, one of the Purl* ids of purl-gym list")
-    parser.add_argument("--algo", required=True, choices=("sac", "td3", "ddpg", "ppo", "bc", "residual"),
-                        help="the SB3 algorithm, bc (behaviour cloning + DAgger from the "
-                             "planner) or residual (SAC learning a correction to the planner's "
-                             "action, without HER); its file agents/hyperparams/ALGO.yml is read")
+    parser.add_argument("--algo", required=True,
+                        choices=("sac", "td3", "ddpg", "ppo", "tqc", "bc", "residual"),
+                        help="the SB3 algorithm, tqc (sb3-contrib's TQC), bc (behaviour "
+                             "cloning + DAgger from the planner) or residual (SAC learning a "
+                             "correction to the planner's action, without HER); its file "
+                             "agents/hyperparams/ALGO.yml is read")
     her = parser.add_mutually_exclusive_group()
     her.add_argument("--her", dest="her", action="store_true", default=None,
                      help="use HerReplayBuffer (off-policy algorithms; default: as the file says)")

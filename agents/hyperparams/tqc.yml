@@ -1,0 +1,64 @@
+# TQC hyperparameters (sb3-contrib's Truncated Quantile Critics, Kuznetsov et al. 2020) for
+# purl-gym, rl-baselines3-zoo format: the sparse-goal sections of sac.yml with TQC's quantile
+# critics (25 quantiles a critic, the top 2 of each critic's dropped from the target).
+# `purl-gym train --algo tqc --her` trains with HER as sac.yml does.
+
+PurlReach-v0:
+  policy: 'MultiInputPolicy'
+  n_timesteps: !!float 2e5
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.98
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  tau: 0.05
+  top_quantiles_to_drop_per_net: 2
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[64, 64], optimizer_kwargs=dict(fused=True))"
+  env_kwargs: {base_model: kinematic, control_type: twist}
+
+PurlCarry-v0:
+  policy: 'MultiInputPolicy'
+  n_timesteps: !!float 2e5
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.95
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  tau: 0.05
+  top_quantiles_to_drop_per_net: 2
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4, copy_info_dict=True)"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[256, 256])"
+  env_kwargs: {base_model: kinematic, control_type: twist}
+
+PurlPickAndPlace-v0:
+  policy: 'MultiInputPolicy'
+  n_timesteps: !!float 3e5
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.95
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  tau: 0.05
+  top_quantiles_to_drop_per_net: 2
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4, copy_info_dict=True)"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[256, 256])"
+  env_kwargs: {base_model: kinematic, control_type: twist}
+
+PurlNavigate-v0:
+  policy: 'MultiInputPolicy'
+  n_timesteps: !!float 5e4
+  buffer_size: 300000
+  batch_size: 256
+  gamma: 0.95
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+  tau: 0.05
+  top_quantiles_to_drop_per_net: 2
+  replay_buffer_class: HerReplayBuffer
+  replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[256, 256])"
+  env_kwargs: {base_model: kinematic, control_type: twist}
