@@ -37,11 +37,17 @@ def _missing_fast_modules() -> list[str]:
 
 def fast_applies(algo: str, params: dict[str, Any]) -> bool:
     """Whether the JAX learner implements this configuration: SAC with a ``MultiInputPolicy``
-    on ``EgocentricGoalExtractor`` features and no options outside sbx's ``SAC``."""
+    on ``EgocentricGoalExtractor`` features, SB3's own replay buffers (no demonstration buffer)
+    and no options outside sbx's ``SAC``."""
+    from stable_baselines3 import HerReplayBuffer
+
     from purl_gym_agents.features import EgocentricGoalExtractor
 
     kwargs = params.get("policy_kwargs") or {}
+    buffer = params.get("replay_buffer_class")
     return (algo == "sac" and params.get("policy", "MultiInputPolicy") == "MultiInputPolicy"
+            and buffer in (None, "HerReplayBuffer", HerReplayBuffer)
+            and not params.get("demo_ratio")
             and kwargs.get("features_extractor_class") is EgocentricGoalExtractor
             and not params.get("use_sde") and not params.get("optimize_memory_usage"))
 
@@ -65,8 +71,9 @@ def resolve_backend(backend: str, algo: str, params: dict[str, Any]) -> str:
     if backend == "auto":
         return "jax" if applies and not missing else "torch"
     if not applies:
-        raise ValueError(f"the jax backend trains SAC with EgocentricGoalExtractor features only, "
-                         f"not this {algo!r} configuration; use backend 'torch'")
+        raise ValueError(f"the jax backend trains SAC with EgocentricGoalExtractor features and "
+                         f"SB3's own replay buffers only (no demo_ratio), not this {algo!r} "
+                         f"configuration; use backend 'torch'")
     if missing:
         raise RuntimeError(f"the jax backend needs the optional extra purl-gym[fast] "
                            f"(missing: {', '.join(missing)}); install it with {FAST_EXTRA}, "

@@ -29,9 +29,10 @@ import numpy as np
 
 from purl_gym_agents.numerics import numerics_record, pin_numerics
 
-__all__ = ["ALGORITHMS", "IMITATION", "TrainResult", "add_demonstrations",
+__all__ = ["ALGORITHMS", "DEMO_RATIO", "IMITATION", "TrainResult", "add_demonstrations",
            "check_train_arguments", "empty_run_directory", "library_versions", "load_hyperparams",
-           "parse_zoo_value", "set_replay_buffer", "train", "yaml_ready"]
+           "parse_zoo_value", "set_demonstration_buffer", "set_replay_buffer", "train",
+           "uses_her", "yaml_ready"]
 
 ALGORITHMS = ("sac", "td3", "ddpg", "ppo", "tqc", "residual")
 """The algorithms :func:`train` runs: stable-baselines3's, sb3-contrib's TQC, and ``residual``,
@@ -41,6 +42,10 @@ RESIDUAL_KEYS = ("residual_scale", "residual_penalty")
 """Keys of a ``residual.yml`` section beyond SAC's: the largest change of a gain on the
 planner's commands (gains in ``[1 - residual_scale, 1 + residual_scale]``), and the weight of
 the action cost ``mean(r^2)`` (:class:`~purl_gym_agents.residual.ResidualPlannerEnv`)."""
+DEMO_RATIO = "demo_ratio"
+"""Key of an off-policy section (or ``--demo-ratio``): keep the ``--demos`` episodes in a buffer
+of their own and draw this share of every minibatch from it
+(:class:`~purl_gym_agents.demo_replay.DemonstrationReplayBuffer`; HER only)."""
 IMITATION = "bc"
 """Behaviour cloning and DAgger from the planner (:mod:`purl_gym_agents.dagger`), whose
 hyperparameters live beside the SB3 ones, in ``agents/hyperparams/bc.yml``."""
@@ -131,7 +136,8 @@ class _ReplayRecorder:
 
 def add_demonstrations(model: Any, env_id: str, episodes: int, seed: int,
                        env_kwargs: dict[str, Any] | None = None) -> float:
-    """Put ``episodes`` episodes of the paper's planner policy into ``model``'s replay buffer.
+    """Put ``episodes`` episodes of the paper's planner policy into ``model``'s replay buffer
+    (its ``demonstrations`` where it has them).
 
     The episodes are reset with seeds ``seed + DEMONSTRATION_SEED + i`` in an env made with
     ``env_kwargs``; they count neither as training steps nor towards ``learning_starts``.
@@ -146,6 +152,8 @@ def add_demonstrations(model: Any, env_id: str, episodes: int, seed: int,
         raise ValueError(f"episodes must be positive, got {episodes}")
     if not hasattr(model, "replay_buffer"):
         raise ValueError("demonstrations need an off-policy algorithm with a replay buffer")
+    # a DemonstrationReplayBuffer keeps them apart from the learner's steps
+    buffer = getattr(model.replay_buffer, "demonstrations", model.replay_buffer)
     env = gym.make(env_id, **(env_kwargs or {}))
     try:
         policy = load_policy("planner", env)
@@ -153,7 +161,7 @@ def add_demonstrations(model: Any, env_id: str, episodes: int, seed: int,
         env.close()
         raise
     records = run_episodes(policy, lambda: env, episodes, seed + DEMONSTRATION_SEED,
-                           progress=False, recorder=_ReplayRecorder(model.replay_buffer))
+                           progress=False, recorder=_ReplayRecorder(buffer))
     return float(np.mean([r.success for r in records]))
 
 
@@ -293,7 +301,7 @@ def check_train_arguments(algo: str, params: dict[str, Any], her: bool | None = 
     if algo not in ALGORITHMS:
         raise ValueError(f"unknown algorithm {algo!r}; expected one of {ALGORITHMS}")
     cls = sb3_class(algo)
-    own = RESIDUAL_KEYS if algo == RESIDUAL else ()
+    own = RESIDUAL_KEYS if algo == RESIDUAL else (DEMO_RATIO,) if algo in OFF_POLICY else ()
     accepted = set(inspect.signature(cls).parameters) - {"env", "self"}
     unknown = sorted(set(params) - accepted - set(ZOO_KEYS) - set(own))
     if unknown:
@@ -309,6 +317,21 @@ def check_train_arguments(algo: str, params: dict[str, Any], her: bool | None = 
     if demonstrations < 0 or (demonstrations and algo not in OFF_POLICY):
         raise ValueError(f"demonstrations must be >= 0, and need an off-policy algorithm "
                          f"{OFF_POLICY}; got {demonstrations} for {algo!r}")
+    if params.get(DEMO_RATIO) is not None:
+        _check_demo_ratio(params, her, demonstrations)
+
+
+def _check_demo_ratio(params: dict[str, Any], her: bool | None, demonstrations: int) -> None:
+    """The demonstration buffer's conditions (see :func:`check_train_arguments`)."""
+    ratio = params[DEMO_RATIO]
+    if not isinstance(ratio, int | float) or isinstance(ratio, bool) or not 0.0 < ratio < 1.0:
+        raise ValueError(f"demo_ratio must be a number in (0, 1), got {ratio!r}")
+    if demonstrations < 1:
+        raise ValueError("demo_ratio draws a share of every minibatch from the planner's "
+                         "demonstrations: give --demos N (N >= 1)")
+    if not uses_her(params, her):
+        raise ValueError("demo_ratio keeps the demonstrations in a HER buffer of their own: "
+                         "train with HER (--her)")
 
 
 def _check_residual(params: dict[str, Any], her: bool | None, demonstrations: int) -> None:
@@ -350,22 +373,42 @@ def _progress_callback(total: int):
 
 
 
+def uses_her(params: dict[str, Any], her: bool | None) -> bool:
+    """Whether a run of ``params`` uses HER: as ``her`` says, or for ``None`` as the file does."""
+    from stable_baselines3 import HerReplayBuffer
+
+    return params.get("replay_buffer_class") in ("HerReplayBuffer", HerReplayBuffer) \
+        if her is None else her
+
+
 def set_replay_buffer(params: dict[str, Any], her: bool | None) -> bool:
     """Set ``params``' replay buffer in place: ``HerReplayBuffer`` where ``her`` (or, for
     ``None``, the file) asks for it, with future goal sampling of 4 goals unless the file says
     otherwise; else the plain buffer. Returns whether HER is used."""
     from stable_baselines3 import HerReplayBuffer
 
-    uses_her = params.get("replay_buffer_class") in ("HerReplayBuffer", HerReplayBuffer) \
-        if her is None else her
-    if uses_her:
+    her = uses_her(params, her)
+    if her:
         params["replay_buffer_class"] = HerReplayBuffer
         params.setdefault("replay_buffer_kwargs", {"goal_selection_strategy": "future",
                                                    "n_sampled_goal": 4})
     else:
         params.pop("replay_buffer_class", None)
         params.pop("replay_buffer_kwargs", None)
-    return uses_her
+    return her
+
+
+def set_demonstration_buffer(params: dict[str, Any], ratio: float, demonstrations: int,
+                             episode_steps: int) -> None:
+    """Make ``params``' HER buffer a
+    :class:`~purl_gym_agents.demo_replay.DemonstrationReplayBuffer` drawing ``ratio`` of every
+    minibatch from ``demonstrations`` episodes of up to ``episode_steps`` steps."""
+    from purl_gym_agents.demo_replay import DemonstrationReplayBuffer
+
+    params["replay_buffer_class"] = DemonstrationReplayBuffer
+    params["replay_buffer_kwargs"] = {**params.get("replay_buffer_kwargs", {}),
+                                      "demo_ratio": ratio,
+                                      "demo_buffer_size": demonstrations * episode_steps}
 
 def residual_wrapper(scale: float, penalty: float):
     """The ``wrapper_class`` that turns a purl-gym env into the residual learner's
@@ -421,7 +464,9 @@ def train(
         ``"dummy"`` (in-process) or ``"subproc"`` (one process per environment).
     demonstrations
         Episodes of the paper's planner policy put into the replay buffer before learning
-        (:func:`add_demonstrations`; off-policy algorithms only).
+        (:func:`add_demonstrations`; off-policy algorithms only); with a ``demo_ratio`` in
+        the hyperparameters, into a buffer of their own that supplies that share of every
+        minibatch (:mod:`purl_gym_agents.demo_replay`).
     backend
         ``"torch"`` (stock SB3, the reference), ``"jax"`` (the fast learner) or ``"auto"``
         (the JAX learner where it applies and is installed): :mod:`purl_gym_agents.learners`.
@@ -464,7 +509,13 @@ def train(
         raise ValueError("timesteps and n_envs must be positive")
     residual_scale = params.pop("residual_scale", None)
     residual_penalty = params.pop("residual_penalty", 0.0)
-    uses_her = set_replay_buffer(params, her) if residual_scale is None else False
+    demo_ratio = params.pop(DEMO_RATIO, None)
+    her = set_replay_buffer(params, her) if residual_scale is None else False
+    if demo_ratio is not None:
+        import gymnasium as gym
+
+        set_demonstration_buffer(params, demo_ratio, demonstrations,
+                                 gym.spec(env_id).max_episode_steps)
     wrapper = None if residual_scale is None else \
         residual_wrapper(residual_scale, residual_penalty)
     out.mkdir(parents=True, exist_ok=True)
@@ -477,8 +528,8 @@ def train(
     learner = resolve_backend(backend, algo, {"policy": policy, **params})
     model = make_learner(algo, learner, env, seed, {"policy": policy, **params}, str(out / "tb"))
     saved = {"env_id": env_id, "algo": algo, "seed": seed, "timesteps": budget, "n_envs": n_envs,
-             "her": uses_her, "env_kwargs": kwargs, "torch_threads": torch_threads,
-             "demonstrations": demonstrations, "backend": learner,
+             "her": her, "env_kwargs": kwargs, "torch_threads": torch_threads,
+             "demonstrations": demonstrations, "demo_ratio": demo_ratio, "backend": learner,
              "hyperparams": yaml_ready(params),
              "policy": policy, "versions": library_versions(), "numerics": numerics_record()}
     if residual_scale is not None:

@@ -33,7 +33,7 @@ Examples:
 
 
 RL_ONLY = {"her": None, "timesteps": None, "n_envs": None, "vec_env": "dummy",
-           "learner": "torch", "eval_freq": 5000, "seeds": None}
+           "learner": "torch", "eval_freq": 5000, "seeds": None, "demo_ratio": None}
 """The options of the RL algorithms, by dest, with their defaults (``configure`` reads them
 here): ``--algo bc`` refuses any of them set otherwise, its budget is its rounds."""
 
@@ -90,6 +90,11 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="episodes of the planner policy put into the replay buffer before "
                              "learning (off-policy algorithms; default 0), or cloned in round 0 "
                              "(bc; default: the file's demonstrations)")
+    parser.add_argument("--demo-ratio", type=float, metavar="R",
+                        help="with --demos N and HER: keep the planner's episodes in a buffer "
+                             "of their own and draw this share of every minibatch from it "
+                             "(RLPD's 0.5), in (0, 1) (default: the file's demo_ratio, else the "
+                             "demonstrations join the learner's own steps)")
     parser.add_argument("--dagger-rounds", type=bounded_int(0, 1000), metavar="N",
                         help="bc only: DAgger rounds after behaviour cloning, 0 for plain "
                              "behaviour cloning (default: the file's dagger_rounds)")
@@ -126,6 +131,8 @@ def run(args: argparse.Namespace) -> dict:
     else:
         if args.dagger_rounds is not None:
             raise ValueError("--dagger-rounds is an option of --algo bc")
+        if args.demo_ratio is not None:
+            params["demo_ratio"] = args.demo_ratio
         check_train_arguments(args.algo, params, her=args.her, demonstrations=args.demos or 0)
         resolve_backend(args.learner, args.algo, params)  # before --out is made
         arguments = {"timesteps": args.timesteps, "her": args.her, "n_envs": args.n_envs,
