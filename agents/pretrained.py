@@ -2,9 +2,9 @@
 
 Each lives in ``purl_gym_agents/pretrained/<ID>/<WORLD>/`` as the run directory that
 ``purl-gym train`` wrote, cut to what loading needs: ``model.zip`` and the ``config.yml`` of its
-training (algorithm, world, control type, hyperparameters, commit). ``WORLD`` is the world it
-was trained in, ``kinematic`` unless named. ``docs/learners.md`` names the run, seed and
-command behind each.
+training (algorithm, world, control type, hyperparameters, commit), with a ``source.yml`` that
+names the run, its seed, commit, training and evaluation commands and the success they
+recorded. ``WORLD`` is the world it was trained in, ``kinematic`` unless named.
 """
 
 from __future__ import annotations

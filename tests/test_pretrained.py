@@ -15,10 +15,12 @@ from purl_gym_agents.pretrained import pretrained_model, pretrained_names
 from purl_gym_agents.rollout import run_episode
 
 REQUIRED = ("PurlReach-v0/kinematic", "PurlNavigate-v0/kinematic", "PurlCarry-v0/kinematic",
-            "PurlPickAndPlace-v0/kinematic", "PurlCarry-v0/wheels")
+            "PurlPickAndPlace-v0/kinematic", "PurlCarry-v0/wheels", "PurlPickAndPlace-v0/wheels")
+"""The shipped models docs/learners.md lists: one for every task, and the wheeled tasks that
+carry the cube."""
 
 
-def test_a_model_is_shipped_for_every_task_and_the_wheeled_carry() -> None:
+def test_the_models_the_docs_list_are_shipped() -> None:
     assert set(REQUIRED) <= set(pretrained_names())
 
 
