@@ -11,6 +11,7 @@ import pytest
 
 from purl_gym.cli import main
 from purl_gym.commands.reproduce_learners import _with_option, cheapest_record
+from purl_gym.commands.results_record import method_name
 from purl_gym_agents.results import (
     RECORD_KEYS,
     check_record,
@@ -83,6 +84,15 @@ def test_bad_records_are_refused(change, match):
     del broken["wall_time_s"]
     with pytest.raises(ValueError, match="wall_time_s"):
         check_record(broken)
+
+
+def test_the_method_names_demonstrations_and_their_buffer():
+    """Runs with demonstrations are their own configurations, not plain SAC + HER."""
+    assert method_name({"algo": "sac", "her": True, "demonstrations": 0}) == "sac+her"
+    assert method_name({"algo": "tqc", "her": True, "demonstrations": 50}) == "tqc+her+50 demos"
+    assert method_name({"algo": "sac", "her": True, "demonstrations": 50, "demo_ratio": 0.5}) \
+        == "sac+her+50 demos at 0.5"
+    assert method_name({"algo": "bc", "method": "bc+dagger"}) == "bc+dagger"
 
 
 def test_render_needs_its_markers():

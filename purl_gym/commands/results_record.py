@@ -67,6 +67,19 @@ def _head_commit() -> str:
     return done.stdout.strip()
 
 
+def method_name(config: dict) -> str:
+    """The method a run's ``config.yml`` describes: ``sac+her``, ``sac+her+50 demos`` (planner
+    episodes in the replay buffer), ``sac+her+50 demos at 0.5`` (in a buffer of their own at
+    that share of every minibatch), or the ``method`` it names itself (``bc+dagger``)."""
+    if "method" in config:
+        return config["method"]
+    method = config["algo"] + ("+her" if config.get("her") else "")
+    if config.get("demonstrations"):
+        method += f"+{config['demonstrations']} demos"
+        if config.get("demo_ratio") is not None:
+            method += f" at {config['demo_ratio']:g}"
+    return method
+
 def run(args: argparse.Namespace) -> dict:
     import yaml
 
@@ -86,7 +99,7 @@ def run(args: argparse.Namespace) -> dict:
     parser = argparse.ArgumentParser()
     evaluate.configure(parser)
     summary = evaluate.run(parser.parse_args(shlex.split(evaluate_command)[2:]))
-    method = config.get("method", config["algo"] + ("+her" if config.get("her") else ""))
+    method = method_name(config)
     record = check_record({
         "env": config["env_id"], "base_model": config["env_kwargs"].get("base_model", "kinematic"),
         "algo": config["algo"],
