@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 import torch
@@ -52,8 +53,17 @@ def test_pinned_kernels_give_the_same_weights_on_another_instruction_set():
     assert _digest(pinned=True, emulate_avx2=False) == _digest(pinned=True, emulate_avx2=True)
 
 
-@pytest.mark.skipif(torch.backends.cpu.get_cpu_capability() != "AVX512",
-                    reason="the machine dependence shows between AVX-512 and AVX2 dispatch")
+def _intel_avx512() -> bool:
+    """Whether MKL takes its AVX-512 kernels here unpinned: on an Intel processor with AVX-512.
+    On others (an AMD EPYC with AVX-512 among them) it runs its AVX2 kernels pinned or not."""
+    cpuinfo = Path("/proc/cpuinfo")
+    intel = cpuinfo.is_file() and "GenuineIntel" in cpuinfo.read_text()
+    return intel and torch.backends.cpu.get_cpu_capability() == "AVX512"
+
+
+@pytest.mark.skipif(not _intel_avx512(),
+                    reason="the machine dependence shows between MKL's AVX-512 kernels (Intel "
+                           "processors) and its AVX2 ones")
 def test_without_the_pin_the_instruction_set_changes_the_weights():
     assert _digest(pinned=False, emulate_avx2=False) != _digest(pinned=False, emulate_avx2=True)
 
