@@ -96,15 +96,15 @@ def empty_run_directory(out_dir: str | Path) -> Path:
 
 
 def library_versions() -> dict[str, str]:
-    """The versions a run's ``config.yml`` records: purl-gym, stable-baselines3, torch."""
-    import sb3_contrib
-    import stable_baselines3 as sb3
-    import torch
+    """The versions a run's ``config.yml`` records: purl-gym and every library its numbers
+    depend on (stable-baselines3, sb3-contrib, torch, numpy, gymnasium, pybullet)."""
+    from importlib.metadata import version
 
     import purl_gym
 
-    return {"purl-gym": purl_gym.__version__, "stable-baselines3": sb3.__version__,
-            "sb3-contrib": sb3_contrib.__version__, "torch": str(torch.__version__)}
+    return {"purl-gym": purl_gym.__version__,
+            **{name: version(name) for name in ("stable-baselines3", "sb3-contrib", "torch",
+                                                 "numpy", "gymnasium", "pybullet")}}
 
 
 DEMONSTRATION_SEED = 50_000

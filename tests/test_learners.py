@@ -45,6 +45,7 @@ def test_each_algorithm_family_trains_end_to_end(tmp_path, env_id, algo, her):
     config = yaml.safe_load((out / "config.yml").read_text())
     assert config["env_id"] == env_id and config["algo"] == algo and config["her"] == her
     assert config["torch_threads"] == 1 and config["seed"] == 3
+    assert {"stable-baselines3", "torch", "numpy", "gymnasium", "pybullet"} <= set(config["versions"])
     assert (out / "model.zip").is_file() and list((out / "checkpoints").glob("*.zip"))
     evaluations = np.load(out / "eval" / "evaluations.npz")
     assert len(evaluations["timesteps"]) >= 1
