@@ -124,8 +124,7 @@ def parse_policy_spec(spec: str) -> tuple[str, Path | None]:
     if kind not in POLICY_KINDS:
         raise ValueError(f"unknown policy {spec!r}; expected one of random, planner, "
                          "sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH, tqc:PATH, bc:PATH, "
-                         "residual:PATH, "
-                         "model:PATH, pretrained:ID[/WORLD]")
+                         "residual:PATH, model:PATH, pretrained:ID[/WORLD]")
     if kind == "pretrained":
         from purl_gym_agents.pretrained import pretrained_model
 

@@ -321,11 +321,15 @@ def check_train_arguments(algo: str, params: dict[str, Any], her: bool | None = 
         _check_demo_ratio(params, her, demonstrations)
 
 
+def _check_fraction(name: str, value: Any) -> None:
+    """Raise ``ValueError`` unless the hyperparameter ``name`` is a number in (0, 1)."""
+    if not isinstance(value, int | float) or isinstance(value, bool) or not 0.0 < value < 1.0:
+        raise ValueError(f"{name} must be a number in (0, 1), got {value!r}")
+
+
 def _check_demo_ratio(params: dict[str, Any], her: bool | None, demonstrations: int) -> None:
     """The demonstration buffer's conditions (see :func:`check_train_arguments`)."""
-    ratio = params[DEMO_RATIO]
-    if not isinstance(ratio, int | float) or isinstance(ratio, bool) or not 0.0 < ratio < 1.0:
-        raise ValueError(f"demo_ratio must be a number in (0, 1), got {ratio!r}")
+    _check_fraction(DEMO_RATIO, params[DEMO_RATIO])
     if demonstrations < 1:
         raise ValueError("demo_ratio draws a share of every minibatch from the planner's "
                          "demonstrations: give --demos N (N >= 1)")
@@ -336,10 +340,7 @@ def _check_demo_ratio(params: dict[str, Any], her: bool | None, demonstrations: 
 
 def _check_residual(params: dict[str, Any], her: bool | None, demonstrations: int) -> None:
     """The residual learner's own conditions (see :func:`check_train_arguments`)."""
-    scale = params.get("residual_scale")
-    if not isinstance(scale, int | float) or isinstance(scale, bool) or \
-            not 0.0 < scale < 1.0:
-        raise ValueError(f"residual_scale must be a number in (0, 1), got {scale!r}")
+    _check_fraction("residual_scale", params.get("residual_scale"))
     penalty = params.get("residual_penalty", 0.0)
     if not isinstance(penalty, int | float) or isinstance(penalty, bool) or not penalty >= 0:
         raise ValueError(f"residual_penalty must be a number >= 0, got {penalty!r}")
@@ -370,7 +371,6 @@ def _progress_callback(total: int):
             self.bar.close()
 
     return TqdmCallback()
-
 
 
 def uses_her(params: dict[str, Any], her: bool | None) -> bool:
@@ -409,6 +409,7 @@ def set_demonstration_buffer(params: dict[str, Any], ratio: float, demonstration
     params["replay_buffer_kwargs"] = {**params.get("replay_buffer_kwargs", {}),
                                       "demo_ratio": ratio,
                                       "demo_buffer_size": demonstrations * episode_steps}
+
 
 def residual_wrapper(scale: float, penalty: float):
     """The ``wrapper_class`` that turns a purl-gym env into the residual learner's

@@ -80,6 +80,7 @@ def method_name(config: dict) -> str:
             method += f" at {config['demo_ratio']:g}"
     return method
 
+
 def run(args: argparse.Namespace) -> dict:
     import yaml
 

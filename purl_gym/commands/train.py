@@ -43,10 +43,11 @@ BACKENDS = ("process", "ray")
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
+    from purl_gym_agents.train import ALGORITHMS, IMITATION
+
     parser.add_argument("--env", required=True, metavar="ID",
                         help="environment id, one of the Purl* ids of purl-gym list")
-    parser.add_argument("--algo", required=True,
-                        choices=("sac", "td3", "ddpg", "ppo", "tqc", "bc", "residual"),
+    parser.add_argument("--algo", required=True, choices=(*ALGORITHMS, IMITATION),
                         help="the SB3 algorithm, tqc (sb3-contrib's TQC), bc (behaviour "
                              "cloning + DAgger from the planner) or residual (SAC learning a "
                              "correction to the planner's action, without HER); its file "
