@@ -8,8 +8,10 @@ Two back ends take the same zoo-format hyperparameters (:mod:`purl_gym_agents.tr
     :class:`purl_gym_agents.jax_sac.EgocentricSAC` (sbx) with
     :class:`purl_gym_agents.her_replay.ColumnarHerReplayBuffer`, taking ``UPDATE_EVERY``
     gradient steps in one compiled call every ``UPDATE_EVERY`` environment steps (the same
-    number of updates per step as the file's ``train_freq=1, gradient_steps=1``); XLA on one
-    thread, as torch. SAC with ``EgocentricGoalExtractor`` only; needs the extra
+    number of updates per step as the file's ``train_freq=1, gradient_steps=1``), started
+    from stock SB3's weights for the seed. XLA computes one call's updates on one thread of
+    its own while the environment steps on the Python thread, so a run keeps two cores busy.
+    SAC with ``EgocentricGoalExtractor`` and ReLU networks only; needs the extra
     ``purl-gym[fast]``.
 
 ``auto`` picks ``jax`` where it applies and the extra is installed, else ``torch``.
@@ -37,8 +39,8 @@ def _missing_fast_modules() -> list[str]:
 
 def fast_applies(algo: str, params: dict[str, Any]) -> bool:
     """Whether the JAX learner implements this configuration: SAC with a ``MultiInputPolicy``
-    on ``EgocentricGoalExtractor`` features, SB3's own replay buffers (no demonstration buffer)
-    and no options outside sbx's ``SAC``."""
+    on ``EgocentricGoalExtractor`` features and ReLU networks, SB3's own replay buffers (no
+    demonstration buffer) and no options outside sbx's ``SAC``."""
     from stable_baselines3 import HerReplayBuffer
 
     from purl_gym_agents.features import EgocentricGoalExtractor
@@ -49,6 +51,7 @@ def fast_applies(algo: str, params: dict[str, Any]) -> bool:
             and buffer in (None, "HerReplayBuffer", HerReplayBuffer)
             and not params.get("demo_ratio")
             and kwargs.get("features_extractor_class") is EgocentricGoalExtractor
+            and "activation_fn" not in kwargs
             and not params.get("use_sde") and not params.get("optimize_memory_usage"))
 
 
@@ -71,8 +74,9 @@ def resolve_backend(backend: str, algo: str, params: dict[str, Any]) -> str:
     if backend == "auto":
         return "jax" if applies and not missing else "torch"
     if not applies:
-        raise ValueError(f"the jax backend trains SAC with EgocentricGoalExtractor features and "
-                         f"SB3's own replay buffers only (no demo_ratio), not this {algo!r} "
+        raise ValueError(f"the jax backend trains SAC with EgocentricGoalExtractor features, "
+                         f"ReLU networks and SB3's own replay buffers only (no demo_ratio), "
+                         f"not this {algo!r} "
                          f"configuration; use backend 'torch'")
     if missing:
         raise RuntimeError(f"the jax backend needs the optional extra purl-gym[fast] "

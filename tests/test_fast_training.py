@@ -111,6 +111,45 @@ def test_saved_jax_model_is_a_stock_sb3_model_with_the_same_actions(tmp_path):
     np.testing.assert_allclose(q_torch, q_jax, rtol=1e-4, atol=1e-4)
 
 
+def test_the_jax_learner_starts_from_stock_sb3s_weights_for_the_seed():
+    from purl_gym_agents.jax_sac import to_sb3
+
+    env = make_vec_env("PurlReach-v0", n_envs=1, seed=3, env_kwargs=KINEMATIC_TWIST)
+    fast = to_sb3(make_learner("sac", "jax", env, 3, _reach_params()))
+    stock = make_learner("sac", "torch", env, 3, _reach_params())
+    other = make_learner("sac", "torch", env, 4, _reach_params())
+    fast_weights = fast.policy.state_dict()
+    assert set(fast_weights) == set(stock.policy.state_dict())
+    for name, value in stock.policy.state_dict().items():
+        assert torch.equal(fast_weights[name], value), name
+    assert not torch.equal(fast_weights["actor.mu.weight"], other.policy.state_dict()["actor.mu.weight"])
+
+
+def test_numpy_exploration_samples_the_jax_actors_distribution():
+    from purl_gym_agents.jax_sac import _dense_pairs, egocentric_inputs, squashed_gaussian_action
+
+    env = make_vec_env("PurlReach-v0", n_envs=1, seed=5, env_kwargs=KINEMATIC_TWIST)
+    model = make_learner("sac", "jax", env, 5, _reach_params())
+    model.learn(260)  # a few updates, so the log-std layer is no longer at its start
+    policy = model.policy
+    obs = {k: np.stack([env.observation_space[k].sample() for _ in range(6)])
+           for k in env.observation_space.spaces}
+    flat, _ = policy.prepare_obs(obs)
+    params = policy.actor_state.params
+    dist = policy.actor.apply(params, flat)
+    noise = np.random.default_rng(0).standard_normal((6, env.action_space.shape[0]))
+    gaussian = dist.distribution
+    want = np.tanh(np.asarray(gaussian.mean()) + np.asarray(gaussian.stddev()) * noise)
+    layers = _dense_pairs(params["params"]["SquashedGaussianActor_0"])
+    got = squashed_gaussian_action(layers, egocentric_inputs(flat, 3, np), noise)
+    np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-5)
+    np.testing.assert_allclose(squashed_gaussian_action(layers, egocentric_inputs(flat, 3, np), 0 * noise),
+                               np.asarray(dist.mode()), rtol=1e-5, atol=1e-5)
+    # exploration acts with the actor of the update before the one in flight, as handed over
+    policy.act_with(params)
+    assert all(np.array_equal(a, b) for (a, _), (b, _) in zip(policy.acting_layers, layers, strict=True))
+
+
 def test_fast_training_evaluates_through_the_common_evaluate(tmp_path, capsys):
     out = tmp_path / "fast"
     params = {**load_hyperparams("PurlReach-v0", "sac"), "buffer_size": 2000, "learning_starts": 200}

@@ -15,12 +15,14 @@ learner, purl_gym_agents.learners; SAC only, needs purl-gym[fast]) against
 stock stable-baselines3 + torch with the same hyperparameters (agents/hyperparams/<algo>.yml),
 measured in one run. Both are built and warmed up first (learning_starts steps and the first
 updates, so compilation is not timed); then --rounds rounds alternate between them, --steps
-training steps each, so a shared machine's drift affects both alike. Times are CPU times of
-the process (time.process_time: other load on a shared machine does not count); wall-clock
-rates are in the --json output too. Each step's time is split into the environment
-(VecEnv.step), replay sampling (replay_buffer.sample), the gradient update (train, less its
-sampling) and the rest (acting, storing, callbacks). Medians over the rounds; the ratio is
-ours over stock. Evaluations are not part of it.
+training steps each, so a drift of the machine's speed affects both alike. The fast pipeline's
+update runs on a second core beside the environment, so rates are wall-clock rates: run it on
+an otherwise idle machine with two or more cores (each pipeline's CPU-time rate, which counts
+both of its threads, is in the --json output too). Each step's wall time is split into the
+environment (VecEnv.step), replay sampling (replay_buffer.sample), the gradient update (train,
+less its sampling: for the fast pipeline, the time collection waits for the update on the other
+core) and the rest (acting, storing, callbacks). Medians over the rounds; the ratio is ours
+over stock. Evaluations are not part of it.
 
 Target: ratio >= 5 with --her on PurlReach-v0 and PurlPickAndPlace-v0.
 
@@ -49,24 +51,24 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 class _PartClock:
-    """CPU and wall seconds spent in the wrapped calls of one model, by part."""
+    """Wall seconds spent in the wrapped calls of one model, by part."""
 
     def __init__(self) -> None:
-        self.cpu = dict.fromkeys(PARTS, 0.0)
+        self.wall = dict.fromkeys(PARTS, 0.0)
 
     def wrap(self, part: str, call: Callable[..., Any]) -> Callable[..., Any]:
-        """``call``, adding its CPU time to ``part``."""
+        """``call``, adding its wall time to ``part``."""
         def timed(*args: Any, **kwargs: Any) -> Any:
-            start = time.process_time()
+            start = time.perf_counter()
             out = call(*args, **kwargs)
-            self.cpu[part] += time.process_time() - start
+            self.wall[part] += time.perf_counter() - start
             return out
 
         return timed
 
 
 def _instrument(model: Any) -> _PartClock:
-    """Wrap ``model``'s env step, replay sampling and update so their CPU time is counted.
+    """Wrap ``model``'s env step, replay sampling and update so their wall time is counted.
 
     The update's time includes its sampling; :func:`_round` takes it off.
     """
@@ -77,15 +79,26 @@ def _instrument(model: Any) -> _PartClock:
     return clock
 
 
+def _settle(model: Any) -> None:
+    """Wait for the updates still running beside collection (the fast pipeline's), so that a
+    round's time includes them and the next pipeline's round starts on an idle machine."""
+    state = getattr(model.policy, "actor_state", None)
+    if state is not None:
+        import jax
+
+        jax.block_until_ready(state.params)
+
+
 def _round(model: Any, clock: _PartClock, steps: int) -> dict[str, float]:
-    """Train ``steps`` more steps; the CPU and wall time and the per-part CPU time of each step."""
-    before = dict(clock.cpu)
+    """Train ``steps`` more steps; the CPU and wall time and the per-part wall time of each step."""
+    before = dict(clock.wall)
     cpu, wall = time.process_time(), time.perf_counter()
     model.learn(steps, reset_num_timesteps=False)
+    _settle(model)
     cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
-    spent = {part: clock.cpu[part] - before[part] for part in PARTS}
+    spent = {part: clock.wall[part] - before[part] for part in PARTS}
     spent["update"] -= spent["sample"]
-    spent["rest"] = cpu - spent["env"] - spent["sample"] - spent["update"]
+    spent["rest"] = wall - spent["env"] - spent["sample"] - spent["update"]
     return {"cpu_s": cpu, "wall_s": wall, **{f"{p}_ms_per_step": 1e3 * spent[p] / steps for p in PARTS}}
 
 
@@ -107,9 +120,9 @@ def _build(env_id: str, algo: str, backend: str, her: bool | None, seed: int) ->
 
 def _summary(rounds: list[dict[str, float]], steps: int) -> dict[str, Any]:
     median = {key: statistics.median(r[key] for r in rounds) for key in rounds[0]}
-    rates = [steps / r["cpu_s"] for r in rounds]
+    rates = [steps / r["wall_s"] for r in rounds]
     return {"steps_per_second": statistics.median(rates), "steps_per_second_range": [min(rates), max(rates)],
-            "wall_steps_per_second": statistics.median(steps / r["wall_s"] for r in rounds),
+            "cpu_steps_per_second": statistics.median(steps / r["cpu_s"] for r in rounds),
             "ms_per_step": {p: median[f"{p}_ms_per_step"] for p in PARTS}, "rounds": rounds}
 
 
@@ -152,7 +165,7 @@ def run(args: argparse.Namespace) -> dict:
         raise ValueError("--steps must be >= 10, --rounds >= 1 and --warmup >= 0")
     results = measure(args.env, args.algo, args.her, args.steps, args.rounds, args.warmup, args.seed)
     print(f"{args.env} {args.algo}{' + HER' if args.her else ''}: {args.rounds} rounds of "
-          f"{args.steps} steps (CPU time; ms per step: env, replay sampling, update, rest)")
+          f"{args.steps} steps (wall time; ms per step: env, replay sampling, update, rest)")
     print(f"{'pipeline':<22}{'steps/s':>9}{'env':>8}{'sample':>8}{'update':>8}{'rest':>8}")
     for name in ("ours", "stock"):
         r = results[name]
