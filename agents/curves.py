@@ -100,6 +100,15 @@ def load_curve(run: str | Path) -> LearningCurve:
                          _wall_times(run, timesteps))
 
 
+def first_reaching(curve: LearningCurve, threshold: float) -> tuple[int, float] | None:
+    """Environment steps and wall time (s; NaN where unknown) of the run's first evaluation
+    with a success rate of at least ``threshold``; ``None`` if none reached it."""
+    hits = np.flatnonzero(curve.success >= threshold)
+    if not len(hits):
+        return None
+    return int(curve.timesteps[hits[0]]), float(curve.wall_time_s[hits[0]])
+
+
 def _band(ax, curves: Sequence[LearningCurve], x_of, label: str) -> None:
     """Median and min-max band of the seeds' success on a common grid of ``x``."""
     xs = [x_of(c) for c in curves]
@@ -116,8 +125,10 @@ def _band(ax, curves: Sequence[LearningCurve], x_of, label: str) -> None:
 
 
 def plot_learning_curves(curves: Sequence[LearningCurve], out_dir: str | Path,
-                         label: str = "seeds") -> dict[str, Path]:
-    """One PNG per env: success against env steps (left) and wall time (right).
+                         label: str = "seeds", reference: Sequence[LearningCurve] = (),
+                         reference_label: str = "reference") -> dict[str, Path]:
+    """One PNG per env: success against env steps (left) and wall time (right); the
+    ``reference`` runs of the same env, if any, as a second band beside them.
 
     Returns ``{env_id: path}``.
     """
@@ -130,10 +141,12 @@ def plot_learning_curves(curves: Sequence[LearningCurve], out_dir: str | Path,
     out.mkdir(parents=True, exist_ok=True)
     written = {}
     for env_id in sorted({c.env_id for c in curves}):
-        group = [c for c in curves if c.env_id == env_id]
         fig, (steps_ax, wall_ax) = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
-        _band(steps_ax, group, lambda c: c.timesteps.astype(float), f"{len(group)} {label}")
-        _band(wall_ax, group, lambda c: c.wall_time_s / 60.0, f"{len(group)} {label}")
+        for runs, name in ((curves, label), (reference, reference_label)):
+            group = [c for c in runs if c.env_id == env_id]
+            if group:
+                _band(steps_ax, group, lambda c: c.timesteps.astype(float), f"{len(group)} {name}")
+                _band(wall_ax, group, lambda c: c.wall_time_s / 60.0, f"{len(group)} {name}")
         steps_ax.set(xlabel="environment steps", ylabel="success rate (evaluations)",
                      ylim=(-0.02, 1.02), title=env_id)
         wall_ax.set(xlabel="wall time (min)", title=f"{env_id}, against wall time")

@@ -27,6 +27,8 @@ BAD_CONFIG_DIR = "badrun"
 BAD: list[tuple[str, list[str]]] = [
     # (what is wrong, argv)
     ("curves of a directory that is no run", ["curves", "--runs", FILE, "--out", "c"]),
+    ("curves threshold that is no success rate", ["curves", "--runs", FILE, "--out", "c",
+                                                  "--threshold", "nan"]),
     ("bench train zero steps", ["bench", "train", "--env", "PurlReach-v0", "--algo", "sac",
                                 "--steps", "0"]),
     ("bench train of a bandit", ["bench", "train", "--env", "MKMotionPattern-v0", "--algo", "sac"]),

@@ -59,6 +59,27 @@ def test_curves_command_writes_one_png_per_env(tmp_path, capsys):
     assert main([*argv, "--overwrite"]) == 0
 
 
+def test_curves_compares_two_sets_of_runs_and_reports_the_first_evaluation_at_a_threshold(
+        tmp_path, capsys):
+    fast = [_fake_run(tmp_path / f"fast-{s}", "PurlReach-v0", [0, 1, 1][: 3 - s] + [1] * s)
+            for s in range(2)]
+    stock = [_fake_run(tmp_path / "stock", "PurlReach-v0", [0, 0, 0])]
+    argv = ["curves", "--runs", *map(str, fast), "--label", "fast", "--compare", str(stock[0]),
+            "--compare-label", "stock", "--threshold", "0.9", "--out", str(tmp_path / "png"),
+            "--json"]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    out = json.loads(text.strip().splitlines()[-1])
+    assert "PurlReach-v0, stock: 1 runs" in text and "not reached" in text
+    first = {r["run"]: r["first_at_threshold"] for r in out["runs"]}
+    assert first[str(fast[0])] == {"timesteps": 2000, "wall_time_s": 20.0}
+    assert first[str(stock[0])] is None
+    assert [r["group"] for r in out["runs"]] == ["runs", "runs", "compare"]
+    with pytest.raises(SystemExit):
+        main([*argv[:-1], "--threshold", "1.5", "--overwrite"])
+    assert "--threshold: must be in [0, 1], got 1.5" in capsys.readouterr().err
+
+
 def test_a_directory_without_evaluations_is_refused(tmp_path):
     with pytest.raises(FileNotFoundError, match=r"no config\.yml"):
         load_curve(tmp_path)

@@ -15,8 +15,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 
 __all__ = ["MAX_COUNT", "SEED_LIMIT", "bounded_int", "output_files", "purl_env_id", "run_directory", "seed",
-           "seed_list",
-           "writable_directory"]
+           "seed_list", "unit_interval", "writable_directory"]
 
 MAX_COUNT = 10_000_000
 """Largest count (episodes, steps, workers ...) a command accepts: beyond it a run would not
@@ -36,6 +35,20 @@ def bounded_int(low: int, high: int = MAX_COUNT) -> Callable[[str], int]:
 
     parse.__name__ = "int"  # argparse names the type in its messages
     return parse
+
+
+def unit_interval(text: str) -> float:
+    """An argparse ``type``: a number in ``[0, 1]`` (a success rate, a fraction)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not 0.0 <= value <= 1.0:  # NaN fails this too
+        raise argparse.ArgumentTypeError(f"must be in [0, 1], got {text}")
+    return value
+
+
+unit_interval.__name__ = "number"  # argparse names the type in its messages
 
 
 SEED_LIMIT = 2**31 - 1
