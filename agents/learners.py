@@ -14,7 +14,9 @@ Two back ends take the same zoo-format hyperparameters (:mod:`purl_gym_agents.tr
     SAC with ``EgocentricGoalExtractor`` and ReLU networks only; needs the extra
     ``purl-gym[fast]``.
 
-``auto`` picks ``jax`` where it applies and the extra is installed, else ``torch``.
+``auto`` (``purl-gym train``'s default) picks ``jax`` where it applies and the extra is
+installed, else ``torch``: on PurlReach-v0 the two learn alike against environment steps
+(three seeds each, docs/learners.md), and the JAX learner takes 3-4x the steps per second.
 """
 
 from __future__ import annotations

@@ -438,7 +438,7 @@ def train(
     progress: bool = True,
     vec_env: str = "dummy",
     demonstrations: int = 0,
-    backend: str = "torch",
+    backend: str = "auto",
 ) -> TrainResult:
     """Train one SB3 agent and save everything under ``out_dir``.
 
@@ -470,7 +470,8 @@ def train(
         minibatch (:mod:`purl_gym_agents.demo_replay`).
     backend
         ``"torch"`` (stock SB3, the reference), ``"jax"`` (the fast learner) or ``"auto"``
-        (the JAX learner where it applies and is installed): :mod:`purl_gym_agents.learners`.
+        (the default: the JAX learner where it applies and is installed, else torch):
+        :mod:`purl_gym_agents.learners`; ``config.yml`` records which one trained.
 
     Notes
     -----

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from purl_gym.cli import main
-from purl_gym.commands.reproduce_learners import _with_option, cheapest_record
+from purl_gym.commands.reproduce_learners import _with_option, cheapest_record, retrain_command
 from purl_gym.commands.results_record import method_name
 from purl_gym_agents.results import (
     RECORD_KEYS,
@@ -93,6 +93,9 @@ def test_the_method_names_demonstrations_and_their_buffer():
     assert method_name({"algo": "sac", "her": True, "demonstrations": 50, "demo_ratio": 0.5}) \
         == "sac+her+50 demos at 0.5"
     assert method_name({"algo": "bc", "method": "bc+dagger"}) == "bc+dagger"
+    # the JAX learner's runs are a configuration of their own too
+    assert method_name({"algo": "sac", "her": True, "backend": "jax"}) == "sac+her, jax"
+    assert method_name({"algo": "sac", "her": True, "backend": "torch"}) == "sac+her"
 
 
 def test_render_needs_its_markers():
@@ -119,6 +122,12 @@ def test_the_cheapest_record_and_its_commands():
     tokens = shlex.split(records[1]["train_command"])
     assert _with_option(tokens, "--out", "new")[-2:] == ["--out", "new"]
     assert _with_option(tokens, "--timesteps", "5")[-2:] == ["--timesteps", "5"]
+    # a rerun trains with the record's learner: torch where the record predates the field
+    rerun = retrain_command(records[1], "new", 5, overwrite=True)
+    assert rerun[rerun.index("--learner") + 1] == "torch" and rerun[-1] == "--overwrite"
+    assert rerun[rerun.index("--out") + 1] == "new" and rerun[rerun.index("--timesteps") + 1] == "5"
+    jax_rerun = retrain_command({**records[1], "learner": "jax"}, "new", None, overwrite=False)
+    assert jax_rerun[jax_rerun.index("--learner") + 1] == "jax" and "--timesteps" not in jax_rerun
 
 
 def test_table_check_fails_on_a_stale_page(tmp_path, capsys):
@@ -139,12 +148,14 @@ def test_record_appends_an_evaluated_run(tmp_path, monkeypatch, capsys):
               "policy_kwargs": {**params["policy_kwargs"], "net_arch": [32, 32]}}
     monkeypatch.chdir(tmp_path)
     train("PurlReach-v0", "sac", "run", timesteps=300, seed=4, her=True, eval_freq=300,
-          eval_episodes=1, checkpoint_freq=10_000, hyperparams=params, progress=False)
-    command = "purl-gym train --env PurlReach-v0 --algo sac --her --seed 4 --out run"
+          eval_episodes=1, checkpoint_freq=10_000, hyperparams=params, progress=False,
+          backend="torch")
+    command = "purl-gym train --env PurlReach-v0 --algo sac --her --seed 4 --learner torch --out run"
     assert main(["results", "record", "--run", "run", "--train-command", command, "--episodes",
                  "3", "--commit", "0123abc", "--file", "learners.json"]) == 0
     (record,) = load_records(tmp_path / "learners.json")
     assert record["seed"] == 4 and record["timesteps"] == 300 and record["method"] == "sac+her"
+    assert record["learner"] == "torch"
     assert record["evaluate_command"].endswith("--episodes 3 --seed 0")
     assert record["numerics"]["MKL_CBWR"] == "AVX2"
     assert np.isclose(record["success_rate"] * 3, round(record["success_rate"] * 3))

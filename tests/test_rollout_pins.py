@@ -6,6 +6,12 @@ observation, reward, flag and info dict. A refactoring that changes any simulate
 order of random draws or an info key changes a digest. Regenerate the table only for a change
 that is meant to alter the environments' behaviour (and then give the ids a new version):
 ``python tests/test_rollout_pins.py``.
+
+The Navigate rollouts differ in their last bits between machines where numpy dispatches its
+kernels with AVX-512 (where the table was made) and machines without it (an AMD EPYC of the
+Zen 3 family: these four digests differ there, every other one agrees); numpy's float64
+transcendental functions are vectorised differently on the two, the likely cause, not
+isolated. Those ids have a second digest for machines without AVX-512.
 """
 
 from __future__ import annotations
@@ -42,6 +48,32 @@ PINNED = {
     ('PurlNavigateDense-v0', 'kinematic'): 'c655f3cd922831292973ae783aea3a807fc6ca7e5595f37f6b02d06146658b6e',
     ('PurlNavigateDense-v0', 'wheels'): '0287d48ee3c137dc34295b4a65ccfc3b11cffc1ef3e2407863d36347eeff274c',
 }
+
+PINNED_WITHOUT_AVX512 = {
+    # (id, base_model): the digest where numpy dispatches without AVX-512 (others as PINNED)
+    ('PurlNavigate-v0', 'kinematic'): 'ec9d75b5be6c464c7bdd7f37a23d5c0c39edd000dcc9797c252a5873d23668bb',
+    ('PurlNavigate-v0', 'wheels'): 'c90c29da526571d296f3b93903bd7aaa540429416dc4b6b2f2f9845879523461',
+    ('PurlNavigateDense-v0', 'kinematic'): 'dba11186f6906dd1beda56a664d6ba81fd4b620293ff96cbfa1c6ec49a53c77c',
+    ('PurlNavigateDense-v0', 'wheels'): '72c7670d5dee1a4ee4d43a5316f73aa78fad39d8f99be85bfc097bf0e3b779b1',
+}
+
+
+def numpy_has_avx512() -> bool:
+    """Whether numpy dispatches its SIMD kernels with AVX-512 (Skylake-X level) here."""
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__
+    except ImportError:  # numpy < 2
+        from numpy.core._multiarray_umath import __cpu_features__
+    return bool(__cpu_features__.get("AVX512_SKX"))
+
+
+def pinned_digest(env_id: str, base_model: str) -> str:
+    """The pinned rollout digest of ``(env_id, base_model)`` for this machine's numpy."""
+    key = (env_id, base_model)
+    if not numpy_has_avx512() and key in PINNED_WITHOUT_AVX512:
+        return PINNED_WITHOUT_AVX512[key]
+    return PINNED[key]
+
 
 PLANNER_IDS = ("PurlReach-v0", "PurlCarry-v0", "PurlPickAndPlace-v0", "PurlNavigate-v0")
 PINNED_PLANNER = {
@@ -103,7 +135,7 @@ def planner_digest(env_id: str, base_model: str, seed: int = 0) -> str:
 @pytest.mark.parametrize("env_id", PURL_IDS)
 def test_rollout_is_pinned(env_id: str, base_model: str) -> None:
     assert (env_id, base_model) in PINNED, "a new id needs its pinned digest"
-    assert rollout_digest(env_id, base_model) == PINNED[env_id, base_model]
+    assert rollout_digest(env_id, base_model) == pinned_digest(env_id, base_model)
 
 
 @pytest.mark.parametrize("base_model", BASE_MODELS)

@@ -56,6 +56,17 @@ def _with_option(tokens: list[str], name: str, value: str) -> list[str]:
     return [*tokens, name, value]
 
 
+def retrain_command(record: dict, out: str, budget: int | None, overwrite: bool) -> list[str]:
+    """The record's ``purl-gym train`` command as tokens, writing to ``out``, with the learner
+    that trained it (``torch`` for records from before the JAX learner was the default) and,
+    if given, ``budget`` steps."""
+    tokens = _with_option(shlex.split(record["train_command"]), "--out", out)
+    tokens = _with_option(tokens, "--learner", record.get("learner", "torch"))
+    if budget is not None:
+        tokens = _with_option(tokens, "--timesteps", str(budget))
+    return [*tokens, "--overwrite"] if overwrite else tokens
+
+
 def _run(module, tokens: list[str]) -> dict:
     parser = argparse.ArgumentParser(prog=" ".join(tokens[:2]))
     module.configure(parser)
@@ -68,11 +79,7 @@ def run(args: argparse.Namespace) -> dict:
 
     record = cheapest_record(load_records(args.file), args.env)
     out = run_directory(args.out, "config.yml", overwrite=args.overwrite)
-    train_tokens = _with_option(shlex.split(record["train_command"]), "--out", str(out))
-    if args.budget is not None:
-        train_tokens = _with_option(train_tokens, "--timesteps", str(args.budget))
-    if args.overwrite:
-        train_tokens.append("--overwrite")
+    train_tokens = retrain_command(record, str(out), args.budget, args.overwrite)
     print("training:  " + shlex.join(train_tokens))
     trained = _run(train, train_tokens)
     model = shlex.split(record["evaluate_command"])

@@ -70,7 +70,8 @@ def _head_commit() -> str:
 def method_name(config: dict) -> str:
     """The method a run's ``config.yml`` describes: ``sac+her``, ``sac+her+50 demos`` (planner
     episodes in the replay buffer), ``sac+her+50 demos at 0.5`` (in a buffer of their own at
-    that share of every minibatch), or the ``method`` it names itself (``bc+dagger``)."""
+    that share of every minibatch), or the ``method`` it names itself (``bc+dagger``); a run
+    of the JAX learner says so (``sac+her, jax``)."""
     if "method" in config:
         return config["method"]
     method = config["algo"] + ("+her" if config.get("her") else "")
@@ -78,6 +79,8 @@ def method_name(config: dict) -> str:
         method += f"+{config['demonstrations']} demos"
         if config.get("demo_ratio") is not None:
             method += f" at {config['demo_ratio']:g}"
+    if config.get("backend") == "jax":
+        method += ", jax"
     return method
 
 
@@ -110,7 +113,8 @@ def run(args: argparse.Namespace) -> dict:
         "success_rate": summary["success_rate"], "success_ci95": summary["success_ci95"],
         "wall_time_s": trained["wall_time_s"], "success_once": summary["success_once_rate"],
         "steps_to_success": summary["steps_to_success"],
-        "final_distance_m": summary["final_distance"], "numerics": config.get("numerics")})
+        "final_distance_m": summary["final_distance"], "numerics": config.get("numerics"),
+        "learner": config.get("backend", "torch")})
     data = json.loads(args.file.read_text()) if args.file.exists() else {"records": []}
     data["records"].append(record)
     args.file.parent.mkdir(parents=True, exist_ok=True)

@@ -33,7 +33,7 @@ Examples:
 
 
 RL_ONLY = {"her": None, "timesteps": None, "n_envs": None, "vec_env": "dummy",
-           "learner": "torch", "eval_freq": 5000, "seeds": None, "demo_ratio": None}
+           "learner": "auto", "eval_freq": 5000, "seeds": None, "demo_ratio": None}
 """The options of the RL algorithms, by dest, with their defaults (``configure`` reads them
 here): ``--algo bc`` refuses any of them set otherwise, its budget is its rounds."""
 
@@ -101,9 +101,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
                              "behaviour cloning (default: the file's dagger_rounds)")
     parser.add_argument("--learner", choices=("torch", "jax", "auto"), default=RL_ONLY["learner"],
                         help="stock SB3 in torch (the reference), the JAX SAC of "
-                             "purl-gym[fast] (about 2.8x the steps per second on PurlReach-v0 "
-                             "here, but it learned more slowly in three seeds: opt-in), or auto "
-                             "(JAX where it applies and is installed)")
+                             "purl-gym[fast] (SAC with the egocentric features: 3-4x the steps "
+                             "per second of torch here, learning within torch's seed spread on "
+                             "PurlReach-v0), or auto (default: JAX where it applies and is "
+                             "installed, else torch)")
     parser.add_argument("--workers", type=bounded_int(1, 256),
                         help="with --seeds: runs at once (default: one per seed, at most the "
                              "CPUs here)")

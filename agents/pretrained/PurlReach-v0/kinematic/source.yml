@@ -5,7 +5,7 @@ seed: 0
 method: sac+her
 timesteps: 60000
 train_command: purl-gym train --env PurlReach-v0 --algo sac --her --timesteps 60000
-  --seed 0 --out runs/reach-60k-s0
+  --seed 0 --learner torch --out runs/reach-60k-s0
 evaluate_command: purl-gym evaluate --model runs/reach-60k-s0/model.zip --env PurlReach-v0
   --episodes 100 --seed 0
 success_rate: 0.9
