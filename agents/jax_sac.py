@@ -268,16 +268,21 @@ def _global_generators_kept() -> Iterator[None]:
         torch.set_rng_state(states[2])
 
 
+def _dense_names(params: dict[str, Any]) -> list[str]:
+    """A flax module's ``Dense_i`` layer names, in layer order."""
+    return sorted((k for k in params if k.startswith("Dense_")), key=lambda k: int(k[6:]))
+
+
 def _dense_pairs(params: dict[str, Any]) -> Layers:
     """``(kernel, bias)`` of a flax module's ``Dense_i`` layers, in layer order."""
-    names = sorted((k for k in params if k.startswith("Dense_")), key=lambda k: int(k[6:]))
-    return [(np.asarray(params[k]["kernel"]), np.asarray(params[k]["bias"])) for k in names]
+    return [(np.asarray(params[k]["kernel"]), np.asarray(params[k]["bias"]))
+            for k in _dense_names(params)]
 
 
 def _with_dense(params: dict[str, Any], pairs: Layers) -> dict[str, Any]:
     """A copy of a flax module's parameters with its ``Dense_i`` layers set to ``pairs``."""
     out = dict(params)
-    names = sorted((k for k in params if k.startswith("Dense_")), key=lambda k: int(k[6:]))
+    names = _dense_names(params)
     if len(names) != len(pairs):
         raise ValueError(f"{len(pairs)} torch layers for {len(names)} dense layers: net_arch differs")
     for name, (kernel, bias) in zip(names, pairs, strict=True):
