@@ -57,21 +57,25 @@ def run(args: argparse.Namespace) -> dict:
                 print(f"{env_id}, {name}: {len(final)} runs, final evaluation success "
                       f"{min(final):.2f}-{max(final):.2f} -> {path}")
     print(f"first evaluation with success >= {args.threshold:g}:")
-    for curve in curves + compared:
-        hit = first_reaching(curve, args.threshold)
-        print(f"  {curve.run}: " + ("not reached" if hit is None else
-                                    f"{hit[0]} steps, {hit[1] / 60:.1f} min"))
+    records = []
+    for group, runs in (("runs", curves), ("compare", compared)):
+        for curve in runs:
+            hit = first_reaching(curve, args.threshold)
+            print(f"  {curve.run}: " + ("not reached" if hit is None else
+                                        f"{hit[0]} steps, {hit[1] / 60:.1f} min"))
+            records.append(_run_record(curve, hit, group))
     return {"written": {env: str(p) for env, p in written.items()}, "threshold": args.threshold,
-            "runs": [_run_record(c, args.threshold, group)
-                     for group, runs in (("runs", curves), ("compare", compared)) for c in runs]}
+            "runs": records}
 
 
-def _run_record(curve, threshold: float, group: str) -> dict:
-    from purl_gym_agents.curves import first_reaching
+def _seconds(value: float) -> float | None:
+    """A wall time for strict JSON: ``None`` where it is unknown (NaN)."""
+    return None if value != value else float(value)
 
-    hit = first_reaching(curve, threshold)
+
+def _run_record(curve, hit: tuple[int, float] | None, group: str) -> dict:
     return {"run": str(curve.run), "group": group, "env": curve.env_id,
             "timesteps": curve.timesteps.tolist(), "success": curve.success.tolist(),
-            "wall_time_s": [None if v != v else float(v) for v in curve.wall_time_s],
+            "wall_time_s": [_seconds(v) for v in curve.wall_time_s],
             "first_at_threshold": None if hit is None else
-            {"timesteps": hit[0], "wall_time_s": None if hit[1] != hit[1] else hit[1]}}
+            {"timesteps": hit[0], "wall_time_s": _seconds(hit[1])}}
