@@ -140,7 +140,7 @@ def plot_learning_curves(curves: Sequence[LearningCurve], out_dir: str | Path,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written = {}
-    for env_id in sorted({c.env_id for c in curves}):
+    for env_id in sorted({c.env_id for c in [*curves, *reference]}):
         fig, (steps_ax, wall_ax) = plt.subplots(1, 2, figsize=(10, 3.6), sharey=True)
         for runs, name in ((curves, label), (reference, reference_label)):
             group = [c for c in runs if c.env_id == env_id]
