@@ -43,6 +43,7 @@ BACKENDS = ("process", "ray")
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
+    from purl_gym_agents.learners import BACKENDS as LEARNERS
     from purl_gym_agents.train import ALGORITHMS, IMITATION
 
     parser.add_argument("--env", required=True, metavar="ID",
@@ -99,7 +100,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dagger-rounds", type=bounded_int(0, 1000), metavar="N",
                         help="bc only: DAgger rounds after behaviour cloning, 0 for plain "
                              "behaviour cloning (default: the file's dagger_rounds)")
-    parser.add_argument("--learner", choices=("torch", "jax", "auto"), default=RL_ONLY["learner"],
+    parser.add_argument("--learner", choices=LEARNERS, default=RL_ONLY["learner"],
                         help="stock SB3 in torch (the reference), the JAX SAC of "
                              "purl-gym[fast] (SAC with the egocentric features: 3-4x the steps "
                              "per second of torch here, learning within torch's seed spread on "
