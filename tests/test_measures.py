@@ -29,8 +29,8 @@ from purl_gym.metrics.manipulability import (
     mobile_jacobian,
     whole_body_manipulability,
 )
+from purl_gym.metrics.mk import make_system
 from purl_gym.metrics.systems import ControlAffineSystem, KinematicPurl2, WheeledJack
-from purl_gym.robots.mk import make_system
 
 
 def get_limits(name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -545,7 +545,7 @@ def test_reproduce_wheeled_jack_command(capsys):
 
 # --------------------------------------------------------------------------- figures
 def test_agility_landscape_figure(tmp_path):
-    from purl_gym.commands.measures_figures import _landscape_figure
+    from purl_gym_agents.papers.measures_figures import _landscape_figure
 
     path = _landscape_figure(tmp_path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 20_000
@@ -553,7 +553,7 @@ def test_agility_landscape_figure(tmp_path):
 
 @pytest.mark.slow
 def test_make_figures(tmp_path):
-    from purl_gym.commands.measures_figures import FIGURES, make_figures
+    from purl_gym_agents.papers.measures_figures import FIGURES, make_figures
 
     paths = make_figures(tmp_path / "figures")
     assert len(paths) == len(FIGURES) + 1

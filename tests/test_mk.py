@@ -11,15 +11,8 @@ from scipy.integrate import solve_ivp
 from purl_gym.cli import main
 from purl_gym.commands.reproduce_mk_tables import closest_image
 from purl_gym.metrics.endogenous import BandLimitedControl, dexterity
-from purl_gym.robots.mk import (
-    PAPER_TABLES,
-    MKParameters,
-    MKRobot,
-    maximise_mobility,
-    mk_measures,
-    mk_steps,
-    symmetry_images,
-)
+from purl_gym.metrics.mk import MKParameters, MKRobot, mk_measures, mk_steps
+from purl_gym.metrics.motion_patterns import PAPER_TABLES, maximise_mobility, symmetry_images
 
 RNG = np.random.default_rng(17)
 STATES = RNG.normal(size=(6, 8))

@@ -2,7 +2,7 @@
 
 One step: the action is the band-limited torque coefficients of eq. (42) within the paper's
 box, the reward the chosen mobility ``m = sqrt(det D)`` (compliance or admittance) of the MK
-robot (:mod:`purl_gym.robots.mk`), by default as ``log10 m`` because the values span tens of
+robot (:mod:`purl_gym.metrics.mk`), by default as ``log10 m`` because the values span tens of
 orders of magnitude. Learners and optimisers can then be compared on the paper's tables:
 :meth:`MKMotionPatternEnv.batch_reward` evaluates many actions at once for optimisers.
 
@@ -25,7 +25,8 @@ import numpy as np
 from gymnasium import spaces
 
 from purl_gym.metrics.endogenous import paper_box
-from purl_gym.robots.mk import MK_OUTPUTS, PAPER_TABLES, TABLE_PROBLEMS, MKParameters, mk_measures
+from purl_gym.metrics.mk import MK_OUTPUTS, MKParameters, mk_measures
+from purl_gym.metrics.motion_patterns import PAPER_TABLES, TABLE_PROBLEMS
 
 __all__ = ["LOG10_FLOOR", "MAX_HORIZON", "REWARDS", "MKMotionPatternEnv"]
 

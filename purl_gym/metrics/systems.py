@@ -17,7 +17,7 @@ Systems defined here:
 Both are :class:`UnicycleSystem` instances, whose transition matrix is known in closed form
 (``docs/papers/measures.md`` §8.5); :mod:`purl_gym.metrics.endogenous` then computes the
 Gramian by quadrature instead of integrating the Lyapunov equation. The dynamic MK robot lives
-in :mod:`purl_gym.robots.mk`, whose :func:`~purl_gym.robots.mk.make_system` builds any of them
+in :mod:`purl_gym.metrics.mk`, whose :func:`~purl_gym.metrics.mk.make_system` builds any of them
 by name.
 """
 
