@@ -14,7 +14,6 @@ from purl_gym.metrics.endogenous import (
     BandLimitedControl,
     dexterity,
     endogenous_measures,
-    endpoint_jacobian,
     global_measures,
     measures_from_dexterity,
     paper_box,
@@ -31,6 +30,7 @@ from purl_gym.metrics.manipulability import (
 )
 from purl_gym.metrics.mk import make_system
 from purl_gym.metrics.systems import ControlAffineSystem, KinematicPurl2, WheeledJack
+from purl_gym.metrics.variational import endpoint_jacobian
 
 
 def get_limits(name: str) -> tuple[np.ndarray, np.ndarray]:

@@ -24,7 +24,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from purl_gym.metrics.endogenous import paper_box
+from purl_gym.metrics.band_limited import paper_box
 from purl_gym.metrics.mk import MK_OUTPUTS, MKParameters, mk_measures
 from purl_gym.metrics.motion_patterns import PAPER_TABLES, TABLE_PROBLEMS
 

@@ -32,7 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from purl_gym.metrics.endogenous import BandLimitedControl, EndogenousMeasures, endogenous_measures
+from purl_gym.metrics.band_limited import BandLimitedControl
+from purl_gym.metrics.endogenous import EndogenousMeasures, endogenous_measures
 from purl_gym.metrics.systems import ControlAffineSystem, KinematicPurl2, WheeledJack
 
 __all__ = [

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from purl_gym.metrics.endogenous import paper_box
+from purl_gym.metrics.band_limited import paper_box
+from purl_gym.metrics.endogenous import EndogenousMeasures
 from purl_gym.metrics.mk import MKParameters, mk_measures, mk_steps
 
 __all__ = [
@@ -229,60 +230,91 @@ def maximise_mobility(
     width = 2 * harmonics + 1
     if forward:
         low[[0, width]] = 0.0
+    objective = _LogDetObjective(kind, horizon, params, omega, batch, progress)
     steps = mk_steps(horizon)
-    count = 0
+    candidates = _global_candidates(low, high, harmonics, grid, samples, seed)
+    scores = objective(candidates, steps)
+    chosen = _distinct_starts(candidates, scores, harmonics, low, high, starts)
+    if harmonics == 0:  # the 3x3 stencil
+        directions = np.array([d for d in itertools.product((-1, 0, 1), repeat=2) if any(d)])
+    else:
+        directions = np.concatenate([np.eye(low.size), -np.eye(low.size)])
+    initial = (high - low) / (grid - 1 if harmonics == 0 else 4)
+    search = functools.partial(_pattern_search, low=low, high=high, directions=directions,
+                               tolerance=tolerance, max_iterations=max_iterations)
+    x, fx, converged = search(functools.partial(objective, steps=steps), candidates[chosen],
+                              scores[chosen], initial=initial)
+    while True:
+        # Resolve the optimum: where halving the step changes the value by more than
+        # RESOLVED_STEP_ERROR, re-rank the starts and search again at the halved step.
+        c = x[int(np.argmax(fx))]
+        coarse, step_error = objective.step_error(c, steps)
+        if step_error <= RESOLVED_STEP_ERROR or steps >= MAX_REFINEMENT * mk_steps(horizon):
+            break
+        steps *= 2
+        x, fx, converged = search(functools.partial(objective, steps=steps), x,
+                                  objective(x, steps), initial=initial / 8)
+    return MotionPattern(c, float(coarse.mobility), float(coarse.log_det), bool(coarse.reliable),
+                         step_error, objective.count, converged, horizon / steps)
 
-    def objective(c: np.ndarray, step_count: int = steps) -> np.ndarray:
-        nonlocal count
+
+class _LogDetObjective:
+    """``log det D`` of the MK robot's configurations in batches, ``-inf`` where unreliable;
+    counts the configurations it integrates (:attr:`count`)."""
+
+    def __init__(self, kind: str, horizon: float, params: MKParameters | None,
+                 omega: float | None, batch: int, progress: Callable[[int], object] | None
+                 ) -> None:
+        self.kind, self.horizon, self.params, self.omega = kind, horizon, params, omega
+        self.batch, self.progress, self.count = batch, progress, 0
+
+    def measures(self, c: np.ndarray, steps: int) -> EndogenousMeasures:
+        """The measures of the configurations ``c`` with ``steps`` integration steps."""
+        return mk_measures(c, self.kind, self.horizon, params=self.params, omega=self.omega,
+                           steps=steps)
+
+    def __call__(self, c: np.ndarray, steps: int) -> np.ndarray:
         out = []
-        for start in range(0, len(c), batch):
-            meas = mk_measures(c[start:start + batch], kind, horizon, params=params,
-                               omega=omega, steps=step_count)
+        for start in range(0, len(c), self.batch):
+            meas = self.measures(c[start:start + self.batch], steps)
             out.append(np.where(meas.reliable, meas.log_det, -np.inf))
-            count += len(c[start:start + batch])
-            if progress is not None:
-                progress(len(c[start:start + batch]))
+            self.count += len(c[start:start + self.batch])
+            if self.progress is not None:
+                self.progress(len(c[start:start + self.batch]))
         return np.concatenate(out)
 
+    def step_error(self, c: np.ndarray, steps: int) -> tuple[EndogenousMeasures, float]:
+        """The measures of ``c`` at ``steps`` and the relative change of the mobility when the
+        step is halved."""
+        coarse, fine = (self.measures(c, n) for n in (steps, 2 * steps))
+        self.count += 2
+        error = abs(float(fine.mobility) - float(coarse.mobility)) / max(
+            float(fine.mobility), np.finfo(float).tiny)
+        return coarse, error
+
+
+def _global_candidates(low: np.ndarray, high: np.ndarray, harmonics: int, grid: int,
+                       samples: int, seed: int) -> np.ndarray:
+    """The global stage: a ``grid x grid`` lattice for k = 0; the box's corners and
+    ``samples`` seeded uniform draws for k = 1."""
     if harmonics == 0:
         axes = [np.linspace(lo, hi, grid) for lo, hi in zip(low, high, strict=True)]
-        candidates = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, low.size)
-    else:
-        corners = np.array(list(itertools.product(*zip(low, high, strict=True))))
-        draws = np.random.default_rng(seed).uniform(low, high, size=(samples, low.size))
-        candidates = np.concatenate([corners, draws])
-    scores = objective(candidates)
-    order = np.argsort(-scores)
+        return np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, low.size)
+    corners = np.array(list(itertools.product(*zip(low, high, strict=True))))
+    draws = np.random.default_rng(seed).uniform(low, high, size=(samples, low.size))
+    return np.concatenate([corners, draws])
+
+
+def _distinct_starts(candidates: np.ndarray, scores: np.ndarray, harmonics: int,
+                     low: np.ndarray, high: np.ndarray, starts: int) -> list[int]:
+    """Indices of the ``starts`` best candidates that are neither neighbours (within a tenth
+    of the box per coordinate) nor images under :func:`symmetry_images` of a better one."""
     chosen: list[int] = []
-    for i in order:  # distinct starts: not neighbours, nor images under the symmetries
+    for i in np.argsort(-scores):
         images = symmetry_images(candidates[i], harmonics)
         if all(np.min(np.max(np.abs(images - candidates[j]) / (high - low), axis=1)) > 0.1
                for j in chosen):
             chosen.append(int(i))
         if len(chosen) == starts:
             break
-    x, fx = candidates[chosen], scores[chosen]
-    if harmonics == 0:  # the 3x3 stencil
-        directions = np.array([d for d in itertools.product((-1, 0, 1), repeat=2) if any(d)])
-    else:
-        directions = np.concatenate([np.eye(low.size), -np.eye(low.size)])
-    initial = (high - low) / (grid - 1 if harmonics == 0 else 4)
-    x, fx, converged = _pattern_search(functools.partial(objective, step_count=steps), x, fx,
-                                       low, high, initial, directions, tolerance, max_iterations)
-    while True:
-        # Resolve the optimum: where halving the step changes the value by more than
-        # RESOLVED_STEP_ERROR, re-rank the starts and search again at the halved step.
-        c = x[int(np.argmax(fx))]
-        coarse, fine = (mk_measures(c, kind, horizon, params=params, omega=omega, steps=n)
-                        for n in (steps, 2 * steps))
-        count += 2
-        step_error = abs(float(fine.mobility) - float(coarse.mobility)) / max(
-            float(fine.mobility), np.finfo(float).tiny)
-        if step_error <= RESOLVED_STEP_ERROR or steps >= MAX_REFINEMENT * mk_steps(horizon):
-            break
-        steps *= 2
-        x, fx, converged = _pattern_search(functools.partial(objective, step_count=steps), x,
-                                           objective(x, steps), low, high, initial / 8,
-                                           directions, tolerance, max_iterations)
-    return MotionPattern(c, float(coarse.mobility), float(coarse.log_det), bool(coarse.reliable),
-                         step_error, count, converged, horizon / steps)
+    return chosen

@@ -42,7 +42,8 @@ from typing import Any
 import numpy as np
 
 from purl_gym.kinematics import twist_to_wheel_rates
-from purl_gym.metrics.endogenous import BandLimitedControl, EndogenousMeasures, endogenous_measures
+from purl_gym.metrics.band_limited import BandLimitedControl
+from purl_gym.metrics.endogenous import EndogenousMeasures, endogenous_measures
 from purl_gym.metrics.manipulability import arm_manipulability, max_arm_manipulability
 from purl_gym.metrics.mobility import normalized_mobility
 from purl_gym.metrics.systems import KinematicPurl2
