@@ -17,7 +17,7 @@ from purl_gym.parameters import get_parameters
 from purl_gym.rewards import ActionCost, GoalDistance
 from purl_gym.scenarios import SCENARIOS
 from purl_gym.tasks.base import CUBE_SIZE, placement_reachable
-from purl_gym_agents.posture_controller import FAST_GAINS, posture_controller
+from purl_gym_agents.control.posture import FAST_GAINS, posture_controller
 
 ZERO = np.zeros(9, np.float32)
 
@@ -413,7 +413,7 @@ def test_wheel_radius_error_scales_the_realised_motion(base_model):
     travelled = []
     for seed in range(3):
         obs0, _ = env.reset(seed=seed)
-        factor = env.unwrapped._radius_factor
+        factor = env.unwrapped.robot.wheel_radius_factor
         for _ in range(25):
             obs, *_ = env.step(action)
         d = np.linalg.norm(obs["observation"][:2] - obs0["observation"][:2])

@@ -114,7 +114,8 @@ def sim():
 
 @pytest.mark.parametrize("base_model", ["kinematic", "wheels"])
 def test_robot_state_matches_analytic_forward_kinematics(sim, base_model):
-    robot = Purl2Robot(sim, "purl2", base_model=base_model)
+    robot = Purl2Robot("purl2", base_model=base_model)
+    robot.build(sim)
     q_m = np.array([0.4, -0.3, 1.0, 0.7])
     q_t = np.radians([18.0, 60.0, 90.0, 10.0, 0.0])
     robot.reset(q_m, q_t, 0.08)
@@ -125,7 +126,8 @@ def test_robot_state_matches_analytic_forward_kinematics(sim, base_model):
 
 
 def test_kinematic_base_follows_the_unicycle_arc(sim):
-    robot = Purl2Robot(sim, "purl2", base_model="kinematic")
+    robot = Purl2Robot("purl2", base_model="kinematic")
+    robot.build(sim)
     robot.reset([0, 0, 1.0, 0], np.radians([18, 60, 90, 0, 0]), 0.08)
     nu, omega = 0.5, 0.5
     for _ in range(100):  # 4 s
@@ -144,7 +146,8 @@ def test_kinematic_base_follows_the_unicycle_arc(sim):
 
 @pytest.mark.parametrize("wheel_control", ["pid", "motor"])
 def test_wheeled_base_tracks_commanded_wheel_rates(sim, wheel_control):
-    robot = Purl2Robot(sim, "purl2", base_model="wheels", wheel_control=wheel_control)
+    robot = Purl2Robot("purl2", base_model="wheels", wheel_control=wheel_control)
+    robot.build(sim)
     robot.reset([0, 0, 1.0, 0], np.radians([18, 60, 90, 0, 0]), 0.08)
     errors = []
     for _ in range(50):
@@ -159,7 +162,8 @@ def test_wheeled_base_tracks_commanded_wheel_rates(sim, wheel_control):
 
 
 def test_arm_and_lift_commands_respect_joint_limits(sim):
-    robot = Purl2Robot(sim, "purl2", base_model="kinematic")
+    robot = Purl2Robot("purl2", base_model="kinematic")
+    robot.build(sim)
     p = robot.params
     robot.reset([0, 0, 1.2, 0], np.radians([140, 60, 90, 0, 0]), 0.08)
     for _ in range(40):
@@ -172,7 +176,9 @@ def test_arm_and_lift_commands_respect_joint_limits(sim):
 
 def test_randomised_body_loads_from_a_generated_urdf(sim):
     nominal = get_parameters("purl2")
-    robot = Purl2Robot(sim, nominal, base_model="wheels",
-                       physical_params=nominal.replace(wheel_radius=0.08))
+    robot = Purl2Robot(nominal, base_model="wheels")
+    robot.build(sim, wheel_radius_factor=0.08 / 0.075)
     robot.reset([0, 0, 1.0, 0], np.zeros(5), 0.0)
-    assert robot.params.wheel_radius == 0.075 and robot.physical_params.wheel_radius == 0.08
+    assert robot.params.wheel_radius == 0.075
+    assert robot.physical_params.wheel_radius == pytest.approx(0.08, rel=1e-12)
+    assert robot.physical_params.name != nominal.name  # no shipped URDF: a generated one

@@ -1,9 +1,10 @@
-"""The PURL-II environment: one junction of a simulation, the robot and a task.
+"""The environment: one junction of a simulation, a robot and a task.
 
-``step`` is the template of Gymnasium-Robotics' ``robot_env``: set the action
-(:class:`~purl_gym.robots.purl2.Purl2Robot`), simulate, let the task read its bodies
-(:meth:`~purl_gym.tasks.base.Task.update`), observe, and evaluate success once
-(:meth:`~purl_gym.tasks.base.Task.evaluate`), which ``info``, every reward term and
+The robot (:class:`~purl_gym.robots.protocol.Robot`; PURL-II's
+:class:`~purl_gym.robots.purl2.Purl2Robot` by default) and the task class are passed in, as
+in panda-gym's ``RobotTaskEnv``. ``step`` sets the robot's action, simulates, lets the task
+read its bodies (:meth:`~purl_gym.tasks.base.Task.update`), observes, and evaluates success
+once (:meth:`~purl_gym.tasks.base.Task.evaluate`), which ``info``, every reward term and
 ``compute_reward`` share. The semantics every id shares are documented once, on the
 registered classes (:mod:`purl_gym.envs.purl`).
 """
@@ -17,31 +18,38 @@ from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
 from purl_gym.envs.meter import EpisodeMeter
 from purl_gym.envs.randomisation import DynamicsRandomisation, ObservationNoise
 from purl_gym.envs.rendering import CameraRig, RealTimePacer
 from purl_gym.envs.replay import restore, snapshot
 from purl_gym.envs.reward import GoalReward
-from purl_gym.envs.spaces import goal_bounds, observation_bounds, observation_slices, observation_space
-from purl_gym.envs.watchdog import robot_failure
+from purl_gym.envs.spaces import (
+    field_slices,
+    goal_bounds,
+    observation_bounds,
+    observation_fields,
+    observation_space,
+)
+from purl_gym.envs.watchdog import state_failure
 from purl_gym.parameters import RobotParameters, get_parameters
 from purl_gym.rewards import RewardTerm
-from purl_gym.robots.actions import Command
-from purl_gym.robots.observation import robot_observation
-from purl_gym.robots.purl2 import BASE_MODELS, WHEEL_CONTROLS, Purl2Robot
+from purl_gym.robots.actions import ActionMapping, Command
+from purl_gym.robots.protocol import Robot
+from purl_gym.robots.purl2 import Purl2Robot
 from purl_gym.robots.state import RobotState
 from purl_gym.scenarios import get_scenario
 from purl_gym.sim import Simulation
 from purl_gym.tasks import TASKS
-from purl_gym.tasks.base import Episode
+from purl_gym.tasks.base import Episode, Task
 
 __all__ = ["OPTIONS", "REWARD_TYPES", "PurlEnv"]
 
 REWARD_TYPES = ("sparse", "dense")
 OPTIONS = ("scenario",)
-_START_ARM = np.radians([0.0, 60.0, 120.0, 30.0, 0.0])  # the saved start state's arm
+_PURL2_OPTIONS = {"geometry": "purl2", "control_type": "joints", "base_model": "kinematic",
+                  "wheel_control": "pid"}
+"""The arguments that make the default robot, PURL-II, with their defaults."""
 
 
 def _geometry(geometry: Any) -> RobotParameters:
@@ -50,6 +58,32 @@ def _geometry(geometry: Any) -> RobotParameters:
         return get_parameters(geometry)
     except (ValueError, TypeError) as exc:
         raise ValueError(f"geometry: {exc}") from None
+
+
+def _task_class(task: Any) -> type[Task]:
+    """The task class ``task`` names or is, or ``ValueError`` naming the argument."""
+    if isinstance(task, type) and issubclass(task, Task):
+        return task
+    if isinstance(task, str) and task in TASKS:
+        return TASKS[task]
+    raise ValueError(f"task must be one of {tuple(TASKS)} or a Task subclass, got {task!r}")
+
+
+def _robot(robot: Any, options: Mapping[str, Any]) -> Robot:
+    """A robot of the environment's own: a copy of ``robot``, or PURL-II made from
+    ``options`` (:data:`_PURL2_OPTIONS`) when ``robot`` is None."""
+    if robot is None:
+        return Purl2Robot(_geometry(options["geometry"]), options["base_model"],
+                          options["wheel_control"], options["control_type"])
+    given = [name for name, default in _PURL2_OPTIONS.items()
+             if not (isinstance(options[name], str) and options[name] == default)]
+    if given:
+        raise ValueError(f"robot: with a robot given, {', '.join(given)} must keep the "
+                         f"defaults (they configure PURL-II); configure the robot instead")
+    if not isinstance(robot, Robot):
+        raise ValueError(f"robot must implement purl_gym.robots.protocol.Robot, got "
+                         f"{type(robot).__name__}")
+    return copy.deepcopy(robot)
 
 
 def _scenario_option(options: Any) -> str | None:
@@ -76,19 +110,23 @@ def _scenario_option(options: Any) -> str | None:
 
 
 class PurlEnv(gym.Env):
-    """PURL-II with one of the tasks ``reach``, ``carry``, ``pick_and_place``, ``navigate``.
+    """A robot (PURL-II by default) with a task: ``reach``, ``carry``, ``pick_and_place``,
+    ``navigate`` or any :class:`~purl_gym.tasks.base.Task` subclass.
 
     The registered ids fix the task; their classes (:mod:`purl_gym.envs.purl`) document the
-    spaces, rewards, episode end and every keyword argument. All random draws (starts,
-    goals, domain randomisation, noise) come from ``np_random``, seeded by
-    ``reset(seed=...)``.
+    spaces, rewards, episode end and every keyword argument. ``task`` is a name of
+    :data:`~purl_gym.tasks.TASKS` or a task class; ``robot`` a
+    :class:`~purl_gym.robots.protocol.Robot`, made but not built (the environment builds a
+    copy of it), or None for PURL-II made from ``geometry``, ``control_type``, ``base_model``
+    and ``wheel_control``. All random draws (starts, goals, domain randomisation, noise) come
+    from ``np_random``, seeded by ``reset(seed=...)``.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 25}
 
     def __init__(
         self,
-        task: str = "reach",
+        task: str | type[Task] = "reach",
         geometry: str | RobotParameters = "purl2",
         control_type: str = "joints",
         base_model: str = "kinematic",
@@ -103,47 +141,59 @@ class PurlEnv(gym.Env):
         render_width: int = 480,
         render_height: int = 360,
         camera: str | Mapping[str, Any] = "fixed",
+        robot: Robot | None = None,
     ) -> None:
         self._init_kwargs = {k: copy.deepcopy(v) for k, v in locals().items()
                              if k not in ("self", "__class__")}
-        if task not in TASKS:
-            raise ValueError(f"task must be one of {tuple(TASKS)}, got {task!r}")
-        self.params: RobotParameters = _geometry(geometry)
+        task_class = _task_class(task)
+        self.robot: Robot = _robot(robot, {"geometry": geometry, "control_type": control_type,
+                                           "base_model": base_model,
+                                           "wheel_control": wheel_control})
+        self.params: RobotParameters = self.robot.params
         """The nominal robot parameters (geometry, limits) that policies may use."""
-        for name, value, allowed in (("base_model", base_model, BASE_MODELS),
-                                     ("wheel_control", wheel_control, WHEEL_CONTROLS),
-                                     ("reward_type", reward_type, REWARD_TYPES)):
-            if value not in allowed:
-                raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
+        if reward_type not in REWARD_TYPES:
+            raise ValueError(f"reward_type must be one of {REWARD_TYPES}, got {reward_type!r}")
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
-        self.task_name, self.reward_type, self.render_mode = task, reward_type, render_mode
+        self.task_name, self.reward_type, self.render_mode = task_class.name, reward_type, render_mode
         self.base_model, self.wheel_control = base_model, wheel_control
-        self.task = TASKS[task](self.params)
+        self.control_type = control_type
+        self.task = task_class(self.params)
         self.randomisation = DynamicsRandomisation(friction_range, mass_scale_range,
                                                    wheel_radius_error)
-        self.noise = ObservationNoise(observation_noise, observation_slices(task))
+        self.noise = ObservationNoise(observation_noise,
+                                      field_slices(observation_fields(self.robot, self.task)))
         self.reward = GoalReward(self.task, reward_terms if reward_terms is not None else
                                  self.task.dense_terms if reward_type == "dense"
                                  else self.task.sparse_terms)
         self.reward_terms: list[RewardTerm] = self.reward.terms
         self.camera_rig = CameraRig(camera, render_width, render_height)
-        self.observation_space = observation_space(self.task)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(9,), dtype=np.float32)
-        self._obs_low, self._obs_high = observation_bounds(task)
+        self.observation_space = observation_space(self.robot, self.task)
+        self.action_space = self.robot.action_space
+        self._obs_low, self._obs_high = observation_bounds(self.robot, self.task)
         self._goal_low, self._goal_high = goal_bounds(self.task)
         self.meter = EpisodeMeter()
-        self.control_type = control_type
         self.sim: Simulation | None = None
-        self.robot: Purl2Robot | None = None
-        self._world_factor: float | None = None  # wheel-radius factor the world was built with
         self._episode: Episode | None = None
         self._draws, self._actions, self._rng_after_draws, self._last = {}, [], None, None
         self._build_world(1.0)
         self._pacer = RealTimePacer(self.control_dt)
-        self.actions = self.robot.actions
-        """The action mapping (:class:`~purl_gym.robots.actions.ActionMapping`)."""
-        self.action_scale, self.action_fields = self.actions.action_scale, self.actions.action_fields
+
+    @property
+    def actions(self) -> ActionMapping:
+        """PURL-II's action mapping (:class:`~purl_gym.robots.actions.ActionMapping`), the
+        robot's ``actions``."""
+        return self.robot.actions
+
+    @property
+    def action_scale(self) -> np.ndarray:
+        """Physical value of action +1 per entry (the robot's)."""
+        return self.robot.action_scale
+
+    @property
+    def action_fields(self) -> tuple[str, ...]:
+        """Meaning of each action entry (the robot's)."""
+        return self.robot.action_fields
 
     @property
     def control_dt(self) -> float:
@@ -155,23 +205,14 @@ class PurlEnv(gym.Env):
         """The :class:`~purl_gym.sim.Camera` of ``rgb_array`` frames."""
         return self.camera_rig.camera
 
-    def _build_world(self, radius_factor: float) -> None:
+    def _build_world(self, wheel_radius_factor: float) -> None:
         """(Re)create the PyBullet world: simulation, robot, task bodies, the saved start state."""
         if self.sim is not None:
             self.sim.close()
         self.sim = Simulation(render_mode=self.render_mode)
-        physical = None
-        if radius_factor != 1.0 and self.base_model == "wheels":
-            physical = self.params.replace(wheel_radius=self.params.wheel_radius * radius_factor,
-                                           name=f"{self.params.name}-wheel-{radius_factor:.6f}")
-        self.robot = Purl2Robot(self.sim, self.params, self.base_model, self.wheel_control,
-                                physical_params=physical, control_type=self.control_type)
+        self.robot.build(self.sim, wheel_radius_factor)
         self.task.build(self.sim, self.robot.tool_pose)
-        # The saved start state has the robot standing legally at the origin (nothing in the
-        # floor), so the contacts restored with it are harmless.
-        self.robot.reset((0.0, 0.0, self.params.lift_range[0], 0.0),
-                         np.clip(_START_ARM, *self.params.arm_limits), 0.0)
-        self._world_factor = radius_factor if self.base_model == "wheels" else 1.0
+        self.robot.rest()
         obj = self._object = self.task.object if self.task.has_object else None
         bodies = [self.robot.body] if obj is None else [self.robot.body, obj]
         self.randomisation.record_nominal(self.sim, bodies, [self.sim.plane, *self.task.tables], obj)
@@ -197,16 +238,15 @@ class PurlEnv(gym.Env):
     def _start(self, episode: Episode, draws: dict[str, Any]) -> None:
         """Put the world in the episode's start state (no random draws here)."""
         factor = draws.get("wheel_radius_factor", 1.0)
-        if self._failed or (factor if self.base_model == "wheels" else 1.0) != self._world_factor:
+        if not self.robot.set_wheel_radius_factor(factor) or self._failed:
             self._build_world(factor)
-        self._radius_factor = factor
         self.sim.restore_state(self._initial_state)
         self.randomisation.apply(self.sim, draws)
         robot = self.robot
         robot.reset(episode.platform_pose, episode.arm_position, episode.gripper_opening)
         self.task.start(episode)
         for _ in range(self.task.settle_steps(episode)):  # hold still, the gripper closing
-            robot.apply_command(0.0, 0.0, 0.0, np.zeros(5), 0.0)
+            robot.hold()
             robot.step()
         self.task.update()  # the task's bodies as the episode starts
         self.sim.detect_collisions()  # the contacts of the start state (info["collision"])
@@ -224,7 +264,8 @@ class PurlEnv(gym.Env):
         self._desired = np.clip(self.task.desired_goal(), self._goal_low,
                                 self._goal_high).astype(np.float32)
         obs = self._observation(state, raw)
-        self._last = (obs, self._info(state, contacts, [0.0] * 9, False, obs))
+        still = [0.0] * self.action_space.shape[0]
+        self._last = (obs, self._info(state, contacts, still, False, obs))
         return copy.deepcopy(self._last)
 
     # ------------------------------------------------------------------ actions
@@ -248,27 +289,28 @@ class PurlEnv(gym.Env):
             raise RuntimeError("the environment is closed")
         if self._last is None:
             raise RuntimeError("call reset() before step()")
-        a, clipped = self.actions.validate(action)
+        a, clipped = self.robot.validate_action(action)
         if self._failed:  # the world is invalid until reset: repeat the terminal transition
             obs, info, reward = self._last_failure
             return copy.deepcopy(obs), reward, True, False, copy.deepcopy(info)
         self._actions.append(np.array(action, dtype=float))
-        nu, omega, lift, arm, grip = self.actions.command_values(a)
-        if self._radius_factor != 1.0 and self.base_model == "kinematic":  # odometry error
-            nu, omega = nu * self._radius_factor, omega * self._radius_factor
-        robot = self.robot
-        robot.apply_command(nu, omega, lift, arm, grip)
-        robot.step()
-        state = robot.state()
-        self.task.update()
+        self.robot.set_action(a)  # the robot's action mapping sets its motors
+        self.robot.step()  # the physics sub-steps
+        state = self.robot.state()
+        self.task.update()  # the step's callback: the task reads its bodies
+        return self._transition(state, a, clipped)
+
+    def _transition(self, state: RobotState, action: list[float], clipped: bool):
+        """The step's result from the robot's state after it: observation, reward, info; or
+        the terminal transition of a physics failure."""
         raw = self._raw_observation(state)
         failure = self._failure(raw, state)
         if failure is not None:
             return self._fail(failure)
         self.meter.advance(state)
-        contacts = robot.contacts(self._object)
+        contacts = self.robot.contacts(self._object)
         obs = self._observation(state, raw)
-        info = self._info(state, contacts, a, clipped, obs)
+        info = self._info(state, contacts, action, clipped, obs)
         self._last = (obs, info)
         if self.render_mode == "human":
             self._pacer.wait()
@@ -283,12 +325,12 @@ class PurlEnv(gym.Env):
 
     # ------------------------------------------------------------------ read-out
     def _failure(self, raw: np.ndarray, state: RobotState) -> str | None:
-        """Why the world is no longer valid (the robot's watchdog, then the task's), or None."""
-        return robot_failure(raw, state, self.base_model == "wheels") or self.task.failure()
+        """Why the world is no longer valid (the watchdog, the robot's, the task's), or None."""
+        return state_failure(raw) or self.robot.failure(state) or self.task.failure()
 
     def _raw_observation(self, state: RobotState) -> np.ndarray:
         """The ``observation`` vector before noise and clipping (float64)."""
-        parts = robot_observation(state)
+        parts = self.robot.observe(state)
         if self.task.has_object:
             parts.append(self.task.observe(state))
         return np.concatenate(parts)
@@ -306,7 +348,7 @@ class PurlEnv(gym.Env):
               obs: dict[str, np.ndarray]) -> dict[str, Any]:
         info: dict[str, Any] = {
             **self.meter.info(),
-            "action_cost": sum(map(mul, action, action)) / 9.0,
+            "action_cost": sum(map(mul, action, action)) / len(action),
             "action_clipped": clipped,
             "collision": float(contacts.collision),
             "physics_failure": False,
@@ -362,7 +404,6 @@ class PurlEnv(gym.Env):
         if self.sim is not None:
             self.sim.close()
             self.sim = None
-            self.robot = None
 
     def __del__(self) -> None:
         try:

@@ -100,6 +100,12 @@ _COMMON_DOC = """
         ``"fixed"`` (default: frames the start and the goal of each episode), ``"follow"``
         (looks at the platform wherever it goes) or a dict of :class:`~purl_gym.sim.Camera`
         arguments (``distance``, ``yaw``, ``pitch``, ``target``, ``follow``, ``fov``).
+    ``robot``
+        ``None`` (PURL-II, made from ``geometry``, ``control_type``, ``base_model`` and
+        ``wheel_control``) or another :class:`~purl_gym.robots.protocol.Robot`, made but not
+        built, whose action space, action mapping and observation fields then replace
+        PURL-II's above (the four stay at their defaults; docs/architecture.md, "A new
+        robot").
 
     All random draws (starts, goals, domain randomisation, noise) come from the env's
     ``np_random``, seeded by ``reset(seed=...)``; ``reset(seed=...)`` is bitwise

@@ -1,7 +1,9 @@
 """The physics-failure watchdog: when the simulated world is no longer valid.
 
-A failure terminates the episode (``info["physics_failure"]``) with a reason string; the
-task adds its own (the cube through the floor or out of the world).
+A failure terminates the episode (``info["physics_failure"]``) with a reason string: a state
+value that is not finite or has exploded (:func:`state_failure`), then the robot's own
+(:meth:`~purl_gym.robots.protocol.Robot.failure`: PURL-II's chassis tipped over or off the
+floor) and the task's (the cube through the floor or out of the world).
 """
 
 from __future__ import annotations
@@ -10,19 +12,14 @@ import math
 
 import numpy as np
 
-from purl_gym.robots.state import RobotState
-
-__all__ = ["TIPPED", "robot_failure"]
-
-TIPPED = math.cos(math.radians(45.0))
-"""Chassis up-axis z below this: tipped over."""
+__all__ = ["state_failure"]
 
 
-def robot_failure(raw: np.ndarray, state: RobotState, wheeled: bool) -> str | None:
-    """Why the robot's state is invalid, or ``None``.
+def state_failure(raw: np.ndarray) -> str | None:
+    """``"state_not_finite"`` or ``"state_exploded"`` when ``raw`` shows it, else ``None``.
 
     ``raw`` is the observation before noise and clipping, which holds every robot (and cube)
-    state value, so one pass checks them all; ``wheeled`` adds the floating chassis's checks.
+    state value, so one pass checks them all.
     """
     square = float(raw @ raw)  # NaN or inf in any entry, or a huge one, shows here
     if not math.isfinite(square) or square > 1e6:
@@ -30,11 +27,4 @@ def robot_failure(raw: np.ndarray, state: RobotState, wheeled: bool) -> str | No
             return "state_not_finite"
         if np.max(np.abs(raw)) > 1e3:
             return "state_exploded"
-    if wheeled:
-        if state.base_height < -0.05:
-            return "robot_below_floor"
-        if state.base_height > 0.5:
-            return "robot_left_floor"
-        if state.base_up < TIPPED:
-            return "robot_tipped_over"
     return None

@@ -21,18 +21,26 @@ from __future__ import annotations
 import math
 import os
 import tempfile
+from collections.abc import Sequence
 
 import numpy as np
+from gymnasium import spaces
 
 from purl_gym import kinematics
 from purl_gym.control import IncrementalPID
 from purl_gym.parameters import RobotParameters, get_parameters
 from purl_gym.robots.actions import ActionMapping
+from purl_gym.robots.observation import (
+    ROBOT_FIELD_BOUNDS,
+    ROBOT_FIELD_DESCRIPTIONS,
+    ROBOT_OBSERVATION_FIELDS,
+    robot_observation,
+)
 from purl_gym.robots.state import ContactSummary, RobotState
 from purl_gym.robots.urdf import build_urdf, urdf_path
 from purl_gym.sim import Simulation, quaternion_from_euler
 
-__all__ = ["BASE_MODELS", "WHEEL_CONTROLS", "Purl2Robot"]
+__all__ = ["BASE_MODELS", "TIPPED", "WHEEL_CONTROLS", "Purl2Robot"]
 
 BASE_MODELS = ("kinematic", "wheels")
 WHEEL_CONTROLS = ("pid", "motor")
@@ -41,67 +49,69 @@ WHEEL_CONTROLS = ("pid", "motor")
 WHEEL_PID_GAINS = {"kp": 2.0, "ki": 20.0, "kd": 0.0}
 _PLANAR_FORCES = [1e5, 1e5, 1e5, 1.0, 1.0]
 """Force limits of the kinematic base's planar joints (stiff) and its show-only wheels."""
+_START_ARM = np.radians([0.0, 60.0, 120.0, 30.0, 0.0])
+"""The arm of :meth:`Purl2Robot.rest` (clipped to the geometry's limits)."""
+TIPPED = math.cos(math.radians(45.0))
+"""Chassis up-axis z below this: tipped over (:meth:`Purl2Robot.failure`)."""
 
 
 class Purl2Robot:
-    """PURL-II loaded into a :class:`~purl_gym.sim.Simulation`.
+    """PURL-II, made once and built into every :class:`~purl_gym.sim.Simulation` of an
+    environment (:meth:`build`); the :class:`~purl_gym.robots.protocol.Robot` of the
+    ``Purl*`` ids.
 
     Parameters
     ----------
-    sim
-        The simulation to load into.
     params
-        Parameter set (name or :class:`~purl_gym.parameters.RobotParameters`). A modified set
-        (e.g. a randomised wheel radius) is written to a temporary URDF.
+        Parameter set (name or :class:`~purl_gym.parameters.RobotParameters`): the nominal
+        parameters that the action mapping and the controllers use.
     base_model
         ``"kinematic"`` or ``"wheels"`` (see the module docstring).
     wheel_control
         ``"pid"`` or ``"motor"``; only used with ``base_model="wheels"``.
-    physical_params
-        The parameters of the simulated body when they differ from the nominal ``params``
-        that the action mapping and the controllers use (a randomised wheel radius).
     control_type
         ``"joints"`` or ``"twist"``: the meaning of actions (:attr:`actions`).
     """
 
-    def __init__(self, sim: Simulation, params: RobotParameters | str = "purl2",
-                 base_model: str = "kinematic", wheel_control: str = "pid",
-                 physical_params: RobotParameters | None = None,
-                 control_type: str = "joints") -> None:
+    observation_fields = ROBOT_OBSERVATION_FIELDS
+    field_descriptions = ROBOT_FIELD_DESCRIPTIONS
+    field_bounds = ROBOT_FIELD_BOUNDS
+
+    def __init__(self, params: RobotParameters | str = "purl2", base_model: str = "kinematic",
+                 wheel_control: str = "pid", control_type: str = "joints") -> None:
         if base_model not in BASE_MODELS:
             raise ValueError(f"base_model must be one of {BASE_MODELS}, got {base_model!r}")
         if wheel_control not in WHEEL_CONTROLS:
             raise ValueError(f"wheel_control must be one of {WHEEL_CONTROLS}, got {wheel_control!r}")
-        self.sim = sim
         self.params = get_parameters(params)
-        # The simulated body may differ from the nominal parameters the controllers use.
-        self.physical_params = physical_params or self.params
         self.base_model, self.wheel_control = base_model, wheel_control
         self.actions = ActionMapping(self.params, control_type)
         """The meaning of actions: :class:`~purl_gym.robots.actions.ActionMapping`."""
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(len(self.actions.action_fields),),
+                                       dtype=np.float32)
+        self.action_fields, self.action_scale = self.actions.action_fields, self.actions.action_scale
+        self.wheel_radius_factor = 1.0
+        """The simulated wheel radius over the nominal one: the body's with the wheeled base;
+        with the kinematic base the realised twist is scaled by it."""
+        self.physical_params = self.params
+        """The parameters of the simulated body (the nominal ones with a randomised wheel
+        radius on the wheeled base)."""
+        self.body: int | None = None
+        """The body in the simulation last built into (None before :meth:`build`)."""
+
+    def build(self, sim: Simulation, wheel_radius_factor: float = 1.0) -> None:
+        """Load PURL-II into a fresh simulation; with the wheeled base its wheels have
+        ``wheel_radius_factor`` times the nominal radius (a body written to a temporary URDF)."""
+        self.sim = sim
+        self.wheel_radius_factor = wheel_radius_factor
+        self.physical_params = self.params
+        if wheel_radius_factor != 1.0 and self.base_model == "wheels":
+            self.physical_params = self.params.replace(
+                wheel_radius=self.params.wheel_radius * wheel_radius_factor,
+                name=f"{self.params.name}-wheel-{wheel_radius_factor:.6f}")
         self.control_dt = sim.timestep * sim.substeps
-        base = "planar" if base_model == "kinematic" else "floating"
-        fixed = base_model == "kinematic"
-        try:
-            self.body = sim.load_urdf(str(urdf_path(self.physical_params, base)), fixed)
-        except ValueError:  # a modified parameter set has no shipped URDF: write one
-            with tempfile.TemporaryDirectory() as tmp:
-                path = os.path.join(tmp, "purl2.urdf")
-                with open(path, "w") as f:
-                    f.write(build_urdf(self.physical_params, base))
-                self.body = sim.load_urdf(path, fixed)
-        self.joints, self.links = sim.joint_names(self.body)
-        self.links["chassis"] = self.joints["base_yaw"] if base_model == "kinematic" else -1
-        self._arm = [self.joints[f"joint{i}"] for i in range(1, 6)]
-        self._wheels = [self.joints["wheel_right_joint"], self.joints["wheel_left_joint"]]
-        self._fingers = [self.joints["finger_a_joint"], self.joints["finger_b_joint"]]
-        self._lift = self.joints["lift"]
-        self._planar = [self.joints[n] for n in ("base_x", "base_y", "base_yaw")] \
-            if base_model == "kinematic" else []
-        self._tool = self.links["tool"]
-        # State read in one call: lift, arm, fingers, wheels (+ planar base joints).
-        self._read = [self._lift, *self._arm, *self._fingers, *self._wheels, *self._planar]
-        self._position_joints = [self._lift, *self._arm, *self._fingers]
+        self.body = self._load_body()
+        self._index_joints()
         p = self.params
         self._forces = [p.lift_effort_limit, *p.arm_effort_limit, p.finger_force, p.finger_force]
         self._configure_dynamics()
@@ -120,11 +130,49 @@ class Purl2Robot:
         self._wheel_target = [0.0, 0.0]
         self._targets = [0.0] * len(self._position_joints)
         self._planar_read = None
+
+    def _load_body(self) -> int:
+        """The body of :attr:`physical_params`: a shipped URDF, or one written for a modified
+        parameter set."""
+        base = "planar" if self.base_model == "kinematic" else "floating"
+        fixed = self.base_model == "kinematic"
+        try:
+            return self.sim.load_urdf(str(urdf_path(self.physical_params, base)), fixed)
+        except ValueError:  # a modified parameter set has no shipped URDF: write one
+            with tempfile.TemporaryDirectory() as tmp:
+                path = os.path.join(tmp, "purl2.urdf")
+                with open(path, "w") as f:
+                    f.write(build_urdf(self.physical_params, base))
+                return self.sim.load_urdf(path, fixed)
+
+    def _index_joints(self) -> None:
+        """Joint and link indices of the body by name, and the groups the control path uses."""
+        self.joints, self.links = self.sim.joint_names(self.body)
+        self.links["chassis"] = self.joints["base_yaw"] if self.base_model == "kinematic" else -1
+        self._arm = [self.joints[f"joint{i}"] for i in range(1, 6)]
+        self._wheels = [self.joints["wheel_right_joint"], self.joints["wheel_left_joint"]]
+        self._fingers = [self.joints["finger_a_joint"], self.joints["finger_b_joint"]]
+        self._lift = self.joints["lift"]
+        self._planar = [self.joints[n] for n in ("base_x", "base_y", "base_yaw")] \
+            if self.base_model == "kinematic" else []
+        self._tool = self.links["tool"]
+        # State read in one call: lift, arm, fingers, wheels (+ planar base joints).
+        self._read = [self._lift, *self._arm, *self._fingers, *self._wheels, *self._planar]
+        self._position_joints = [self._lift, *self._arm, *self._fingers]
         self.finger_links = tuple(self._fingers)
         """Link indices of the two fingers."""
         self.ground_links = frozenset(self.links[n] for n in (
             "wheel_right", "wheel_left", "caster_front", "caster_rear"))
         """Link indices that touch the floor in normal driving (wheels and casters)."""
+
+    def set_wheel_radius_factor(self, factor: float) -> bool:
+        """Simulate wheels ``factor`` times the nominal radius from the next episode on: the
+        kinematic base scales its realised twist; the wheeled base needs a body of that radius
+        (False unless it has one: build it anew)."""
+        if self.base_model == "wheels":
+            return factor == self.wheel_radius_factor
+        self.wheel_radius_factor = factor
+        return True
 
     # ------------------------------------------------------------------ set-up
     def _configure_dynamics(self) -> None:
@@ -173,6 +221,12 @@ class Purl2Robot:
                                     [0.0, 0.0])
         else:
             sim.set_velocity_motors(body, self._wheels, [0.0, 0.0])
+
+    def rest(self) -> None:
+        """Stand at the origin, the lift lowest and the arm folded: the start state each world
+        is saved in (nothing in the floor, so the contacts saved with it are harmless)."""
+        self.reset((0.0, 0.0, self.params.lift_range[0], 0.0),
+                   np.clip(_START_ARM, *self.params.arm_limits), 0.0)
 
     # ------------------------------------------------------------------ control
     def _set_position_motors(self, velocities: list[float]) -> None:
@@ -226,6 +280,23 @@ class Purl2Robot:
             if self.wheel_control == "motor":
                 self.sim.set_velocity_motors(self.body, self._wheels, [p.wheel_effort_limit] * 2,
                                              self._wheel_target)
+
+    def validate_action(self, action: object) -> tuple[list[float], bool]:
+        """:meth:`~purl_gym.robots.actions.ActionMapping.validate`: 9 floats in [-1, 1]."""
+        return self.actions.validate(action)
+
+    def set_action(self, action: Sequence[float]) -> None:
+        """Set the motors from a validated action (:meth:`validate_action`): its command
+        (:meth:`~purl_gym.robots.actions.ActionMapping.command_values`), the twist scaled by
+        :attr:`wheel_radius_factor` on the kinematic base."""
+        nu, omega, lift, arm, grip = self.actions.command_values(action)
+        if self.wheel_radius_factor != 1.0 and self.base_model == "kinematic":  # odometry error
+            nu, omega = nu * self.wheel_radius_factor, omega * self.wheel_radius_factor
+        self.apply_command(nu, omega, lift, arm, grip)
+
+    def hold(self) -> None:
+        """Command standing still with the gripper closing, for the next control step."""
+        self.apply_command(0.0, 0.0, 0.0, np.zeros(5), 0.0)
 
     def _drive_unicycle(self, nu: float, omega: float, qdot_r: float, qdot_l: float) -> None:
         """Advance the reference unicycle exactly (an arc) and steer the planar joints onto it."""
@@ -311,6 +382,24 @@ class Purl2Robot:
             base_height=base_z,
             base_up=base_up,
         )
+
+    def observe(self, state: RobotState) -> list:
+        """The robot's 28 observation entries in pieces
+        (:func:`~purl_gym.robots.observation.robot_observation`)."""
+        return robot_observation(state)
+
+    def failure(self, state: RobotState) -> str | None:
+        """Why the floating chassis of the wheeled base is no longer valid, or None (always
+        None for the kinematic base)."""
+        if self.base_model != "wheels":
+            return None
+        if state.base_height < -0.05:
+            return "robot_below_floor"
+        if state.base_height > 0.5:
+            return "robot_left_floor"
+        if state.base_up < TIPPED:
+            return "robot_tipped_over"
+        return None
 
     def tool_pose(self) -> tuple[np.ndarray, tuple[float, ...]]:
         """World position and quaternion ``(x, y, z, w)`` of the tool frame now."""
