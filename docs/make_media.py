@@ -43,7 +43,7 @@ def planner_frames(env_id: str, seed: int = SEED) -> tuple[str, list[np.ndarray]
     import gymnasium as gym
 
     import purl_gym  # noqa: F401  (registers the ids)
-    from purl_gym_agents.policies import load_policy
+    from purl_gym_agents.loading.policies import load_policy
 
     width, height = FRAME_SIZE
     env = gym.make(env_id, render_mode="rgb_array", render_width=width, render_height=height)
@@ -93,7 +93,8 @@ def write_animations() -> list[pathlib.Path]:
     return paths
 
 
-FIGURE_DIRS = {"purl_gym_agents.figures": "purl2", "purl_gym.commands.measures_figures": "measures"}
+FIGURE_DIRS = {"purl_gym_agents.papers.figures": "purl2",
+               "purl_gym_agents.papers.measures_figures": "measures"}
 """Folder under ``figures/`` of each ``purl-gym figures`` provider (the paper it redoes)."""
 
 

@@ -22,7 +22,7 @@ import purl_gym  # noqa: F401  (registers the ids)
 from purl_gym import kinematics
 from purl_gym.envs import split_observation
 from purl_gym.tasks.base import CUBE_SIZE
-from purl_gym_agents.posture_controller import FAST_GAINS, posture_controller
+from purl_gym_agents.control.posture import FAST_GAINS, posture_controller
 
 
 def plan_placement(env, target: np.ndarray, side_distance: float = 0.40):

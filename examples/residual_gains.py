@@ -5,7 +5,7 @@ its commands and the steps of seeded episodes.
 
 The model is one that ``purl-gym train --algo residual`` wrote (its ``config.yml`` beside it, or
 one folder up, names the env and the scale). A gain ``1 + scale * r`` multiplies each of the
-planner's motion commands (:mod:`purl_gym_agents.residual`); 0 means the planner's own action.
+planner's motion commands (:mod:`purl_gym_agents.learning.residual`); 0 means the planner's own action.
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ import gymnasium as gym
 import numpy as np
 
 import purl_gym  # noqa: F401  (registers the ids)
-from purl_gym_agents.policies import sb3_class, training_config
-from purl_gym_agents.residual import ResidualPlannerEnv
+from purl_gym_agents.learning.registry import ALGORITHMS, training_config
+from purl_gym_agents.learning.residual import ResidualPlannerEnv
 
 
 def gain_deviation(path: Path, episodes: int) -> np.ndarray:
@@ -28,7 +28,7 @@ def gain_deviation(path: Path, episodes: int) -> np.ndarray:
         raise SystemExit(f"{path}: no config.yml of a purl-gym train --algo residual run beside it")
     scale = config["residual_scale"]
     env = ResidualPlannerEnv(gym.make(config["env_id"], **config["env_kwargs"]), scale)
-    model = sb3_class("residual").load(str(path), env=env, device="cpu")
+    model = ALGORITHMS["residual"].model_class().load(str(path), env=env, device="cpu")
     deviation = []
     for seed in range(episodes):
         obs, _ = env.reset(seed=seed)

@@ -33,7 +33,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from purl_gym_agents.numerics import pin_numerics
+from purl_gym_agents.common.numerics import pin_numerics
 
 __all__ = ["COMMANDS", "JSON_HELP", "main"]
 
@@ -172,7 +172,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         result = module.run(args)
         if args.json:
-            from purl_gym_agents.rollout import strict_json
+            from purl_gym_agents.common.rollout import strict_json
 
             print(strict_json(result if result is not None else {}))
     except KeyboardInterrupt:

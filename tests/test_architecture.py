@@ -44,8 +44,10 @@ def test_contracts_hold(source_copy: Path) -> None:
 @pytest.mark.parametrize(("module", "line", "contract"), [
     ("purl_gym/sim.py", "import purl_gym.envs", "Dependencies point only downward"),
     ("purl_gym/tasks/reach.py", "import pybullet", "Only the simulation module imports PyBullet"),
-    ("purl_gym_agents/rollout.py", "import purl_gym.commands.evaluate",
+    ("purl_gym_agents/common/rollout.py", "import purl_gym.commands.evaluate",
      "Dependencies point only downward"),
+    ("purl_gym_agents/control/planner.py", "import purl_gym_agents.learning.train",
+     "Inside purl_gym_agents, dependencies point only downward"),
 ])
 def test_a_breaking_import_is_caught(source_copy: Path, module: str, line: str, contract: str) -> None:
     path = source_copy / module

@@ -244,7 +244,7 @@ def test_non_empty_out_is_refused_and_overwrite_replaces_only_a_run(workdir, cap
 
 
 def test_collect_refuses_an_existing_dataset_before_any_episode(workdir, capsys, monkeypatch):
-    from purl_gym_agents import rollout
+    from purl_gym_agents.common import rollout
 
     argv = ["collect", "--policy", "random", "--env", "PurlReach-v0", "--episodes", "1",
             "--dataset", "twice", "--data-path", "m"]
@@ -278,7 +278,7 @@ def test_json_is_strict_and_undefined_values_say_why(capsys):
     assert main(["measures", "--system", "mk", "--json"]) == 0
     report = _strict(capsys.readouterr().out.strip().splitlines()[-1])
     assert isinstance(report, dict)
-    from purl_gym_agents.rollout import strict_json
+    from purl_gym_agents.common.rollout import strict_json
 
     text = strict_json({"kappa": math.inf, "rows": [1.0, math.nan], "fine": 2.0})
     assert _strict(text) == {"kappa": None, "rows": [1.0, None], "fine": 2.0,

@@ -90,9 +90,9 @@ def test_bench_planner_one_run(capsys):
 def test_figures_writes_pngs(tmp_path, capsys, monkeypatch):
     import purl_gym.commands.figures as command
 
-    monkeypatch.setattr(command, "PROVIDERS", ("purl_gym_agents.figures",))  # the others test theirs
+    monkeypatch.setattr(command, "PROVIDERS", ("purl_gym_agents.papers.figures",))  # the others test theirs
     out = run_json(capsys, "figures", "--out", str(tmp_path))
-    paths = out["written"]["purl_gym_agents.figures"]
+    paths = out["written"]["purl_gym_agents.papers.figures"]
     assert len(paths) == 5
     for path in paths:
         with open(path, "rb") as f:

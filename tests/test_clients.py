@@ -32,10 +32,11 @@ def test_rl_zoo_trains_from_the_shipped_file(algo, tmp_path):
 def test_shipped_files_read_the_same_in_purl_gym_train():
     import yaml
 
-    from purl_gym_agents.features import EgocentricGoalExtractor, PlannerActionExtractor
-    from purl_gym_agents.train import ALGORITHMS, check_train_arguments, load_hyperparams
+    from purl_gym_agents.learning.features import EgocentricGoalExtractor, PlannerActionExtractor
+    from purl_gym_agents.learning.hyperparams import check_train_arguments, load_hyperparams
+    from purl_gym_agents.learning.registry import TRAINED
 
-    for algo in ALGORITHMS:
+    for algo in TRAINED:
         table = yaml.safe_load((REPO / f"agents/hyperparams/{algo}.yml").read_text())
         # the residual learner also sees the planner's action
         features = PlannerActionExtractor if algo == "residual" else EgocentricGoalExtractor
@@ -46,7 +47,7 @@ def test_shipped_files_read_the_same_in_purl_gym_train():
 
 
 def test_hyperparameter_strings_cannot_run_code():
-    from purl_gym_agents.train import parse_zoo_value
+    from purl_gym_agents.learning.hyperparams import parse_zoo_value
 
     for text in ("__import__('os').system('true')", "importlib.import_module('os').system",
                  "dict(a=open('x'))", "[x for x in ()]", "dict(**{})"):
@@ -56,7 +57,7 @@ def test_hyperparameter_strings_cannot_run_code():
 
 def test_minari_recovers_the_recorded_env_and_its_infos(tmp_path):
     pytest.importorskip("minari")
-    from purl_gym_agents.collect import collect_dataset
+    from purl_gym_agents.experiments.collect import collect_dataset
 
     dataset = collect_dataset("random", "PurlReach-v0", 1, "wheels-round-trip", seed=3,
                               env_kwargs={"base_model": "wheels"}, data_path=tmp_path,
@@ -75,8 +76,8 @@ def test_minari_recovers_the_recorded_env_and_its_infos(tmp_path):
 
 
 def test_benchmark_plots_keep_long_labels_apart(tmp_path):
-    from purl_gym_agents.benchmark import LABEL_WIDTH, Cell, cell_label, write_outputs
-    from purl_gym_agents.rollout import EpisodeRecord
+    from purl_gym_agents.common.rollout import EpisodeRecord
+    from purl_gym_agents.experiments.benchmark import LABEL_WIDTH, Cell, cell_label, write_outputs
 
     long = "sac:/a/very/long/path/to/some/experiment/directory/model.zip"
     label = cell_label(Cell("PurlPickAndPlaceDense-v0", "kinematic", long))

@@ -10,8 +10,9 @@ import pytest
 import yaml
 
 from purl_gym.cli import main
-from purl_gym_agents.curves import load_curve
-from purl_gym_agents.train import load_hyperparams, train
+from purl_gym_agents.experiments.curves import load_curve
+from purl_gym_agents.learning.hyperparams import load_hyperparams
+from purl_gym_agents.learning.train import train
 
 
 def _fake_run(path, env_id, successes, wall=True):

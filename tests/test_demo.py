@@ -8,14 +8,15 @@ import json
 import imageio.v3 as iio
 import pytest
 
-from purl_gym.commands import demo
+from purl_gym.commands import demo as demo_command
 from purl_gym.scenarios import get_scenario
+from purl_gym_agents.papers import demo
 
 
 def _run(argv: list[str]) -> dict:
     parser = argparse.ArgumentParser()
-    demo.configure(parser)
-    return demo.run(parser.parse_args(argv))
+    demo_command.configure(parser)
+    return demo_command.run(parser.parse_args(argv))
 
 
 def test_demo_writes_the_gif_and_the_strip_and_prints_the_comparison(tmp_path, capsys):

@@ -1,4 +1,4 @@
-"""The demonstration buffer (purl_gym_agents.demo_replay, train --demos N --demo-ratio R)."""
+"""The demonstration buffer (purl_gym_agents.learning.demo_replay, train --demos N --demo-ratio R)."""
 
 from __future__ import annotations
 
@@ -10,8 +10,10 @@ from stable_baselines3 import SAC
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 import purl_gym  # noqa: F401  (registers the ids)
-from purl_gym_agents.demo_replay import DemonstrationReplayBuffer
-from purl_gym_agents.train import add_demonstrations, load_hyperparams, train
+from purl_gym_agents.learning.demo_replay import DemonstrationReplayBuffer
+from purl_gym_agents.learning.demonstrations import add_demonstrations
+from purl_gym_agents.learning.hyperparams import load_hyperparams
+from purl_gym_agents.learning.train import train
 
 KWARGS = {"base_model": "kinematic", "control_type": "twist"}
 

@@ -13,11 +13,12 @@ from stable_baselines3 import SAC, HerReplayBuffer
 from stable_baselines3.common.env_util import make_vec_env
 
 from purl_gym.cli import main
-from purl_gym_agents import learners
-from purl_gym_agents.features import EgocentricGoalExtractor
-from purl_gym_agents.her_replay import ColumnarHerReplayBuffer
-from purl_gym_agents.learners import make_learner, resolve_backend
-from purl_gym_agents.train import load_hyperparams, train
+from purl_gym_agents.learning import learners
+from purl_gym_agents.learning.features import EgocentricGoalExtractor
+from purl_gym_agents.learning.her_replay import ColumnarHerReplayBuffer
+from purl_gym_agents.learning.hyperparams import load_hyperparams
+from purl_gym_agents.learning.learners import make_learner, resolve_learner
+from purl_gym_agents.learning.train import train
 
 pytest.importorskip("sbx", reason="the fast pipeline needs purl-gym[fast]")
 KINEMATIC_TWIST = {"base_model": "kinematic", "control_type": "twist"}
@@ -65,7 +66,7 @@ def test_columnar_her_gives_the_stock_samples_and_rewards(env_id, steps):
 
 @pytest.mark.parametrize("goal_dim", [3, 4])
 def test_jax_features_equal_the_torch_extractor(goal_dim):
-    from purl_gym_agents.jax_sac import egocentric_inputs
+    from purl_gym_agents.learning.jax_sac import egocentric_inputs
 
     box = gym.spaces.Box(-1, 1, (goal_dim,), np.float32)
     space = gym.spaces.Dict({"observation": gym.spaces.Box(-1, 1, (20,), np.float32),
@@ -88,7 +89,7 @@ def _reach_params() -> dict:
 
 
 def test_saved_jax_model_is_a_stock_sb3_model_with_the_same_actions(tmp_path):
-    from purl_gym_agents.jax_sac import to_sb3
+    from purl_gym_agents.learning.jax_sac import to_sb3
 
     env = make_vec_env("PurlReach-v0", n_envs=1, seed=1, env_kwargs=KINEMATIC_TWIST)
     model = make_learner("sac", "jax", env, 1, _reach_params())
@@ -112,7 +113,7 @@ def test_saved_jax_model_is_a_stock_sb3_model_with_the_same_actions(tmp_path):
 
 
 def test_the_jax_learner_starts_from_stock_sb3s_weights_for_the_seed():
-    from purl_gym_agents.jax_sac import to_sb3
+    from purl_gym_agents.learning.jax_sac import to_sb3
 
     env = make_vec_env("PurlReach-v0", n_envs=1, seed=3, env_kwargs=KINEMATIC_TWIST)
     fast = to_sb3(make_learner("sac", "jax", env, 3, _reach_params()))
@@ -126,7 +127,7 @@ def test_the_jax_learner_starts_from_stock_sb3s_weights_for_the_seed():
 
 
 def test_numpy_exploration_samples_the_jax_actors_distribution():
-    from purl_gym_agents.jax_sac import _dense_pairs, egocentric_inputs, squashed_gaussian_action
+    from purl_gym_agents.learning.jax_sac import _dense_pairs, egocentric_inputs, squashed_gaussian_action
 
     env = make_vec_env("PurlReach-v0", n_envs=1, seed=5, env_kwargs=KINEMATIC_TWIST)
     model = make_learner("sac", "jax", env, 5, _reach_params())
@@ -155,7 +156,7 @@ def test_fast_training_evaluates_through_the_common_evaluate(tmp_path, capsys):
     params = {**load_hyperparams("PurlReach-v0", "sac"), "buffer_size": 2000, "learning_starts": 200}
     result = train("PurlReach-v0", "sac", out, timesteps=320, seed=2, her=True, eval_freq=160,
                    eval_episodes=1, checkpoint_freq=160, hyperparams=params, progress=False,
-                   backend="jax")
+                   learner="jax")
     config = yaml.safe_load((out / "config.yml").read_text())
     assert config["backend"] == "jax"
     assert main(["evaluate", "--model", result.model_path, "--env", "PurlReach-v0",
@@ -170,19 +171,19 @@ def test_fast_training_evaluates_through_the_common_evaluate(tmp_path, capsys):
 
 def test_the_backend_choice_and_the_missing_extra(monkeypatch):
     params = load_hyperparams("PurlReach-v0", "sac")
-    assert resolve_backend("auto", "sac", params) == "jax"
-    assert resolve_backend("auto", "td3", load_hyperparams("PurlReach-v0", "td3")) == "torch"
-    assert resolve_backend("torch", "sac", params) == "torch"
-    with pytest.raises(ValueError, match="backend must be"):
-        resolve_backend("tpu", "sac", params)
+    assert resolve_learner("auto", "sac", params) == "jax"
+    assert resolve_learner("auto", "td3", load_hyperparams("PurlReach-v0", "td3")) == "torch"
+    assert resolve_learner("torch", "sac", params) == "torch"
+    with pytest.raises(ValueError, match="learner must be"):
+        resolve_learner("tpu", "sac", params)
     with pytest.raises(ValueError, match="SAC with EgocentricGoalExtractor"):
-        resolve_backend("jax", "td3", load_hyperparams("PurlReach-v0", "td3"))
+        resolve_learner("jax", "td3", load_hyperparams("PurlReach-v0", "td3"))
     real = learners.importlib.util.find_spec
     monkeypatch.setattr(learners.importlib.util, "find_spec",
                         lambda name, *a: None if name == "sbx" else real(name, *a))
-    assert resolve_backend("auto", "sac", params) == "torch"
+    assert resolve_learner("auto", "sac", params) == "torch"
     with pytest.raises(RuntimeError, match=r"purl-gym\[fast\] \(missing: sbx\)"):
-        resolve_backend("jax", "sac", params)
+        resolve_learner("jax", "sac", params)
 
 
 def test_bench_train_measures_both_pipelines_in_one_run(capsys):

@@ -10,8 +10,8 @@ import pytest
 import torch
 
 import purl_gym  # noqa: F401  (registers the ids)
-from purl_gym_agents.features import HEADING_SLICE, EgocentricGoalExtractor, egocentric_goal
-from purl_gym_agents.train import parse_zoo_value
+from purl_gym_agents.learning.features import HEADING_SLICE, EgocentricGoalExtractor, egocentric_goal
+from purl_gym_agents.learning.hyperparams import parse_zoo_value
 
 
 def _observation(theta: float, size: int = 33) -> torch.Tensor:
@@ -89,7 +89,7 @@ def test_hyperparameter_files_may_name_the_extractor_and_nothing_else():
 def test_standardised_features_have_zero_mean_unit_spread_and_survive_save_and_load(tmp_path):
     from stable_baselines3 import SAC
 
-    from purl_gym_agents.features import StandardisedEgocentricExtractor
+    from purl_gym_agents.learning.features import StandardisedEgocentricExtractor
 
     env = gym.make("PurlCarry-v0")
     batch = [env.reset(seed=s)[0] for s in range(16)]

@@ -1,4 +1,4 @@
-"""Behaviour cloning and DAgger from the planner (purl_gym_agents.imitation, .dagger)."""
+"""Behaviour cloning and DAgger from the planner (purl_gym_agents.learning.imitation, .dagger)."""
 
 from __future__ import annotations
 
@@ -12,18 +12,18 @@ from recording import Recording
 
 import purl_gym  # noqa: F401  (registers the ids)
 from purl_gym.cli import main
-from purl_gym_agents.curves import load_curve
-from purl_gym_agents.dagger import check_imitation_arguments
-from purl_gym_agents.imitation import (
+from purl_gym_agents.experiments.curves import load_curve
+from purl_gym_agents.learning.dagger import check_imitation_arguments
+from purl_gym_agents.learning.hyperparams import load_hyperparams
+from purl_gym_agents.learning.imitation import (
     Demonstrations,
     action_error,
     fit_actor,
     label_episodes,
     mean_action_error,
 )
-from purl_gym_agents.planner_policy import PlannerPolicy
-from purl_gym_agents.policies import load_policy
-from purl_gym_agents.train import load_hyperparams
+from purl_gym_agents.loading.policies import load_policy
+from purl_gym_agents.policies.planner import PlannerPolicy
 
 KW = {"base_model": "kinematic", "control_type": "twist"}
 
@@ -76,7 +76,7 @@ def test_behaviour_cloning_beats_predicting_the_mean_on_held_out_steps(
         reach_demos: Demonstrations) -> None:
     from stable_baselines3 import SAC
 
-    from purl_gym_agents.features import EgocentricGoalExtractor
+    from purl_gym_agents.learning.features import EgocentricGoalExtractor
 
     torch.manual_seed(0)
     rng = np.random.default_rng(0)
@@ -107,7 +107,7 @@ def test_bc_hyperparameters_are_checked() -> None:
         check_imitation_arguments({**params, "learning_rate": "fast"})
 
 
-EXTRACTOR = "importlib.import_module('purl_gym_agents.features').StandardisedEgocentricExtractor"
+EXTRACTOR = "importlib.import_module('purl_gym_agents.learning.features').StandardisedEgocentricExtractor"
 TINY = f"""PurlReach-v0:
   demonstrations: 2
   dagger_rounds: 1

@@ -7,10 +7,11 @@ from importlib import resources
 import pytest
 import yaml
 
-from purl_gym_agents.benchmark import _chunks
-from purl_gym_agents.policies import parse_policy_spec
-from purl_gym_agents.rollout import EpisodeRecord, summarize
-from purl_gym_agents.train import ALGORITHMS, load_hyperparams, parse_zoo_value
+from purl_gym_agents.common.rollout import EpisodeRecord, summarize
+from purl_gym_agents.experiments.benchmark import _chunks
+from purl_gym_agents.learning.hyperparams import load_hyperparams, parse_zoo_value
+from purl_gym_agents.learning.registry import TRAINED
+from purl_gym_agents.loading.policies import parse_policy_spec
 
 
 def record(success: bool, steps_to_success: int | None = None, **kw) -> EpisodeRecord:
@@ -30,7 +31,7 @@ def test_zoo_expressions_parse_and_cannot_run_code():
             parse_zoo_value(bad)
 
 
-@pytest.mark.parametrize("algo", ALGORITHMS)
+@pytest.mark.parametrize("algo", TRAINED)
 def test_every_hyperparameter_section_loads(algo):
     table = yaml.safe_load(resources.files("purl_gym_agents").joinpath(f"hyperparams/{algo}.yml").read_text())
     assert table, f"{algo}.yml is empty"

@@ -12,11 +12,15 @@ import yaml
 from stable_baselines3 import SAC, HerReplayBuffer
 
 from purl_gym.cli import main
-from purl_gym_agents.benchmark import run_benchmark, write_outputs
-from purl_gym_agents.features import EgocentricGoalExtractor
-from purl_gym_agents.policies import load_policy, policy_env_kwargs, sb3_class
-from purl_gym_agents.rollout import run_episode, run_episodes, summarize
-from purl_gym_agents.train import DEMONSTRATION_SEED, add_demonstrations, load_hyperparams, train
+from purl_gym_agents.common.rollout import run_episode, run_episodes, summarize
+from purl_gym_agents.common.run_directory import DEMONSTRATION_SEED
+from purl_gym_agents.experiments.benchmark import run_benchmark, write_outputs
+from purl_gym_agents.learning.demonstrations import add_demonstrations
+from purl_gym_agents.learning.features import EgocentricGoalExtractor
+from purl_gym_agents.learning.hyperparams import load_hyperparams
+from purl_gym_agents.learning.registry import ALGORITHMS
+from purl_gym_agents.learning.train import train
+from purl_gym_agents.loading.policies import load_policy, policy_env_kwargs
 
 TINY = {"buffer_size": 2000, "batch_size": 32, "learning_starts": 260}  # > one episode (HER)
 
@@ -62,7 +66,7 @@ def test_each_algorithm_family_trains_end_to_end(tmp_path, env_id, algo, her):
     assert config["hyperparams"]["policy_kwargs"]["features_extractor_class"] == \
         "EgocentricGoalExtractor"
     policy = load_policy(f"model:{out / 'model.zip'}", env_id)
-    assert isinstance(policy, sb3_class(algo))
+    assert isinstance(policy, ALGORITHMS[algo].model_class())
     extractor = policy.policy.features_extractor if algo == "ppo" else \
         policy.actor.features_extractor
     assert isinstance(extractor, EgocentricGoalExtractor)
@@ -143,7 +147,7 @@ def test_benchmark_runs_on_local_ray(tmp_path):
     local = run_benchmark(["PurlNavigate-v0"], ["random"], episodes=2, seed=1,
                           base_models=["kinematic"], progress=False)
     on_ray = run_benchmark(["PurlNavigate-v0"], ["random"], episodes=2, seed=1,
-                           base_models=["kinematic"], workers=2, backend="ray", progress=False)
+                           base_models=["kinematic"], workers=2, executor="ray", progress=False)
     import ray
 
     ray.shutdown()
@@ -171,7 +175,7 @@ def test_benchmark_rejects_bad_input(envs, policies, match):
 
 def test_minari_dataset_round_trip(tmp_path):
     pytest.importorskip("minari")
-    from purl_gym_agents.collect import collect_dataset
+    from purl_gym_agents.experiments.collect import collect_dataset
 
     dataset = collect_dataset("random", "PurlNavigate-v0", episodes=2, name="nav-random",
                               seed=11, data_path=tmp_path, progress=False)

@@ -1,4 +1,4 @@
-"""Training arithmetic reproduces across CPUs with the pinned kernels (purl_gym_agents.numerics).
+"""Training arithmetic reproduces across CPUs with the pinned kernels (purl_gym_agents.common.numerics).
 
 Another machine is emulated on this one: ``MKL_ENABLE_INSTRUCTIONS=AVX2`` and
 ``ATEN_CPU_CAPABILITY=avx2`` make MKL and ATen dispatch as on a CPU without AVX-512. A SAC-sized
@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 import torch
 
-from purl_gym_agents.numerics import REPRODUCIBLE_NUMERICS, pin_numerics
+from purl_gym_agents.common.numerics import REPRODUCIBLE_NUMERICS, pin_numerics
 
 UPDATES = """
 import hashlib, torch

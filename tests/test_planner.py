@@ -10,16 +10,15 @@ import pytest
 
 from purl_gym.kinematics import ee_position
 from purl_gym.parameters import get_parameters
-from purl_gym_agents.planner import (
+from purl_gym_agents.control.kernels import cholesky_kernel, packed, position_kernel
+from purl_gym_agents.control.plan_problem import (
     MobilityWeighting,
     PlanProblem,
     arm_height_range,
     implied_weights,
-    plan,
     reconstruct_platform,
-    solve,
 )
-from purl_gym_agents.planner_kernel import cholesky_kernel, packed, position_kernel
+from purl_gym_agents.control.planner import plan, solve
 
 FIG11 = {"platform_start": (-1.0, -1.0, 1.3, math.radians(60.0)),
          "arm_start": np.radians((18.0, 60.0, 90.0, 0.0, 0.0)), "goal": (1.0, 0.5, 0.7)}

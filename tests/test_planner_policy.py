@@ -18,9 +18,13 @@ import purl_gym
 from purl_gym.kinematics import arm_forward_kinematics, arm_position, ee_pose
 from purl_gym.parameters import get_parameters
 from purl_gym.scenarios import SCENARIOS
-from purl_gym_agents.pipeline import SchemeConfig, TwoPhaseScheme
-from purl_gym_agents.planner import PlanProblem, solve
-from purl_gym_agents.planner_policy import (
+from purl_gym_agents.common.rollout import run_episode, run_episodes, summarize
+from purl_gym_agents.control.plan_problem import PlanProblem
+from purl_gym_agents.control.planner import solve
+from purl_gym_agents.control.posture import PostureRegulator, lyapunov, posture_errors
+from purl_gym_agents.control.two_phase import SchemeConfig, TwoPhaseScheme
+from purl_gym_agents.loading.policies import load_policy
+from purl_gym_agents.policies.planner import (
     GAINS,
     PlannerPolicy,
     Table,
@@ -30,9 +34,6 @@ from purl_gym_agents.planner_policy import (
     route_clear,
     side_posture,
 )
-from purl_gym_agents.policies import load_policy
-from purl_gym_agents.posture_controller import PostureRegulator, lyapunov, posture_errors
-from purl_gym_agents.rollout import run_episode, run_episodes, summarize
 
 TASK_IDS = [i for i in purl_gym.ENV_IDS if i.startswith("Purl")]
 SPARSE_IDS = [i for i in TASK_IDS if "Dense" not in i]
@@ -331,7 +332,7 @@ def test_scheme_waits_at_the_handover_and_plans_with_the_given_planner():
 
 
 def test_a_scheme_replans_when_the_platform_is_pushed_off_its_way():
-    from purl_gym_agents.planner_policy import Body, Measured, Scheme
+    from purl_gym_agents.policies.planner import Body, Measured, Scheme
 
     body = Body(get_parameters("purl2"), 0.04)
     goal = np.array([1.0, 0.5, 0.9])

@@ -1,4 +1,4 @@
-"""The :class:`~purl_gym_agents.policies.Policy` protocol: SB3's ``predict`` convention."""
+"""The :class:`~purl_gym_agents.loading.policies.Policy` protocol: SB3's ``predict`` convention."""
 
 from __future__ import annotations
 
@@ -7,8 +7,10 @@ import numpy as np
 import pytest
 
 import purl_gym  # noqa: F401  (registers the ids)
-from purl_gym_agents.planner_policy import PlannerPolicy
-from purl_gym_agents.policies import Policy, RandomPolicy, load_policy
+from purl_gym_agents.common.policy import Policy
+from purl_gym_agents.loading.policies import load_policy
+from purl_gym_agents.policies.planner import PlannerPolicy
+from purl_gym_agents.policies.random import RandomPolicy
 
 
 @pytest.mark.parametrize("spec", ["random", "planner"])

@@ -9,7 +9,7 @@ import pytest
 
 from purl_gym.kinematics import twist_to_wheel_rates
 from purl_gym.parameters import get_parameters
-from purl_gym_agents.posture_controller import (
+from purl_gym_agents.control.posture import (
     FAST_GAINS,
     RECOMMENDED_GAINS,
     PostureGains,

@@ -1,4 +1,4 @@
-"""The models shipped with the package (purl_gym_agents.pretrained, pretrained:ID[/WORLD])."""
+"""The models shipped with the package (purl_gym_agents.loading.pretrained, pretrained:ID[/WORLD])."""
 
 from __future__ import annotations
 
@@ -10,9 +10,10 @@ import yaml
 
 import purl_gym  # noqa: F401  (registers the ids)
 from purl_gym.cli import main
-from purl_gym_agents.policies import load_policy, parse_policy_spec, training_config
-from purl_gym_agents.pretrained import pretrained_model, pretrained_names
-from purl_gym_agents.rollout import run_episode
+from purl_gym_agents.common.rollout import run_episode
+from purl_gym_agents.learning.registry import training_config
+from purl_gym_agents.loading.policies import load_policy, parse_policy_spec
+from purl_gym_agents.loading.pretrained import pretrained_model, pretrained_names
 
 REQUIRED = ("PurlReach-v0/kinematic", "PurlNavigate-v0/kinematic", "PurlCarry-v0/kinematic",
             "PurlPickAndPlace-v0/kinematic", "PurlCarry-v0/wheels", "PurlPickAndPlace-v0/wheels")
@@ -59,7 +60,7 @@ def test_evaluate_runs_a_shipped_model_in_its_training_world(capsys) -> None:
 @pytest.mark.parametrize("name", pretrained_names())
 def test_each_shipped_model_scores_its_recorded_success(name: str) -> None:
     """100 seeded episodes, as the record's evaluation command ran them."""
-    from purl_gym_agents.rollout import run_episodes
+    from purl_gym_agents.common.rollout import run_episodes
 
     path = pretrained_model(name)
     source = yaml.safe_load((path.parent / "source.yml").read_text())

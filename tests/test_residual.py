@@ -1,4 +1,4 @@
-"""Residual reinforcement learning on the planner (purl_gym_agents.residual, --algo residual)."""
+"""Residual reinforcement learning on the planner (purl_gym_agents.learning.residual, --algo residual)."""
 
 from __future__ import annotations
 
@@ -15,18 +15,18 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import purl_gym  # noqa: F401  (registers the ids)
 from purl_gym.cli import main
-from purl_gym_agents.features import PlannerActionExtractor
-from purl_gym_agents.planner_policy import PlannerPolicy
-from purl_gym_agents.policies import load_policy
-from purl_gym_agents.residual import (
+from purl_gym_agents.common.rollout import run_episode
+from purl_gym_agents.learning.features import PlannerActionExtractor
+from purl_gym_agents.learning.hyperparams import check_train_arguments, load_hyperparams
+from purl_gym_agents.learning.residual import (
     PLANNER_ACTION,
     ResidualPlanner,
     ResidualPlannerEnv,
     ResidualPolicy,
     zero_residual,
 )
-from purl_gym_agents.rollout import run_episode
-from purl_gym_agents.train import check_train_arguments, load_hyperparams
+from purl_gym_agents.loading.policies import load_policy
+from purl_gym_agents.policies.planner import PlannerPolicy
 
 KW = {"base_model": "kinematic", "control_type": "twist"}
 

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from purl_gym.cli import main
-from purl_gym.commands.reproduce_learners import _with_option, cheapest_record, retrain_command
-from purl_gym.commands.results_record import method_name
-from purl_gym_agents.results import (
+from purl_gym_agents.experiments.recording import method_name
+from purl_gym_agents.experiments.rerun import cheapest_record, retrain_command, with_option
+from purl_gym_agents.experiments.results import (
     RECORD_KEYS,
     check_record,
     enough_seeds,
@@ -21,7 +21,8 @@ from purl_gym_agents.results import (
     render_tables,
     success_difference,
 )
-from purl_gym_agents.train import load_hyperparams, train
+from purl_gym_agents.learning.hyperparams import load_hyperparams
+from purl_gym_agents.learning.train import train
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -120,8 +121,8 @@ def test_the_cheapest_record_and_its_commands():
     with pytest.raises(ValueError, match="recorded envs: PurlNavigate-v0, PurlReach-v0"):
         cheapest_record(records, "PurlCarry-v0")
     tokens = shlex.split(records[1]["train_command"])
-    assert _with_option(tokens, "--out", "new")[-2:] == ["--out", "new"]
-    assert _with_option(tokens, "--timesteps", "5")[-2:] == ["--timesteps", "5"]
+    assert with_option(tokens, "--out", "new")[-2:] == ["--out", "new"]
+    assert with_option(tokens, "--timesteps", "5")[-2:] == ["--timesteps", "5"]
     # a rerun trains with the record's learner: torch where the record predates the field
     rerun = retrain_command(records[1], "new", 5, overwrite=True)
     assert rerun[rerun.index("--learner") + 1] == "torch" and rerun[-1] == "--overwrite"
@@ -149,7 +150,7 @@ def test_record_appends_an_evaluated_run(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     train("PurlReach-v0", "sac", "run", timesteps=300, seed=4, her=True, eval_freq=300,
           eval_episodes=1, checkpoint_freq=10_000, hyperparams=params, progress=False,
-          backend="torch")
+          learner="torch")
     command = "purl-gym train --env PurlReach-v0 --algo sac --her --seed 4 --learner torch --out run"
     assert main(["results", "record", "--run", "run", "--train-command", command, "--episodes",
                  "3", "--commit", "0123abc", "--file", "learners.json"]) == 0

@@ -115,7 +115,7 @@ def rollout_digest(env_id: str, base_model: str, steps: int = STEPS) -> str:
 
 def planner_digest(env_id: str, base_model: str, seed: int = 0) -> str:
     """SHA-256 over the planner policy's actions in one seeded episode."""
-    from purl_gym_agents.policies import load_policy
+    from purl_gym_agents.loading.policies import load_policy
 
     env = gym.make(env_id, base_model=base_model)
     policy = load_policy("planner", env)

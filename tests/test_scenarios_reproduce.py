@@ -11,9 +11,9 @@ import pytest
 from purl_gym.cli import main
 from purl_gym.kinematics import ee_position
 from purl_gym.scenarios import SCENARIOS, get_scenario
-from purl_gym_agents.pipeline import SchemeConfig, TwoPhaseScheme, run_scheme
-from purl_gym_agents.planner import PlanProblem, implied_weights
-from purl_gym_agents.reproduction import (
+from purl_gym_agents.control.plan_problem import PlanProblem, implied_weights
+from purl_gym_agents.control.two_phase import SchemeConfig, TwoPhaseScheme, run_scheme
+from purl_gym_agents.papers.reproduction import (
     experiment_runs,
     fig10_plan,
     fig11_plans,
@@ -180,8 +180,8 @@ def test_scheme_state_machine_for_policies():
 
 
 def test_scheme_reports_a_failed_plan_and_stops(monkeypatch):
-    import purl_gym_agents.pipeline as pipeline
-    from purl_gym_agents.planner import solve
+    import purl_gym_agents.control.two_phase as pipeline
+    from purl_gym_agents.control.planner import solve
 
     monkeypatch.setattr(pipeline, "solve", lambda problem, solver: solve(problem, solver, max_iter=1))
     s = get_scenario("exp1")

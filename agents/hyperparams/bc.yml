@@ -1,5 +1,5 @@
 # Behaviour cloning + DAgger from the planner policy (purl-gym train --algo bc), one section per
-# env id. Not an rl-baselines3-zoo algorithm: the keys are purl_gym_agents.dagger.IMITATION_KEYS.
+# env id. Not an rl-baselines3-zoo algorithm: the keys are purl_gym_agents.learning.dagger.IMITATION_KEYS.
 # The learner is an SB3 SAC actor (policy_kwargs as in sac.yml) fitted by least squares to the
 # planner's actions: round 0 on `demonstrations` planner episodes, then `dagger_rounds` rounds
 # of `dagger_episodes` learner episodes labelled by the planner, `epochs` passes after each.
@@ -11,7 +11,7 @@ PurlReach-v0:
   epochs: 20
   batch_size: 256
   learning_rate: !!float 1e-3
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').StandardisedEgocentricExtractor, net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').StandardisedEgocentricExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlNavigate-v0:
@@ -21,7 +21,7 @@ PurlNavigate-v0:
   epochs: 20
   batch_size: 256
   learning_rate: !!float 1e-3
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').StandardisedEgocentricExtractor, net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').StandardisedEgocentricExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlCarry-v0:
@@ -31,7 +31,7 @@ PurlCarry-v0:
   epochs: 20
   batch_size: 256
   learning_rate: !!float 1e-3
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').StandardisedEgocentricExtractor, net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').StandardisedEgocentricExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlPickAndPlace-v0:
@@ -41,5 +41,5 @@ PurlPickAndPlace-v0:
   epochs: 20
   batch_size: 256
   learning_rate: !!float 1e-3
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').StandardisedEgocentricExtractor, net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').StandardisedEgocentricExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}

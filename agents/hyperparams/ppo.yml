@@ -1,6 +1,6 @@
 # PPO hyperparameters for purl-gym, rl-baselines3-zoo format (one section per env id).
 # Versioned with the package; `purl-gym train` records the exact values used in config.yml.
-# The features extractor is named as importlib.import_module('purl_gym_agents.features')
+# The features extractor is named as importlib.import_module('purl_gym_agents.learning.features')
 # .EgocentricGoalExtractor (the goal in the platform frame): rl-baselines3-zoo evaluates the
 # string as it stands (python -m rl_zoo3.train --gym-packages purl_gym --conf-file THIS_FILE),
 # and purl-gym train reads it without eval, allowing only literals and that class.
@@ -17,7 +17,7 @@ PurlReachDense-v0:
   learning_rate: !!float 3e-4
   ent_coef: 0.0
   clip_range: 0.2
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlCarryDense-v0:
@@ -32,7 +32,7 @@ PurlCarryDense-v0:
   learning_rate: !!float 3e-4
   ent_coef: 0.0
   clip_range: 0.2
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlPickAndPlaceDense-v0:
@@ -47,7 +47,7 @@ PurlPickAndPlaceDense-v0:
   learning_rate: !!float 3e-4
   ent_coef: 0.0
   clip_range: 0.2
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlNavigateDense-v0:
@@ -62,5 +62,5 @@ PurlNavigateDense-v0:
   learning_rate: !!float 3e-4
   ent_coef: 0.0
   clip_range: 0.2
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=dict(pi=[256, 256], vf=[256, 256]))"
   env_kwargs: {base_model: kinematic, control_type: twist}

@@ -1,6 +1,6 @@
 # Residual SAC on the paper's planner (purl-gym train --algo residual), rl-baselines3-zoo format
 # plus one key, residual_scale: the learner sets a gain in [1 - residual_scale, 1 + residual_scale]
-# on each of the planner policy's motion commands (purl_gym_agents.residual). SAC without
+# on each of the planner policy's motion commands (purl_gym_agents.learning.residual). SAC without
 # HER (the planner's action, part of the learner's observation, depends on the desired goal);
 # the actor's mean layer starts at zero (every gain 1), so the untrained learner acts as the planner;
 # residual_penalty weighs the action cost mean(r^2) paid each step (a gain leaves 1 only where it
@@ -20,7 +20,7 @@ PurlReach-v0:
   learning_rate: !!float 3e-4
   learning_starts: 1000
   tau: 0.005
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').PlannerActionExtractor, net_arch=[64, 64], optimizer_kwargs=dict(fused=True))"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').PlannerActionExtractor, net_arch=[64, 64], optimizer_kwargs=dict(fused=True))"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlNavigate-v0:
@@ -34,7 +34,7 @@ PurlNavigate-v0:
   learning_rate: !!float 3e-4
   learning_starts: 1000
   tau: 0.005
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').PlannerActionExtractor, net_arch=[64, 64], optimizer_kwargs=dict(fused=True))"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').PlannerActionExtractor, net_arch=[64, 64], optimizer_kwargs=dict(fused=True))"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlCarry-v0:
@@ -48,7 +48,7 @@ PurlCarry-v0:
   learning_rate: !!float 3e-4
   learning_starts: 1000
   tau: 0.005
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').PlannerActionExtractor, net_arch=[64, 64], optimizer_kwargs=dict(fused=True))"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').PlannerActionExtractor, net_arch=[64, 64], optimizer_kwargs=dict(fused=True))"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlPickAndPlace-v0:
@@ -62,5 +62,5 @@ PurlPickAndPlace-v0:
   learning_rate: !!float 3e-4
   learning_starts: 1000
   tau: 0.005
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').PlannerActionExtractor, net_arch=[64, 64], optimizer_kwargs=dict(fused=True))"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').PlannerActionExtractor, net_arch=[64, 64], optimizer_kwargs=dict(fused=True))"
   env_kwargs: {base_model: kinematic, control_type: twist}

@@ -1,6 +1,6 @@
 # SAC hyperparameters for purl-gym, rl-baselines3-zoo format (one section per env id).
 # Versioned with the package; `purl-gym train` records the exact values used in config.yml.
-# The features extractor is named as importlib.import_module('purl_gym_agents.features')
+# The features extractor is named as importlib.import_module('purl_gym_agents.learning.features')
 # .EgocentricGoalExtractor (the goal in the platform frame): rl-baselines3-zoo evaluates the
 # string as it stands (python -m rl_zoo3.train --gym-packages purl_gym --conf-file THIS_FILE),
 # and purl-gym train reads it without eval, allowing only literals and that class.
@@ -16,7 +16,7 @@ PurlReach-v0:
   tau: 0.05
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[64, 64], optimizer_kwargs=dict(fused=True))"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=[64, 64], optimizer_kwargs=dict(fused=True))"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlReachDense-v0:
@@ -28,7 +28,7 @@ PurlReachDense-v0:
   learning_rate: !!float 1e-3
   learning_starts: 1000
   tau: 0.05
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlCarry-v0:
@@ -42,7 +42,7 @@ PurlCarry-v0:
   tau: 0.05
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4, copy_info_dict=True)"
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlCarryDense-v0:
@@ -54,7 +54,7 @@ PurlCarryDense-v0:
   learning_rate: !!float 1e-3
   learning_starts: 1000
   tau: 0.05
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlPickAndPlace-v0:
@@ -68,7 +68,7 @@ PurlPickAndPlace-v0:
   tau: 0.05
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4, copy_info_dict=True)"
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlPickAndPlaceDense-v0:
@@ -80,7 +80,7 @@ PurlPickAndPlaceDense-v0:
   learning_rate: !!float 1e-3
   learning_starts: 1000
   tau: 0.05
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlNavigate-v0:
@@ -94,7 +94,7 @@ PurlNavigate-v0:
   tau: 0.05
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlNavigateDense-v0:
@@ -106,5 +106,5 @@ PurlNavigateDense-v0:
   learning_rate: !!float 1e-3
   learning_starts: 1000
   tau: 0.05
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}

@@ -15,7 +15,7 @@ PurlReach-v0:
   top_quantiles_to_drop_per_net: 2
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[64, 64], optimizer_kwargs=dict(fused=True))"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=[64, 64], optimizer_kwargs=dict(fused=True))"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlCarry-v0:
@@ -30,7 +30,7 @@ PurlCarry-v0:
   top_quantiles_to_drop_per_net: 2
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4, copy_info_dict=True)"
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlPickAndPlace-v0:
@@ -45,7 +45,7 @@ PurlPickAndPlace-v0:
   top_quantiles_to_drop_per_net: 2
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4, copy_info_dict=True)"
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
 
 PurlNavigate-v0:
@@ -60,5 +60,5 @@ PurlNavigate-v0:
   top_quantiles_to_drop_per_net: 2
   replay_buffer_class: HerReplayBuffer
   replay_buffer_kwargs: "dict(goal_selection_strategy='future', n_sampled_goal=4)"
-  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.features').EgocentricGoalExtractor, net_arch=[256, 256])"
+  policy_kwargs: "dict(features_extractor_class=importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}

@@ -88,10 +88,10 @@ def run(args: argparse.Namespace) -> dict:
     from tqdm import tqdm
 
     from purl_gym.metrics.endogenous import BandLimitedControl, endogenous_measures, paper_box
+    from purl_gym.metrics.mk import MKRobot, mk_measures
     from purl_gym.metrics.systems import KinematicPurl2
     from purl_gym.parameters import get_parameters
     from purl_gym.rewards import make_reward_terms
-    from purl_gym.robots.mk import MKRobot, mk_measures
     from purl_gym.robots.state import RobotState
 
     if args.repeats < 1 or args.batch < 1 or not args.mk_horizon > 0:

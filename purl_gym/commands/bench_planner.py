@@ -9,6 +9,9 @@ import time
 from collections.abc import Callable
 
 from purl_gym.commands.arguments import bounded_int
+from purl_gym_agents.control.plan_problem import PlanProblem
+from purl_gym_agents.control.planner import solve
+from purl_gym_agents.control.two_phase import SchemeConfig, run_scheme
 
 DESCRIPTION = """Time one planner solve on two problems with every solver, on the same cost (29)
 and analytic gradient (23), from the same start and to the same stop rule ||grad L|| < 1e-6:
@@ -41,10 +44,8 @@ def _median_ms(fn: Callable[[], object], repeat: int) -> float:
 
 
 def problems() -> dict[str, object]:
-    """The two benchmark problems, as :class:`~purl_gym_agents.planner.PlanProblem` instances."""
+    """The two benchmark problems, as :class:`~purl_gym_agents.control.plan_problem.PlanProblem` instances."""
     from purl_gym.scenarios import get_scenario
-    from purl_gym_agents.pipeline import SchemeConfig, run_scheme
-    from purl_gym_agents.planner import PlanProblem
 
     fig11 = get_scenario("fig11")
     exp1 = get_scenario("exp1")
@@ -62,7 +63,6 @@ def run(args: argparse.Namespace) -> dict:
     import numpy as np
     from scipy.optimize import minimize
 
-    from purl_gym_agents.planner import solve
 
     if args.repeat < 1:
         raise ValueError(f"--repeat must be at least 1, got {args.repeat}")

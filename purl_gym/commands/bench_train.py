@@ -9,9 +9,11 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from purl_gym_agents.learning.registry import ALGORITHMS
+
 DESCRIPTION = """\
 Environment steps per second of off-policy training, the project's fast pipeline (the JAX
-learner, purl_gym_agents.learners; SAC only, needs purl-gym[fast]) against
+learner, purl_gym_agents.learning.learners; SAC only, needs purl-gym[fast]) against
 stock stable-baselines3 + torch with the same hyperparameters (agents/hyperparams/<algo>.yml),
 measured in one run. Both are built and warmed up first (learning_starts steps and the first
 updates, so compilation is not timed); then --rounds rounds alternate between them, --steps
@@ -34,7 +36,8 @@ PARTS = ("env", "sample", "update", "rest")
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", required=True, metavar="ID", help="environment id")
-    parser.add_argument("--algo", required=True, choices=("sac",),
+    parser.add_argument("--algo", required=True,
+                        choices=tuple(name for name, spec in ALGORITHMS.items() if spec.jax),
                         help="the algorithm (the fast pipeline implements SAC)")
     her = parser.add_mutually_exclusive_group()
     her.add_argument("--her", dest="her", action="store_true", default=None,
@@ -102,12 +105,12 @@ def _round(model: Any, clock: _PartClock, steps: int) -> dict[str, float]:
     return {"cpu_s": cpu, "wall_s": wall, **{f"{p}_ms_per_step": 1e3 * spent[p] / steps for p in PARTS}}
 
 
-def _build(env_id: str, algo: str, backend: str, her: bool | None, seed: int) -> tuple[Any, Any]:
-    """A model of ``backend`` with the file's hyperparameters for ``env_id``, and its env."""
+def _build(env_id: str, algo: str, learner: str, her: bool | None, seed: int) -> tuple[Any, Any]:
+    """A model of ``learner`` with the file's hyperparameters for ``env_id``, and its env."""
     from stable_baselines3.common.env_util import make_vec_env
 
-    from purl_gym_agents.learners import make_learner
-    from purl_gym_agents.train import load_hyperparams, set_replay_buffer
+    from purl_gym_agents.learning.hyperparams import load_hyperparams, set_replay_buffer
+    from purl_gym_agents.learning.learners import make_learner
 
     params = load_hyperparams(env_id, algo)
     kwargs = params.pop("env_kwargs", {})
@@ -115,7 +118,7 @@ def _build(env_id: str, algo: str, backend: str, her: bool | None, seed: int) ->
         params.pop(key, None)
     set_replay_buffer(params, her)
     env = make_vec_env(env_id, n_envs=1, seed=seed, env_kwargs=kwargs)
-    return make_learner(algo, backend, env, seed, params), env
+    return make_learner(algo, learner, env, seed, params), env
 
 
 def _summary(rounds: list[dict[str, float]], steps: int) -> dict[str, Any]:
@@ -131,16 +134,16 @@ def measure(env_id: str, algo: str, her: bool | None, steps: int, rounds: int, w
     """Steps per second and per-part split of the project's pipeline and of stock SB3."""
     import torch
 
-    from purl_gym_agents.learners import resolve_backend
-    from purl_gym_agents.train import load_hyperparams
+    from purl_gym_agents.learning.hyperparams import load_hyperparams
+    from purl_gym_agents.learning.learners import resolve_learner
 
     torch.set_num_threads(1)
-    ours_backend = resolve_backend("jax", algo, load_hyperparams(env_id, algo))
-    subjects = {"ours": ours_backend, "stock": "torch"}
+    subjects = {"ours": resolve_learner("jax", algo, load_hyperparams(env_id, algo)),
+                "stock": "torch"}
     models, envs, clocks = {}, [], {}
     try:
-        for name, backend in subjects.items():
-            model, env = _build(env_id, algo, backend, her, seed)
+        for name, learner in subjects.items():
+            model, env = _build(env_id, algo, learner, her, seed)
             envs.append(env)
             model.learn(model.learning_starts + warmup)
             models[name], clocks[name] = model, _instrument(model)

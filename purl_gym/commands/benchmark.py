@@ -5,6 +5,13 @@ from __future__ import annotations
 import argparse
 
 from purl_gym.commands.arguments import bounded_int, purl_env_id, run_directory, seed
+from purl_gym_agents.experiments.benchmark import (
+    EXECUTORS,
+    RAY_CONNECT_TIMEOUT_S,
+    check_benchmark_arguments,
+    run_benchmark,
+    write_outputs,
+)
 
 DESCRIPTION = """Run each policy on the same seeded episodes (episode i is reset with seed S + i:
 the same starts and goals for every policy), for every environment and base model, and
@@ -52,10 +59,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="empty --out first if it holds an earlier benchmark")
     parser.add_argument("--workers", type=bounded_int(1, 256), default=1,
                         help="parallel worker processes (or Ray tasks in flight)")
-    parser.add_argument("--backend", choices=("process", "ray"), default="process",
+    parser.add_argument("--backend", choices=EXECUTORS, default="process",
                         help="local processes, or Ray tasks (pip install 'purl-gym[ray]')")
-    from purl_gym_agents.benchmark import RAY_CONNECT_TIMEOUT_S
-
     parser.add_argument("--address",
                         help="Ray cluster address HOST:PORT (or ray://HOST:PORT); one that does "
                              f"not answer within {RAY_CONNECT_TIMEOUT_S:g} s fails (default: "
@@ -63,8 +68,6 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    from purl_gym_agents.benchmark import check_benchmark_arguments, run_benchmark, write_outputs
-
     for env_id in args.envs:
         purl_env_id(env_id, "benchmark")
     check_benchmark_arguments(args.envs, args.policies, args.episodes, args.base_models,

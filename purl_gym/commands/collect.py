@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 
 from purl_gym.commands.arguments import bounded_int, purl_env_id, seed, writable_directory
+from purl_gym_agents.experiments.collect import collect_dataset, dataset_id
+from purl_gym_agents.loading.policies import parse_policy_spec
 
 DESCRIPTION = """Run a policy (by default the paper's planner) for N seeded episodes and write
 them as a Minari dataset (pip install 'purl-gym[offline]'), id purl_gym/<NAME>-v0, so
@@ -38,9 +40,6 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    from purl_gym_agents.collect import collect_dataset, dataset_id
-    from purl_gym_agents.policies import parse_policy_spec
-
     env_id = purl_env_id(args.env, "collect")
     dataset_id(args.dataset)
     parse_policy_spec(args.policy)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from purl_gym.commands.arguments import output_files, unit_interval
+from purl_gym_agents.experiments.curves import first_reaching, load_curve, plot_learning_curves
 
 DESCRIPTION = """\
 Plot the learning curves of training runs (directories written by purl-gym train): the
@@ -42,8 +43,6 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    from purl_gym_agents.curves import first_reaching, load_curve, plot_learning_curves
-
     curves = [load_curve(path) for path in args.runs]
     compared = [load_curve(path) for path in args.compare]
     names = [f"learning_curves_{env}.png" for env in sorted({c.env_id for c in curves + compared})]

@@ -1,22 +1,15 @@
-"""``purl-gym demo``: the PURL-II paper's experiment in ``PurlCarry-v0`` with the planner policy.
-
-:func:`run_demo` runs one of the paper's experiments (``exp1``, ``exp2``) as the Carry task,
-records the run and returns :class:`DemoResult`; the command prints ours beside the paper's
-reported numbers and writes an animated GIF and a PNG strip of the run.
-"""
+"""``purl-gym demo``: the PURL-II paper's experiment in ``PurlCarry-v0`` with the planner policy."""
 
 from __future__ import annotations
 
 import argparse
 import math
-import time
-from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from purl_gym.commands.arguments import output_files
+from purl_gym.scenarios import get_scenario
+from purl_gym_agents.papers.demo import SCENARIOS, comparison, image_names, run_demo, write_images
 
 DESCRIPTION = """Run the PURL-II paper's experiment 1 (or --scenario exp2) in PurlCarry-v0 with the
 planner policy: the platform carries the held cube to the target stand (the two-phase scheme:
@@ -41,17 +34,6 @@ Examples:
   purl-gym demo
   purl-gym demo --scenario exp2 --base-model wheels --out runs/demo --json"""
 
-SCENARIOS = ("exp1", "exp2")
-FRAME_SIZE = (320, 240)
-"""Width and height of the GIF frames (pixels)."""
-FRAME_EVERY = 4
-"""Control steps between two GIF frames (0.16 s)."""
-STRIP_FRAMES = 6
-"""Frames of the PNG strip, evenly spread over the run."""
-HOLD_STEPS = 25
-"""Steps the run goes on after the first success, to show the cube stays put (1 s)."""
-
-
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scenario", choices=SCENARIOS, default="exp1",
                         help="the paper's experiment to run (default exp1)")
@@ -65,211 +47,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="the env's base model (default kinematic, the paper's assumption)")
 
 
-@dataclass
-class DemoResult:
-    """What one demo run measured.
-
-    Attributes
-    ----------
-    scenario, base_model
-        What was run.
-    success
-        ``info["is_success"]`` at the last step (the cube rests, released, at the target).
-    steps, steps_to_success
-        Steps run and the first step with success (``None`` if never).
-    target, cube
-        Target and the cube centre at the end: the point of action the task moves (m).
-    release_tool, release_arm
-        Tool point (m) and arm ``q1..q5`` (rad) when the gripper opened.
-    heading
-        Platform heading at the end (rad).
-    wheel_distances
-        Distances rolled by the right and the left wheel (m), by arc odometry of the observed
-        platform poses.
-    path_length
-        ``info["platform_path_length"]`` (m).
-    handover_weights
-        Diagonal of ``W_m`` of the first plan (at the hand-over), or ``None``.
-    wall_time
-        Seconds the run took (rendering included).
-    frames
-        The recorded RGB frames (empty with ``--render``).
-    """
-
-    scenario: str
-    base_model: str
-    success: bool
-    steps: int
-    steps_to_success: int | None
-    target: np.ndarray
-    cube: np.ndarray
-    release_tool: np.ndarray | None
-    release_arm: np.ndarray | None
-    heading: float
-    wheel_distances: tuple[float, float]
-    path_length: float
-    handover_weights: np.ndarray | None
-    wall_time: float
-    frames: list[np.ndarray] = field(default_factory=list, repr=False)
-
-    @property
-    def error(self) -> np.ndarray:
-        """Cube minus target (m)."""
-        return self.cube - self.target
-
-
-def run_demo(scenario: str = "exp1", base_model: str = "kinematic", render: bool = False,
-             frame_every: int = FRAME_EVERY) -> DemoResult:
-    """Run ``scenario`` in ``PurlCarry-v0`` with the planner policy and record it.
-
-    Raises
-    ------
-    ValueError
-        On an unknown scenario or base model, or a non-positive ``frame_every``.
-    RuntimeError
-        With ``render=True`` where no display is available (the environment's error).
-    """
-    import gymnasium as gym
-
-    import purl_gym  # noqa: F401  (registers the ids)
-    from purl_gym_agents.planner_policy import PlannerPolicy, measure
-    from purl_gym_agents.reproduction import wheel_distances
-
-    if scenario not in SCENARIOS:
-        raise ValueError(f"scenario must be one of {SCENARIOS}, got {scenario!r}")
-    if not (isinstance(frame_every, int) and frame_every > 0):
-        raise ValueError(f"frame_every must be a positive int, got {frame_every!r}")
-    width, height = FRAME_SIZE
-    env = gym.make("PurlCarry-v0", base_model=base_model,
-                   render_mode="human" if render else "rgb_array",
-                   render_width=width, render_height=height, camera=camera(scenario))
-    tic = time.perf_counter()
-    try:
-        policy = PlannerPolicy(env.unwrapped)
-        obs, info = env.reset(seed=0, options={"scenario": scenario})
-        frames = [] if render else [env.render()]
-        poses = [measure(obs, "carry").pose]
-        release: tuple[np.ndarray, np.ndarray] | None = None
-        weights, first_success, step, start = None, None, 0, True
-        while True:
-            action, _ = policy.predict(obs, episode_start=np.array([start]))
-            start = False
-            m = measure(obs, "carry")
-            if release is None and action[8] > 0.0:  # the gripper opens: the cube is set down
-                release = (m.ee.copy(), m.arm.copy())
-            obs, _, terminated, truncated, info = env.step(action)
-            step += 1
-            poses.append(measure(obs, "carry").pose)
-            weights = _handover_weights(policy) if weights is None else weights
-            if info["is_success"] and first_success is None:
-                first_success = step
-            if not render and step % frame_every == 0:
-                frames.append(env.render())
-            held = first_success is not None and step - first_success >= HOLD_STEPS
-            if terminated or truncated or held:
-                break
-    finally:
-        env.close()
-    half_track = env.unwrapped.params.half_track
-    return DemoResult(
-        scenario=scenario, base_model=base_model, success=bool(info["is_success"]), steps=step,
-        steps_to_success=first_success, target=obs["desired_goal"].astype(float),
-        cube=obs["achieved_goal"].astype(float),
-        release_tool=None if release is None else release[0],
-        release_arm=None if release is None else release[1],
-        heading=float(poses[-1][3]), wheel_distances=wheel_distances(np.array(poses), half_track),
-        path_length=float(info["platform_path_length"]), handover_weights=weights,
-        wall_time=time.perf_counter() - tic, frames=frames)
-
-
-def camera(scenario: str) -> dict[str, Any]:
-    """A camera that frames the scenario's start and target (the env's camera arguments)."""
-    from purl_gym.scenarios import get_scenario
-
-    s = get_scenario(scenario)
-    start, goal = np.asarray(s.platform_start[:2], float), s.goal_array[:2]
-    return {"target": (*(start + goal) / 2, 0.5), "distance": 1.2 + 0.9 * float(np.linalg.norm(goal - start)),
-            "yaw": -150.0, "pitch": -35.0}
-
-
-def _handover_weights(policy: Any) -> np.ndarray | None:
-    """``W_m`` of the plan the policy's first table move made at its hand-over, once made."""
-    plan = policy.last_plan
-    return None if plan is None else plan.weights_m.copy()
-
-
-def image_names(scenario: str) -> tuple[str, str]:
-    """File names of the GIF and the PNG strip of ``scenario``."""
-    return f"demo_{scenario}.gif", f"demo_{scenario}_strip.png"
-
-
-def write_images(result: DemoResult, out: str | Path) -> tuple[Path, Path]:
-    """Write ``demo_<scenario>.gif`` (every recorded frame) and ``demo_<scenario>_strip.png``
-    (:data:`STRIP_FRAMES` frames side by side) into ``out``; returns both paths.
-
-    Raises
-    ------
-    ValueError
-        If the run recorded no frames (a ``--render`` run).
-    """
-    import imageio.v3 as iio
-
-    if not result.frames:
-        raise ValueError("the run recorded no frames (it was shown in the GUI)")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    gif, strip = (out / name for name in image_names(result.scenario))
-    frames = np.stack(result.frames)
-    iio.imwrite(gif, frames, duration=1000 * FRAME_EVERY * 0.04, loop=0)
-    picks = np.linspace(0, len(frames) - 1, min(STRIP_FRAMES, len(frames))).round().astype(int)
-    gap = np.full((frames.shape[1], 4, 3), 255, np.uint8)
-    parts = [part for i in picks for part in (frames[i], gap)][:-1]
-    iio.imwrite(strip, np.concatenate(parts, axis=1))
-    return gif, strip
-
-
-def comparison(result: DemoResult, reported: dict[str, Any]) -> list[tuple[str, str, str]]:
-    """Rows ``(quantity, ours, paper)`` of the run beside the paper's reported numbers.
-
-    The paper prints its wheel distances with the wheels' labels swapped
-    (docs/papers/purl2.md §1), so they are shown in our labelling, (right, left). Quantities
-    the paper does not report for the scenario show ``-``.
-    """
-    def vec(values: Any, digits: int = 2) -> str:
-        return "(" + ", ".join(f"{v:.{digits}f}" for v in values) + ")"
-
-    def paper(key: str, fmt: Any = vec) -> str:
-        return fmt(reported[key]) if key in reported else "-"
-
-    err = result.error
-    wheels = reported.get("wheels_m")
-    rows = [
-        ("target (m)", vec(result.target), vec(result.target)),
-        ("final point of action (m)", vec(result.cube, 3),
-         paper("final_point_of_action") if "final_point_of_action" in reported
-         else paper("reached")),
-        ("error |per axis| (m)", vec(np.abs(err), 3), paper("final_error_m")),
-        ("error (m)", f"{np.linalg.norm(err):.3f}",
-         f"{reported['error_m']:.2f}" if "error_m" in reported
-         else f"{np.linalg.norm(reported['final_error_m']):.2f}" if "final_error_m" in reported
-         else "-"),
-        ("final heading (deg)", f"{math.degrees(result.heading):.2f}",
-         paper("heading_deg", lambda v: f"{v:.2f}")),
-        ("arm q1..q3 at the release (deg)",
-         "-" if result.release_arm is None else vec(np.degrees(result.release_arm[:3])),
-         paper("arm_final_deg")),
-        ("wheel distances right, left (m)", vec(result.wheel_distances),
-         "-" if wheels is None else vec((wheels[1], wheels[0]), 1)),
-        ("W_m (w_x, w_y, w_z) at the hand-over (1/m^2)",
-         "-" if result.handover_weights is None else vec(result.handover_weights[:3]),
-         paper("W")),
-    ]
-    return rows
-
-
 def run(args: argparse.Namespace) -> dict:
-    from purl_gym.scenarios import get_scenario
-
     if not args.render:
         output_files(args.out, image_names(args.scenario), args.overwrite)
     result = run_demo(args.scenario, args.base_model, args.render)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from purl_gym.commands.arguments import bounded_int, purl_env_id, seed
+from purl_gym_agents.experiments.evaluation import evaluate_policy, evaluation_lines, model_spec
 
 DESCRIPTION = """Run a policy for N seeded episodes (episode i is reset with seed S + i, the same
 starts and goals for every policy) and print its success rate with a 95 % Wilson interval
@@ -40,38 +41,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
                              "control_type, else the env's)")
 
 
-def policy_spec(args: argparse.Namespace) -> str:
-    """The :func:`purl_gym_agents.policies.load_policy` spec of the command line's policy."""
-    if args.policy:
-        return args.policy
-    return args.model if ":" in args.model.split("/")[0] and not args.model.startswith("/") \
-        else f"model:{args.model}"
-
-
 def run(args: argparse.Namespace) -> dict:
-    import gymnasium as gym
-
-    from purl_gym_agents.policies import load_policy, policy_env_kwargs
-    from purl_gym_agents.rollout import run_episodes, summarize
-
     purl_env_id(args.env, "evaluate")
-    spec = policy_spec(args)
-    env_kwargs = {**policy_env_kwargs(spec),
-                  **{k: v for k, v in (("base_model", args.base_model),
-                                       ("control_type", args.control_type)) if v}}
-    env = gym.make(args.env, **env_kwargs)
-    try:
-        policy = load_policy(spec, env, seed=args.seed)
-    finally:
-        env.close()
-    records = run_episodes(policy, args.env, args.episodes, args.seed, env_kwargs)
-    summary = summarize(records)
-    lo, hi = summary["success_ci95"]
-    print(f"{args.env}  policy={spec}  episodes={args.episodes}  seed={args.seed}")
-    print(f"  {'success_rate':<28}{summary['success_rate']:.3f}  (95% CI {lo:.3f}-{hi:.3f})")
-    for key in ("success_once_rate", "final_distance", "steps_to_success", "path_length",
-                "joint_displacement_cost", "energy", "compute_time_per_action_ms"):
-        value = summary[key]
-        print(f"  {key:<28}{'-' if value is None else f'{value:.4g}'}")
-    return {"env": args.env, "policy": spec, "seed": args.seed, **env_kwargs,
-            **summary, "per_episode": [r.as_dict() for r in records]}
+    spec = args.policy or model_spec(args.model)
+    report = evaluate_policy(spec, args.env, args.episodes, args.seed, args.base_model,
+                             args.control_type)
+    print("\n".join(evaluation_lines(report, args.episodes)))
+    return report

@@ -12,27 +12,28 @@ from types import ModuleType
 from purl_gym.commands.arguments import writable_directory
 
 DESCRIPTION = """Write PNGs that redo the papers' figures with purl-gym's model, from every figure
-provider: purl_gym_agents.figures (the PURL-II paper: Fig. 10 cost landscape and gradient-descent trace,
-Figs. 11-12 optimal configurations, the experiments' two-phase runs, the posture controller's
-convergence) and purl_gym.commands.measures_figures (the performance-measure figures). A provider
-that cannot be imported or fails is reported and the others still run. Prints each written path."""
+provider: purl_gym_agents.papers.figures (the PURL-II paper: Fig. 10 cost landscape and
+gradient-descent trace, Figs. 11-12 optimal configurations, the experiments' two-phase runs, the
+posture controller's convergence) and purl_gym_agents.papers.measures_figures (the
+performance-measure figures). A provider that cannot be imported or fails is reported and the
+others still run. Prints each written path."""
 
 
 def _purl2_paper_figures() -> ModuleType:
-    from purl_gym_agents import figures
+    from purl_gym_agents.papers import figures
 
     return figures
 
 
 def _measures_paper_figures() -> ModuleType:
-    from purl_gym.commands import measures_figures
+    from purl_gym_agents.papers import measures_figures
 
     return measures_figures
 
 
 _BUILT_IN: dict[str, Callable[[], ModuleType]] = {
-    "purl_gym_agents.figures": _purl2_paper_figures,
-    "purl_gym.commands.measures_figures": _measures_paper_figures,
+    "purl_gym_agents.papers.figures": _purl2_paper_figures,
+    "purl_gym_agents.papers.measures_figures": _measures_paper_figures,
 }
 
 PROVIDERS = tuple(_BUILT_IN)

@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> dict:
 
     from purl_gym.metrics.endogenous import BandLimitedControl, dexterity, measures_from_dexterity
     from purl_gym.metrics.manipulability import manipulability
-    from purl_gym.robots.mk import make_system
+    from purl_gym.metrics.mk import make_system
 
     options = {"params": args.params, "output": args.output} if args.system == "purl2" else {}
     system = make_system(args.system, args.kind, **options)

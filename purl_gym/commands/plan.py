@@ -6,6 +6,8 @@ import argparse
 import math
 
 from purl_gym.commands.arguments import bounded_int
+from purl_gym_agents.control.plan_problem import MobilityWeighting, PlanProblem
+from purl_gym_agents.control.planner import solve
 
 DESCRIPTION = """Solve the PURL-II paper's optimal-configuration problem once and print the planned
 final configuration: the platform pose from the reconstruction (25) and the arm joints that put
@@ -77,8 +79,6 @@ def _padded(values: tuple[float, ...]) -> list[float]:
 
 
 def run(args: argparse.Namespace) -> dict:
-    from purl_gym_agents.planner import MobilityWeighting, PlanProblem, solve
-
     x, y, z, theta = args.platform
     arm = _padded(args.arm)
     planned = len(args.arm) if args.planned_joints is None else args.planned_joints

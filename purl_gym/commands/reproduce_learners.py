@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import shlex
 from pathlib import Path
 
 from purl_gym.commands.arguments import bounded_int, run_directory
-from purl_gym.commands.results_table import RESULTS_FILE
+from purl_gym_agents.common.run_directory import CONFIG_FILE
+from purl_gym_agents.experiments.rerun import cheapest_record, comparison_rows, rerun
+from purl_gym_agents.experiments.results import RESULTS_FILE, load_records
 
 DESCRIPTION = """\
 Re-run the cheapest recorded training run of an env (the record of results/learners.json with
@@ -35,72 +36,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help=f"the results file (default {RESULTS_FILE})")
 
 
-def cheapest_record(records: list[dict], env: str) -> dict:
-    """The record of ``env`` with the shortest wall time (then the smallest budget), among the
-    runs with pinned kernels if there are any: only those are expected to repeat elsewhere."""
-    from purl_gym_agents.results import kernels
-
-    mine = [r for r in records if r["env"] == env]
-    if not mine:
-        known = sorted({r["env"] for r in records})
-        raise ValueError(f"no recorded run of {env!r}; recorded envs: {', '.join(known)}")
-    pinned = [r for r in mine if kernels(r) != "unpinned"]
-    return min(pinned or mine, key=lambda r: (r["wall_time_s"], r["timesteps"]))
-
-
-def _with_option(tokens: list[str], name: str, value: str) -> list[str]:
-    """``tokens`` with option ``name`` set to ``value`` (replaced, or appended)."""
-    if name in tokens:
-        i = tokens.index(name)
-        return [*tokens[:i + 1], value, *tokens[i + 2:]]
-    return [*tokens, name, value]
-
-
-def retrain_command(record: dict, out: str, budget: int | None, overwrite: bool) -> list[str]:
-    """The record's ``purl-gym train`` command as tokens, writing to ``out``, with the learner
-    that trained it (``torch`` for records from before the JAX learner was the default) and,
-    if given, ``budget`` steps."""
-    tokens = _with_option(shlex.split(record["train_command"]), "--out", out)
-    tokens = _with_option(tokens, "--learner", record.get("learner", "torch"))
-    if budget is not None:
-        tokens = _with_option(tokens, "--timesteps", str(budget))
-    return [*tokens, "--overwrite"] if overwrite else tokens
-
-
-def _run(module, tokens: list[str]) -> dict:
-    parser = argparse.ArgumentParser(prog=" ".join(tokens[:2]))
-    module.configure(parser)
-    return module.run(parser.parse_args(tokens[2:]))
-
-
 def run(args: argparse.Namespace) -> dict:
-    from purl_gym.commands import evaluate, train
-    from purl_gym_agents.results import kernels, load_records
-
     record = cheapest_record(load_records(args.file), args.env)
-    out = run_directory(args.out, "config.yml", overwrite=args.overwrite)
-    train_tokens = retrain_command(record, str(out), args.budget, args.overwrite)
-    print("training:  " + shlex.join(train_tokens))
-    trained = _run(train, train_tokens)
-    model = shlex.split(record["evaluate_command"])
-    model = _with_option(model, "--model", str(out / "model.zip"))
-    print("evaluating: " + shlex.join(model))
-    ours = _run(evaluate, model)
-    like_for_like = args.budget is None or args.budget == record["timesteps"]
-    rows = [("", "recorded", "ours"),
-            ("steps", f"{record['timesteps']}", f"{trained['timesteps']}"),
-            ("success", f"{100 * record['success_rate']:.0f} % "
-                        f"({100 * record['success_ci95'][0]:.0f}-{100 * record['success_ci95'][1]:.0f})",
-             f"{100 * ours['success_rate']:.0f} % "
-             f"({100 * ours['success_ci95'][0]:.0f}-{100 * ours['success_ci95'][1]:.0f})"),
-            ("wall time", f"{record['wall_time_s']:.0f} s", f"{trained['wall_time_s']:.0f} s"),
-            ("commit", record["commit"], "this checkout"),
-            ("kernels", kernels(record), "pinned by the command line")]
-    print(f"\n{args.env}, seed {record['seed']}" +
-          ("" if like_for_like else " (another budget: not a like-for-like comparison)"))
-    for name, theirs, mine in rows:
+    out = run_directory(args.out, CONFIG_FILE, overwrite=args.overwrite)
+    report = rerun(record, out, args.budget, args.overwrite)
+    print(f"\n{args.env}, seed {record['seed']}" + ("" if report["like_for_like"] else
+          " (another budget: not a like-for-like comparison)"))
+    for name, theirs, mine in comparison_rows(record, report["ours"]):
         print(f"  {name:<10} {theirs:<22} {mine}")
-    return {"env": args.env, "record": record, "like_for_like": like_for_like,
-            "ours": {"timesteps": trained["timesteps"], "wall_time_s": trained["wall_time_s"],
-                     "success_rate": ours["success_rate"], "success_ci95": ours["success_ci95"]},
-            "train_command": shlex.join(train_tokens), "evaluate_command": shlex.join(model)}
+    return report

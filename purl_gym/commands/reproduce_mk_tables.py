@@ -64,7 +64,7 @@ def closest_image(c: list[float], reference: tuple[float, ...], harmonics: int) 
     to ``reference``."""
     import numpy as np
 
-    from purl_gym.robots.mk import symmetry_images
+    from purl_gym.metrics.motion_patterns import symmetry_images
 
     images = symmetry_images(np.asarray(c), harmonics)
     best = np.argmin(np.sum((images - np.asarray(reference)) ** 2, axis=1))
@@ -86,7 +86,8 @@ def _fmt_c(c: list[float] | tuple[float, ...]) -> str:
 def run(args: argparse.Namespace) -> dict:
     from tqdm import tqdm
 
-    from purl_gym.robots.mk import PAPER_TABLES, MKParameters, maximise_mobility, mk_measures
+    from purl_gym.metrics.mk import MKParameters, mk_measures
+    from purl_gym.metrics.motion_patterns import PAPER_TABLES, maximise_mobility
 
     tables = _numbers(args.tables, int, "tables")
     if not tables or any(t not in (1, 2, 3, 4) for t in tables):

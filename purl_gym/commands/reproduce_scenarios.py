@@ -1,6 +1,6 @@
 """``purl-gym reproduce scenarios``: the PURL-II paper's Figs. 10-12 and experiments, ours beside theirs.
 
-The reruns are :mod:`purl_gym_agents.reproduction`'s; this command prints them beside the paper's
+The reruns are :mod:`purl_gym_agents.papers.reproduction`'s; this command prints them beside the paper's
 numbers, with the reason wherever they differ.
 """
 
@@ -10,6 +10,14 @@ import argparse
 import math
 
 import numpy as np
+
+from purl_gym_agents.papers.reproduction import (
+    experiment_runs,
+    fig10_plan,
+    fig11_plans,
+    fig12_plans,
+    wheel_distances,
+)
 
 DESCRIPTION = """Re-run the PURL-II paper's simulations (Figs. 10, 11, 12: the planner on the
 paper-sim geometry, no lift range, as in the paper) and experiments (exp1, exp2: the full
@@ -50,7 +58,6 @@ def _print_plans(results: dict[str, object], joints: int) -> None:
 
 def _fig10() -> dict:
     from purl_gym.scenarios import get_scenario
-    from purl_gym_agents.reproduction import fig10_plan
 
     s = get_scenario("fig10")
     r = fig10_plan()
@@ -86,8 +93,6 @@ def _figure(name: str, plans: dict[str, object], header: str, why: str) -> dict:
 
 
 def _fig11() -> dict:
-    from purl_gym_agents.reproduction import fig11_plans
-
     return _figure(
         "fig11", fig11_plans(), "paper-sim, start (-1, -1, 1.3, 60) / (18, 60, 90), goal (1, 0.5, 0.7)",
         "the paper's weights are not printed and no reading of (30) gives them; the implied "
@@ -95,8 +100,6 @@ def _fig11() -> dict:
 
 
 def _fig12() -> dict:
-    from purl_gym_agents.reproduction import fig12_plans
-
     return _figure(
         "fig12", fig12_plans(), "paper-sim, goal (-1, -1, 1.3), start implied by optimality (see scenarios)",
         "the start is not printed; the one used makes the printed optimum stationary for "
@@ -106,7 +109,6 @@ def _fig12() -> dict:
 def _experiment(name: str) -> dict:
     from purl_gym.parameters import get_parameters
     from purl_gym.scenarios import get_scenario
-    from purl_gym_agents.reproduction import experiment_runs, wheel_distances
 
     s = get_scenario(name)
     params = get_parameters(s.geometry)

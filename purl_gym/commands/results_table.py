@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-RESULTS_FILE = Path("results/learners.json")
+from purl_gym_agents.experiments.results import RESULTS_FILE, learner_table, load_records, render_tables
+
 PAGE = Path("docs/learners.md")
 
 DESCRIPTION = """\
@@ -30,8 +31,6 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    from purl_gym_agents.results import learner_table, load_records, render_tables
-
     records = load_records(args.file)
     if not (args.check or args.write):
         print(learner_table(records))

@@ -3,8 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import statistics
+from dataclasses import asdict
 
 from purl_gym.commands.arguments import bounded_int, purl_env_id, run_directory, seed, seed_list
+from purl_gym_agents.common.executors import EXECUTORS
+from purl_gym_agents.learning.registry import ALGORITHMS, LEARNERS
+from purl_gym_agents.learning.request import RL_ONLY, TrainRequest
 
 DESCRIPTION = """Train an SB3 agent with the versioned hyperparameters of
 agents/hyperparams/<algo>.yml (rl-baselines3-zoo format). HerReplayBuffer is used for the goal
@@ -32,23 +37,10 @@ Examples:
   purl-gym train --env PurlCarry-v0 --algo residual --seeds 0,1,2 --workers 2 --out runs/carry-res"""
 
 
-RL_ONLY = {"her": None, "timesteps": None, "n_envs": None, "vec_env": "dummy",
-           "learner": "auto", "eval_freq": 5000, "seeds": None, "demo_ratio": None}
-"""The options of the RL algorithms, by dest, with their defaults (``configure`` reads them
-here): ``--algo bc`` refuses any of them set otherwise, its budget is its rounds."""
-
-
-BACKENDS = ("process", "ray")
-"""Where --seeds runs go (:data:`purl_gym_agents.executors.BACKENDS`)."""
-
-
 def configure(parser: argparse.ArgumentParser) -> None:
-    from purl_gym_agents.learners import BACKENDS as LEARNERS
-    from purl_gym_agents.train import ALGORITHMS, IMITATION
-
     parser.add_argument("--env", required=True, metavar="ID",
                         help="environment id, one of the Purl* ids of purl-gym list")
-    parser.add_argument("--algo", required=True, choices=(*ALGORITHMS, IMITATION),
+    parser.add_argument("--algo", required=True, choices=tuple(ALGORITHMS),
                         help="the SB3 algorithm, tqc (sb3-contrib's TQC), bc (behaviour "
                              "cloning + DAgger from the planner) or residual (SAC learning a "
                              "correction to the planner's action, without HER); its file "
@@ -109,7 +101,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=bounded_int(1, 256),
                         help="with --seeds: runs at once (default: one per seed, at most the "
                              "CPUs here)")
-    parser.add_argument("--backend", choices=BACKENDS, default="process",
+    parser.add_argument("--backend", choices=EXECUTORS, default="process",
                         help="with --seeds: local processes, or Ray tasks (pip install "
                              "'purl-gym[ray]'), as in benchmark")
     parser.add_argument("--address",
@@ -118,71 +110,21 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    from dataclasses import asdict
+    from purl_gym_agents.learning.launch import launch  # the train extra: imported to run
+    from purl_gym_agents.learning.seeds import summary_table
 
-    from purl_gym_agents.learners import resolve_backend
-    from purl_gym_agents.train import check_train_arguments, load_hyperparams, train
-
-    env_id = purl_env_id(args.env, "train")
-    params = load_hyperparams(env_id, args.algo, args.hyperparams)
-    if args.base_model and isinstance(params.get("env_kwargs", {}), dict):  # else: checked below
-        params["env_kwargs"] = {**params.get("env_kwargs", {}), "base_model": args.base_model}
-    if (args.workers, args.backend, args.address) != (None, "process", None) and not args.seeds:
-        raise ValueError("--workers, --backend and --address place the runs of --seeds")
-    if args.algo == "bc":
-        result = _imitate(env_id, params, args)
-    else:
-        if args.dagger_rounds is not None:
-            raise ValueError("--dagger-rounds is an option of --algo bc")
-        if args.demo_ratio is not None:
-            params["demo_ratio"] = args.demo_ratio
-        check_train_arguments(args.algo, params, her=args.her, demonstrations=args.demos or 0)
-        resolve_backend(args.learner, args.algo, params)  # before --out is made
-        arguments = {"timesteps": args.timesteps, "her": args.her, "n_envs": args.n_envs,
-                     "torch_threads": args.torch_threads, "eval_freq": args.eval_freq,
-                     "eval_episodes": args.eval_episodes, "hyperparams": params,
-                     "vec_env": args.vec_env, "demonstrations": args.demos or 0,
-                     "backend": args.learner}
-        if args.seeds:
-            return _train_seeds(env_id, args, arguments)
-        out = run_directory(args.out, "config.yml", args.overwrite)
-        result = train(env_id, args.algo, out, seed=args.seed, **arguments)
-    print(f"{result.env_id} {result.algo} seed {result.seed}: {result.timesteps} steps in "
-          f"{result.wall_time_s:.0f} s, success rate {result.success_rate:.2f} over "
-          f"{result.eval_episodes} episodes; model {result.model_path}")
-    return asdict(result)
-
-
-
-
-def _train_seeds(env_id: str, args: argparse.Namespace, arguments: dict) -> dict:
-    import statistics
-    from dataclasses import asdict
-
-    from purl_gym_agents.executors import check_backend
-    from purl_gym_agents.seeds import SEEDS_FILE, summary_table, train_seeds
-
-    check_backend(args.backend, args.workers or 1, args.address)
-    out = run_directory(args.out, SEEDS_FILE, args.overwrite)
-    results = train_seeds(env_id, args.algo, out, args.seeds, args.backend, args.workers,
-                          args.address, **arguments)
-    print(summary_table(results))
-    return {"env_id": env_id, "algo": args.algo, "seeds": args.seeds,
-            "runs": [asdict(r) for r in results],
-            "success_median": statistics.median(r.success_rate for r in results)}
-
-
-def _imitate(env_id: str, params: dict, args: argparse.Namespace):
-    from purl_gym_agents.dagger import check_imitation_arguments, imitate
-
-    given = [f"--{k.replace('_', '-')}" for k, default in RL_ONLY.items()
-             if getattr(args, k) != default]
-    if given:
-        raise ValueError(f"{', '.join(given)} do not apply to --algo bc (its budget is --demos "
-                         "and --dagger-rounds)")
-    overrides = {"demonstrations": args.demos, "dagger_rounds": args.dagger_rounds}
-    params = {**params, **{k: v for k, v in overrides.items() if v is not None}}
-    check_imitation_arguments(params)
-    out = run_directory(args.out, "config.yml", args.overwrite)
-    return imitate(env_id, out, params, seed=args.seed, eval_episodes=args.eval_episodes,
-                   torch_threads=args.torch_threads)
+    request = TrainRequest(
+        purl_env_id(args.env, "train"), args.algo, args.seed, args.seeds, args.hyperparams,
+        args.base_model, args.her, args.timesteps, args.n_envs, args.vec_env, args.torch_threads,
+        args.eval_freq, args.eval_episodes, args.demos, args.demo_ratio, args.dagger_rounds,
+        args.learner, args.workers, args.backend, args.address)
+    outcome = launch(request, lambda marker: run_directory(args.out, marker, args.overwrite))
+    if isinstance(outcome, list):
+        print(summary_table(outcome))
+        return {"env_id": request.env_id, "algo": args.algo, "seeds": args.seeds,
+                "runs": [asdict(r) for r in outcome],
+                "success_median": statistics.median(r.success_rate for r in outcome)}
+    print(f"{outcome.env_id} {outcome.algo} seed {outcome.seed}: {outcome.timesteps} steps in "
+          f"{outcome.wall_time_s:.0f} s, success rate {outcome.success_rate:.2f} over "
+          f"{outcome.eval_episodes} episodes; model {outcome.model_path}")
+    return asdict(outcome)

@@ -1,0 +1,2 @@
+"""Experiments over policies: the benchmark, dataset collection, the results file and
+learning curves."""

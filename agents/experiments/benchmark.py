@@ -1,0 +1,231 @@
+"""Planners against learners on identical seeded episodes.
+
+Every (environment, base model, policy) cell runs the same episodes: episode ``i`` is reset
+with ``seed + i``. Episodes are spread over worker processes (``executor="process"``) or Ray
+tasks (``executor="ray"``, optionally on a cluster at ``address``). Each worker builds its own
+environment and policy from the spec strings, so nothing unpicklable crosses processes.
+:func:`write_outputs` writes the JSON, CSV, Markdown and PNG outputs.
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from tqdm.auto import tqdm
+
+import purl_gym
+from purl_gym_agents.common.executors import EXECUTORS, RAY_CONNECT_TIMEOUT_S, check_executor, run_jobs
+from purl_gym_agents.common.rollout import EpisodeRecord, run_episode, strict_json, summarize
+from purl_gym_agents.loading.policies import load_policy, parse_policy_spec, policy_env_kwargs
+
+__all__ = ["EXECUTORS", "LABEL_WIDTH", "RAY_CONNECT_TIMEOUT_S", "Cell", "cell_label",
+           "check_benchmark_arguments", "run_benchmark", "write_outputs"]
+
+BASE_MODELS = ("kinematic", "wheels")
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One (environment, base model, policy) combination of the benchmark."""
+
+    env_id: str
+    base_model: str
+    policy: str
+
+
+def _run_chunk(cell: Cell, seeds: Sequence[int], first_episode: int) -> list[dict[str, Any]]:
+    """Worker: run the episodes with these seeds for one cell (a top-level, picklable call)."""
+    import os
+
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    import torch
+
+    torch.set_num_threads(1)
+    env = gym.make(cell.env_id, **{**policy_env_kwargs(cell.policy), "base_model": cell.base_model})
+    try:
+        policy = load_policy(cell.policy, env, seed=seeds[0] if seeds else 0)
+        return [run_episode(policy, env, seed, first_episode + k).as_dict()
+                for k, seed in enumerate(seeds)]
+    finally:
+        env.close()
+
+
+def check_benchmark_arguments(env_ids: Sequence[str], policies: Sequence[str], episodes: int,
+                              base_models: Sequence[str] = BASE_MODELS, workers: int = 1,
+                              executor: str = "process", address: str | None = None) -> None:
+    """Check a benchmark's arguments before any episode runs.
+
+    Raises
+    ------
+    ValueError
+        On unknown ids, executors, base models or policy kinds, or a non-positive count.
+    FileNotFoundError
+        If a policy's model file does not exist.
+    ConnectionError
+        If the Ray ``address`` does not answer within :data:`RAY_CONNECT_TIMEOUT_S`.
+    """
+    unknown = [e for e in env_ids if e not in purl_gym.ENV_IDS]
+    if unknown:
+        raise ValueError(f"unknown environment ids {unknown}; expected some of {purl_gym.ENV_IDS}")
+    bad = [b for b in base_models if b not in BASE_MODELS]
+    if bad:
+        raise ValueError(f"unknown base models {bad}; expected 'kinematic' and/or 'wheels'")
+    if episodes < 1:
+        raise ValueError(f"episodes must be positive, got {episodes}")
+    for spec in policies:  # fail fast on malformed specs, before any worker starts
+        parse_policy_spec(spec)
+    check_executor(executor, workers, address)
+
+
+def _chunks(episodes: int, seed: int, workers: int) -> list[tuple[list[int], int]]:
+    size = max(1, -(-episodes // max(workers, 1)))
+    return [(list(range(seed + i, seed + min(i + size, episodes))), i)
+            for i in range(0, episodes, size)]
+
+
+def run_benchmark(
+    env_ids: Sequence[str],
+    policies: Sequence[str],
+    episodes: int,
+    seed: int = 0,
+    base_models: Sequence[str] = BASE_MODELS,
+    workers: int = 1,
+    executor: str = "process",
+    address: str | None = None,
+    progress: bool = True,
+) -> dict[Cell, list[EpisodeRecord]]:
+    """Run every cell on the same seeded episodes and return the per-episode records.
+
+    Raises
+    ------
+    ValueError, FileNotFoundError, ConnectionError
+        As :func:`check_benchmark_arguments`.
+    """
+    check_benchmark_arguments(env_ids, policies, episodes, base_models, workers, executor, address)
+    cells = [Cell(e, b, p) for e in env_ids for b in base_models for p in policies]
+    jobs = [(cell, seeds, first) for cell in cells for seeds, first in
+            _chunks(episodes, seed, workers)]
+    bar = tqdm(total=len(cells) * episodes, desc="benchmark episodes",
+               unit="ep", disable=not progress)
+    results: dict[Cell, list[dict[str, Any]]] = {cell: [] for cell in cells}
+    for i, rows in run_jobs(_run_chunk, jobs, executor, workers, address):
+        results[jobs[i][0]].extend(rows)
+        bar.update(len(rows))
+    bar.close()
+    return {cell: [EpisodeRecord(**row) for row in sorted(rows, key=lambda r: r["episode"])]
+            for cell, rows in results.items()}
+
+
+def _markdown(summaries: list[dict[str, Any]]) -> str:
+    head = ("| env | base | policy | success (95% CI) | success once | final error (m) | "
+            "steps to success | path (m) | joint disp. | energy | ms/action |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|\n")
+    rows = []
+    for s in summaries:
+        lo, hi = s["success_ci95"]
+        steps = "-" if s["steps_to_success"] is None else f"{s['steps_to_success']:.1f}"
+        rows.append(f"| {s['env']} | {s['base_model']} | {s['policy']} | "
+                    f"{s['success_rate']:.2f} ({lo:.2f}-{hi:.2f}) | {s['success_once_rate']:.2f} | "
+                    f"{s['final_distance']:.3f} | {steps} | {s['path_length']:.2f} | "
+                    f"{s['joint_displacement_cost']:.3g} | {s['energy']:.3g} | "
+                    f"{s['compute_time_per_action_ms']:.2f} |")
+    return head + "\n".join(rows) + "\n"
+
+
+LABEL_WIDTH = 34
+"""Characters per line of a plot's cell labels; longer policy specs are shortened in the
+middle (the full spec is in benchmark.md and benchmark.json)."""
+
+
+def cell_label(cell: Cell, width: int = LABEL_WIDTH) -> str:
+    """A plot label of ``cell``: id and base model, then the policy, each line at most
+    ``width`` characters (a longer one keeps its start and end around an ellipsis)."""
+    def fit(text: str) -> str:
+        if len(text) <= width:
+            return text
+        keep = width - 1
+        return text[: keep // 2] + "…" + text[len(text) - (keep - keep // 2):]
+
+    return f"{fit(f'{cell.env_id} ({cell.base_model})')}\n{fit(cell.policy)}"
+
+
+def _cell_axes(count: int):
+    """A figure with one horizontal row per cell, tall enough for two-line labels."""
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(figsize=(8.5, 1.2 + 0.55 * count))
+
+
+def _save(fig: Any, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _plots(results: dict[Cell, list[EpisodeRecord]], summaries: list[dict[str, Any]],
+           out: Path) -> list[Path]:
+    """Success rates (a bar per cell, its value written beside it, so 0 % shows too) and the
+    distributions of path length and joint displacement, with the cells as rows."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+
+    labels = [cell_label(c) for c in results]
+    rows = np.arange(len(labels))
+    fig, ax = _cell_axes(len(labels))
+    rates = np.array([s["success_rate"] for s in summaries])
+    err = np.array([[s["success_rate"] - s["success_ci95"][0], s["success_ci95"][1] -
+                     s["success_rate"]] for s in summaries]).T.clip(min=0.0)  # rounding at 0 / 1
+    ax.barh(rows, rates, xerr=err, capsize=3, color="tab:blue", edgecolor="black", linewidth=0.6)
+    for row, rate, hi in zip(rows, rates, rates + err[1], strict=True):
+        ax.text(min(hi, 1.0) + 0.02, row, f"{100 * rate:.0f} %", va="center", fontsize=8)
+    ax.set_yticks(rows, labels, fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlim(0, 1.15)
+    ax.set_xlabel("success rate (95 % Wilson CI)")
+    ax.set_title("Success at the end of the episode")
+    paths = [_save(fig, out / "success_rates.png")]
+    for key, label in (("path_length", "platform path length (m)"),
+                       ("joint_displacement_cost", "joint displacement cost (sum dq^T dq)")):
+        fig, ax = _cell_axes(len(labels))
+        ax.boxplot([[getattr(r, key) for r in records] for records in results.values()],
+                   orientation="horizontal")
+        ax.set_yticks(rows + 1, labels, fontsize=7)
+        ax.invert_yaxis()
+        ax.set_xlabel(label)
+        ax.set_title(f"Distribution of the {label.split(' (')[0]} over episodes")
+        paths.append(_save(fig, out / f"{key}.png"))
+    return paths
+
+
+def write_outputs(results: dict[Cell, list[EpisodeRecord]], out_dir: str | Path,
+                  meta: dict[str, Any]) -> dict[str, Any]:
+    """Write ``benchmark.json``, ``episodes.csv``, ``benchmark.md`` and PNG plots."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    summaries = [{"env": c.env_id, "base_model": c.base_model, "policy": c.policy,
+                  **summarize(records)} for c, records in results.items()]
+    with open(out / "episodes.csv", "w", newline="") as f:
+        fields = ["env", "base_model", "policy", *EpisodeRecord.__dataclass_fields__]
+        writer = csv.DictWriter(f, fieldnames=fields)
+        writer.writeheader()
+        for c, records in results.items():
+            for r in records:
+                writer.writerow({"env": c.env_id, "base_model": c.base_model, "policy": c.policy,
+                                 **r.as_dict()})
+    (out / "benchmark.md").write_text(_markdown(summaries))
+    plots = _plots(results, summaries, out)
+    report = {**meta, "results": summaries,
+              "files": [str(out / n) for n in ("benchmark.json", "episodes.csv", "benchmark.md")]
+              + [str(p) for p in plots]}
+    (out / "benchmark.json").write_text(strict_json(report, indent=2))
+    return report

@@ -1,0 +1,55 @@
+"""One policy's success rate and episode metrics in one env, over seeded episodes
+(``purl-gym evaluate``, and ``results record``'s evaluation of a run)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+
+from purl_gym_agents.common.rollout import run_episodes, summarize
+from purl_gym_agents.loading.policies import load_policy, policy_env_kwargs
+
+__all__ = ["REPORTED", "evaluate_policy", "evaluation_lines", "model_spec"]
+
+REPORTED = ("success_once_rate", "final_distance", "steps_to_success", "path_length",
+            "joint_displacement_cost", "energy", "compute_time_per_action_ms")
+"""The metrics the report prints below the success rate, in order."""
+
+
+def model_spec(model: str) -> str:
+    """The policy spec of a model named as ``ALGO:PATH``, ``pretrained:ID`` or a bare path (a
+    model of a training run, ``model:PATH``)."""
+    return model if ":" in model.split("/")[0] and not model.startswith("/") \
+        else f"model:{model}"
+
+
+def evaluate_policy(spec: str, env_id: str, episodes: int, seed: int,
+                    base_model: str | None = None,
+                    control_type: str | None = None) -> dict[str, Any]:
+    """Run the policy of ``spec`` for ``episodes`` episodes (episode ``i`` reset with
+    ``seed + i``) in the env a trained model was trained in, or the given world and control
+    type; the summary of :func:`~purl_gym_agents.common.rollout.summarize` with the episodes."""
+    env_kwargs = {**policy_env_kwargs(spec),
+                  **{k: v for k, v in (("base_model", base_model),
+                                       ("control_type", control_type)) if v}}
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        policy = load_policy(spec, env, seed=seed)
+    finally:
+        env.close()
+    records = run_episodes(policy, env_id, episodes, seed, env_kwargs)
+    return {"env": env_id, "policy": spec, "seed": seed, **env_kwargs,
+            **summarize(records), "per_episode": [r.as_dict() for r in records]}
+
+
+def evaluation_lines(report: dict[str, Any], episodes: int) -> list[str]:
+    """The printed report of :func:`evaluate_policy`'s ``report``."""
+    lo, hi = report["success_ci95"]
+    lines = [f"{report['env']}  policy={report['policy']}  episodes={episodes}  "
+             f"seed={report['seed']}",
+             f"  {'success_rate':<28}{report['success_rate']:.3f}  (95% CI {lo:.3f}-{hi:.3f})"]
+    for key in REPORTED:
+        value = report[key]
+        lines.append(f"  {key:<28}{'-' if value is None else f'{value:.4g}'}")
+    return lines

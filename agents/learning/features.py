@@ -1,0 +1,127 @@
+"""A features extractor that gives the learner the goal as the robot sees it.
+
+Every purl-gym goal is a world-frame point (the tool point, the cube) or a platform pose
+``(x, y, cos theta, sin theta)``. To act, a policy needs the goal *relative to the platform*:
+how far ahead, how far to the side, how much higher, how much to turn. From world-frame
+inputs a network has to learn that rotation by the heading itself, which costs many samples.
+:class:`EgocentricGoalExtractor` computes it in closed form, from the same dict observation
+HER relabels (so a relabelled goal gets its own relative features), and hands it to the
+network beside the flattened observation and goals.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import torch
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+
+from purl_gym.envs import observation_slices
+from purl_gym_agents.learning.residual import PLANNER_ACTION
+
+__all__ = ["HEADING_SLICE", "EgocentricGoalExtractor", "PlannerActionExtractor",
+           "StandardisedEgocentricExtractor", "egocentric_goal"]
+
+HEADING_SLICE = observation_slices("reach")["heading_cos_sin"]
+"""Where ``cos theta, sin theta`` of the platform sit in every task's ``observation`` (every
+task's observation starts with the same robot fields)."""
+
+
+def egocentric_goal(observation: torch.Tensor, achieved_goal: torch.Tensor,
+                    desired_goal: torch.Tensor) -> torch.Tensor:
+    """``desired_goal - achieved_goal`` in the platform frame, batched over the first axis.
+
+    The planar part is rotated by ``-theta`` (forward, left); a third entry (height) is kept
+    as it is. A pose goal ``(x, y, cos, sin)`` gives ``(forward, left, cos, sin)`` of the
+    remaining turn instead.
+    """
+    heading = observation[:, HEADING_SLICE]
+    c, s = heading[:, :1], heading[:, 1:]
+    d = desired_goal - achieved_goal
+    forward = c * d[:, :1] + s * d[:, 1:2]
+    left = -s * d[:, :1] + c * d[:, 1:2]
+    if desired_goal.shape[1] == 4:  # platform pose: relative heading by the angle difference
+        ca, sa = achieved_goal[:, 2:3], achieved_goal[:, 3:4]
+        cg, sg = desired_goal[:, 2:3], desired_goal[:, 3:4]
+        rest = torch.cat([cg * ca + sg * sa, sg * ca - cg * sa], dim=1)
+    else:
+        rest = d[:, 2:]
+    return torch.cat([forward, left, rest], dim=1)
+
+
+class EgocentricGoalExtractor(BaseFeaturesExtractor):
+    """Flattened ``observation``, ``achieved_goal``, ``desired_goal`` plus :func:`egocentric_goal`.
+
+    Use it with SB3's ``MultiInputPolicy`` on any purl-gym goal environment::
+
+        policy_kwargs=dict(features_extractor_class=EgocentricGoalExtractor)
+    """
+
+    def __init__(self, observation_space: gym.spaces.Dict) -> None:
+        keys = ("observation", "achieved_goal", "desired_goal")
+        if not isinstance(observation_space, gym.spaces.Dict) or \
+                any(k not in observation_space.spaces for k in keys):
+            raise ValueError(f"EgocentricGoalExtractor needs a Dict space with keys {keys}, "
+                             f"got {observation_space}")
+        obs_dim = observation_space["observation"].shape[0]
+        goal_dim = observation_space["desired_goal"].shape[0]
+        if obs_dim < HEADING_SLICE.stop or goal_dim not in (3, 4):
+            raise ValueError(f"expected a purl-gym observation (>= {HEADING_SLICE.stop} "
+                             f"entries) and a 3- or 4-entry goal, got {obs_dim} and {goal_dim}")
+        super().__init__(observation_space, features_dim=obs_dim + 3 * goal_dim)
+
+    def forward(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
+        obs = observations["observation"]
+        achieved, desired = observations["achieved_goal"], observations["desired_goal"]
+        return torch.cat([obs, achieved, desired, egocentric_goal(obs, achieved, desired)],
+                         dim=1)
+
+
+class StandardisedEgocentricExtractor(EgocentricGoalExtractor):
+    """:class:`EgocentricGoalExtractor`'s features, each shifted and scaled to zero mean and unit
+    spread by statistics of a data set (:meth:`standardise`; identity until then), then clipped
+    to +-:attr:`CLIP` as stable-baselines3's ``VecNormalize`` does.
+
+    A feature that barely varies in the data (a joint at rest in every demonstration) keeps the
+    scale :attr:`SCALE_FLOOR`: dividing by its tiny spread would turn the first deviation the
+    learner makes into a huge input, and the network's output into saturated actions.
+
+    The statistics are buffers of the module, so they are saved and loaded with the policy.
+    Behaviour cloning uses it (the observation mixes metres, radians and m/s up to +-200); the
+    RL files keep the plain extractor, whose statistics would drift with the replay buffer.
+    """
+
+    CLIP = 10.0
+    SCALE_FLOOR = 0.01
+
+    def __init__(self, observation_space: gym.spaces.Dict) -> None:
+        super().__init__(observation_space)
+        self.register_buffer("shift", torch.zeros(self.features_dim))
+        self.register_buffer("scale", torch.ones(self.features_dim))
+
+    @torch.no_grad()
+    def standardise(self, observations: dict[str, torch.Tensor]) -> None:
+        """Set the shift and scale to the mean and standard deviation of the features of
+        ``observations`` (a batch), the scale at least :attr:`SCALE_FLOOR`."""
+        features = super().forward(observations)
+        self.shift.copy_(features.mean(dim=0))
+        self.scale.copy_(features.std(dim=0).clamp(min=self.SCALE_FLOOR))
+
+    def forward(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
+        standard = (super().forward(observations) - self.shift) / self.scale
+        return standard.clamp(-self.CLIP, self.CLIP)
+
+
+class PlannerActionExtractor(EgocentricGoalExtractor):
+    """:class:`EgocentricGoalExtractor`'s features plus the planner's proposed action, for the
+    residual learner (:class:`purl_gym_agents.learning.residual.ResidualPlannerEnv`, whose observation
+    carries it under ``planner_action``)."""
+
+    def __init__(self, observation_space: gym.spaces.Dict) -> None:
+        super().__init__(observation_space)
+        if PLANNER_ACTION not in observation_space.spaces:
+            raise ValueError(f"PlannerActionExtractor needs the key {PLANNER_ACTION!r} of the residual "
+                             f"env's observation, got {observation_space}")
+        self._features_dim += observation_space[PLANNER_ACTION].shape[0]
+
+    def forward(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
+        return torch.cat([super().forward(observations), observations[PLANNER_ACTION]], dim=1)

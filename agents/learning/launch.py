@@ -1,0 +1,75 @@
+"""One training request, as ``purl-gym train`` takes it: checked once, then run.
+
+:func:`launch` reads the hyperparameter file, checks every option against the algorithm
+(imitation, reinforcement learning, several seeds), claims the output directory only then,
+and runs: :func:`~purl_gym_agents.learning.dagger.imitate`,
+:func:`~purl_gym_agents.learning.train.run_training` or
+:func:`~purl_gym_agents.learning.seeds.train_seeds`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from purl_gym_agents.common.executors import check_executor
+from purl_gym_agents.common.run_directory import CONFIG_FILE, SEEDS_FILE, TrainResult
+from purl_gym_agents.learning.dagger import check_imitation_arguments, imitate
+from purl_gym_agents.learning.hyperparams import DEMO_RATIO, load_hyperparams
+from purl_gym_agents.learning.registry import IMITATION, algorithm
+from purl_gym_agents.learning.request import RL_ONLY, ClaimOut, TrainRequest
+from purl_gym_agents.learning.seeds import train_seeds
+from purl_gym_agents.learning.train import plan_training, run_training
+
+__all__ = ["launch"]
+
+def _section(request: TrainRequest) -> dict[str, Any]:
+    """The request's hyperparameters: the file's section, in the requested world."""
+    params = load_hyperparams(request.env_id, request.algo, request.hyperparams)
+    if request.base_model and isinstance(params.get("env_kwargs", {}), dict):  # else: checked later
+        params["env_kwargs"] = {**params.get("env_kwargs", {}), "base_model": request.base_model}
+    if (request.workers, request.executor, request.address) != (None, "process", None) \
+            and not request.seeds:
+        raise ValueError("--workers, --backend and --address place the runs of --seeds")
+    return params
+
+
+def _imitate(request: TrainRequest, params: dict[str, Any], claim_out: ClaimOut) -> TrainResult:
+    given = [f"--{k.replace('_', '-')}" for k, default in RL_ONLY.items()
+             if getattr(request, k) != default]
+    if given:
+        raise ValueError(f"{', '.join(given)} do not apply to --algo {request.algo} (its budget "
+                         "is --demos and --dagger-rounds)")
+    overrides = {"demonstrations": request.demos, "dagger_rounds": request.dagger_rounds}
+    params = {**params, **{k: v for k, v in overrides.items() if v is not None}}
+    check_imitation_arguments(params)
+    return imitate(request.env_id, claim_out(CONFIG_FILE), params, seed=request.seed,
+                   eval_episodes=request.eval_episodes, torch_threads=request.torch_threads)
+
+
+def launch(request: TrainRequest, claim_out: ClaimOut) -> TrainResult | list[TrainResult]:
+    """Check ``request``, claim its output directory, and train: one result, or one per seed
+    of ``request.seeds``.
+
+    Raises
+    ------
+    ValueError
+        On an option that does not apply to the algorithm or is out of range, before the
+        output directory is claimed.
+    """
+    params = _section(request)
+    if algorithm(request.algo).imitation:
+        return _imitate(request, params, claim_out)
+    if request.dagger_rounds is not None:
+        raise ValueError(f"--dagger-rounds is an option of --algo {IMITATION}")
+    if request.demo_ratio is not None:
+        params[DEMO_RATIO] = request.demo_ratio
+    plan = plan_training(request.env_id, request.algo, request.timesteps, request.seed,
+                         request.her, request.n_envs, params, demonstrations=request.demos or 0,
+                         learner=request.learner, vec_env=request.vec_env,
+                         torch_threads=request.torch_threads, eval_freq=request.eval_freq,
+                         eval_episodes=request.eval_episodes)
+    if not request.seeds:
+        return run_training(plan, claim_out(CONFIG_FILE))
+    check_executor(request.executor, request.workers or 1, request.address)
+    return train_seeds(plan, claim_out(SEEDS_FILE), request.seeds, request.executor,
+                       request.workers, request.address)

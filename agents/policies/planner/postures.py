@@ -1,0 +1,57 @@
+"""Task postures beside a table: the tool reaching sideways, pointing down, fingers square to
+the cube."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from purl_gym.kinematics import arm_inverse_kinematics
+from purl_gym.parameters import RobotParameters
+from purl_gym_agents.policies.planner.tuning import TUNING
+
+__all__ = ["finger_roll", "side_posture"]
+
+
+def side_posture(tool: Sequence[float], side: int, params: RobotParameters, reach: float,
+                 roll: float = 0.0, low: float | None = None, elevation: float = TUNING.top_down
+                 ) -> tuple[float, np.ndarray] | None:
+    """Lift height and arm that put the tool point at ``tool``'s height, ``reach`` m to the
+    platform's left (``side = 1``) or right (``-1``), with the approach elevation
+    ``elevation`` (default: pointing down); ``None`` if out of limits.
+
+    The lift puts the wrist centre level with the shoulder, halfway between ``tool``'s height
+    and the lowest tool height ``low`` the posture will be lowered to (default: ``tool``'s),
+    where its range allows; the reach is shortened so that the arm stays within
+    :attr:`PlannerTuning.stretch` of its stretched length over that height range.
+    """
+    p = params
+    low = tool[2] if low is None else low
+    up, out = -p.d5 * math.sin(elevation), p.d5 * math.cos(elevation)  # tool -> wrist centre
+    lift = float(np.clip(0.5 * (low + tool[2]) + up - p.d1, *p.lift_range))
+    rise = max(abs(z + up - p.d1 - lift) for z in (low, tool[2]))  # wrist to shoulder height
+    longest = (TUNING.stretch * (p.a2 + p.a3)) ** 2 - rise**2
+    if longest <= 0:
+        return None
+    rho = min(reach, math.sqrt(longest) + out)
+    try:
+        arm = arm_inverse_kinematics((0.0, side * rho, tool[2] - lift), p, elevation, roll)
+    except ValueError:
+        return None
+    lo, hi = p.arm_limits
+    if np.any(arm < lo) or np.any(arm > hi):
+        return None
+    return lift, arm
+
+
+def finger_roll(beta: float, yaw: float) -> float:
+    """Roll ``q5`` that closes the fingers on two faces of a cube of yaw ``yaw`` (rad), for a
+    top-down tool whose arm points at world angle ``beta = theta + q1``.
+
+    The fingers slide along the tool's x axis, at world angle ``beta - q5 + pi/2`` (docs/papers/purl2.md §2.3
+    with ``psi = -pi/2``); the faces' normals lie at ``yaw + k pi/2``.
+    """
+    quarter = math.pi / 2
+    return float((beta + quarter - yaw + quarter / 2) % quarter - quarter / 2)

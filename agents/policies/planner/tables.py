@@ -1,0 +1,94 @@
+"""Tables as axis-aligned squares, and whether the chassis or a corridor clears them."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+from purl_gym.parameters import RobotParameters
+from purl_gym.tasks.base import CUBE_SIZE, TABLE_SIZE
+from purl_gym_agents.policies.planner.tuning import TUNING
+
+__all__ = ["Table", "chassis_half_width", "footprint_clear", "route_clear", "table_under"]
+
+
+class Table(NamedTuple):
+    """An axis-aligned square table (or the zone where one may stand): centre ``x, y``, half
+    side and top height (m)."""
+
+    x: float
+    y: float
+    half: float
+    top: float
+
+
+def table_under(cube: Sequence[float]) -> Table:
+    """The table (or stand, of :data:`~purl_gym.tasks.base.TABLE_SIZE`) centred under a cube
+    centred at ``cube`` that rests on its top."""
+    return Table(cube[0], cube[1], TABLE_SIZE / 2, cube[2] - CUBE_SIZE / 2)
+
+
+def chassis_half_width(params: RobotParameters) -> float:
+    """Half the platform's width, the wheels (4 cm wide) included (m)."""
+    return max(params.platform_size[1] / 2, params.half_track + 0.02)
+
+
+def footprint_clear(pose: Sequence[float], params: RobotParameters, tables: Sequence[Table],
+                    margin: float = TUNING.clearance) -> bool:
+    """Whether the chassis at ``pose`` (wheels included) clears every table.
+
+    Separating-axis test of the footprint rectangle (half length, half width including the
+    wheels, plus ``margin``) against each square.
+
+    Parameters
+    ----------
+    pose
+        ``(x, y, theta)`` of the platform (or any sequence ending in ``theta``).
+    params
+        The robot parameters (the platform's size and track).
+    tables
+        The tables to clear.
+    margin
+        Margin around the footprint (m).
+    """
+    x, y, theta = float(pose[0]), float(pose[1]), float(pose[-1])
+    half = (params.platform_size[0] / 2 + margin, chassis_half_width(params) + margin)
+    c, s = math.cos(theta), math.sin(theta)
+    for tx, ty, t_half, _ in tables:
+        dx, dy = tx - x, ty - y
+        separated = False
+        for ux, uy, r_own in ((c, s, half[0]), (-s, c, half[1])):  # the footprint's axes
+            r_table = t_half * (abs(ux) + abs(uy))
+            separated |= abs(dx * ux + dy * uy) > r_own + r_table
+        for ux, uy in ((1.0, 0.0), (0.0, 1.0)):  # the table's axes
+            r_own = half[0] * abs(c * ux + s * uy) + half[1] * abs(-s * ux + c * uy)
+            separated |= abs(dx * ux + dy * uy) > r_own + t_half
+        if not separated:
+            return False
+    return True
+
+
+def route_clear(start: Sequence[float], end: Sequence[float], tables: Sequence[Table],
+                half_width: float) -> bool:
+    """Whether a corridor of ``half_width`` around the segment ``start -> end`` misses every
+    table (checked every 2 cm along the segment).
+
+    Parameters
+    ----------
+    start, end
+        The segment's ends (their first two entries, m); equal ends test a disc.
+    tables
+        The tables to miss.
+    half_width
+        Half the corridor's width (m).
+    """
+    a, b = np.asarray(start, float)[:2], np.asarray(end, float)[:2]
+    points = a + np.linspace(0.0, 1.0, max(2, int(np.linalg.norm(b - a) / 0.02) + 1))[:, None] * (b - a)
+    for tx, ty, half, _ in tables:
+        outside = np.maximum(np.abs(points - (tx, ty)) - half, 0.0)
+        if np.min(np.hypot(outside[:, 0], outside[:, 1])) < half_width:
+            return False
+    return True
