@@ -17,6 +17,11 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from tqdm.auto import tqdm
+
+import purl_gym
+from purl_gym_agents.common.rollout import run_episode
+from purl_gym_agents.loading.policies import load_policy, parse_policy_spec
 
 __all__ = ["collect_dataset", "dataset_id", "recorded_infos"]
 
@@ -125,12 +130,7 @@ def collect_dataset(policy_spec: str, env_id: str, episodes: int, name: str, see
     FileExistsError
         If the dataset exists and ``overwrite`` is false.
     """
-    import minari
-    from tqdm.auto import tqdm
-
-    import purl_gym
-    from purl_gym_agents.common.rollout import run_episode
-    from purl_gym_agents.loading.policies import load_policy, parse_policy_spec
+    import minari  # the offline extra
 
     if episodes < 1:
         raise ValueError(f"episodes must be positive, got {episodes}")

@@ -19,6 +19,10 @@ import numpy as np
 
 from purl_gym.kinematics import ee_position
 from purl_gym.parameters import RobotParameters, get_parameters
+from purl_gym.scenarios import get_scenario
+from purl_gym_agents.control.plan_problem import PlanProblem
+from purl_gym_agents.control.posture import FAST_GAINS, RECOMMENDED_GAINS, simulate_posture
+from purl_gym_agents.papers.reproduction import experiment_runs, fig10_plan, fig11_plans, fig12_plans
 
 __all__ = ["arm_points", "make_figures"]
 
@@ -49,10 +53,6 @@ def _draw_robot(ax: object, platform: np.ndarray, arm: np.ndarray, params: Robot
 
 def _fig10(out: pathlib.Path) -> pathlib.Path:
     import matplotlib.pyplot as plt
-
-    from purl_gym.scenarios import get_scenario
-    from purl_gym_agents.control.plan_problem import PlanProblem
-    from purl_gym_agents.papers.reproduction import fig10_plan
 
     s = get_scenario("fig10")
     result = fig10_plan()
@@ -94,9 +94,6 @@ def _fig10(out: pathlib.Path) -> pathlib.Path:
 def _configurations(out: pathlib.Path, name: str, results: dict[str, object]) -> pathlib.Path:
     import matplotlib.pyplot as plt
 
-    from purl_gym.scenarios import get_scenario
-    from purl_gym_agents.control.plan_problem import PlanProblem
-
     s = get_scenario(name)
     params = get_parameters(s.geometry)
     fig, axes = plt.subplots(1, 2, figsize=(11, 5))
@@ -124,8 +121,6 @@ def _configurations(out: pathlib.Path, name: str, results: dict[str, object]) ->
 
 def _experiments(out: pathlib.Path) -> pathlib.Path:
     import matplotlib.pyplot as plt
-
-    from purl_gym_agents.papers.reproduction import experiment_runs
 
     runs = {f"{name}: {label}": run for name in ("exp1", "exp2")
             for label, run in experiment_runs(name).items()}
@@ -155,8 +150,6 @@ def _experiments(out: pathlib.Path) -> pathlib.Path:
 
 def _posture(out: pathlib.Path) -> pathlib.Path:
     import matplotlib.pyplot as plt
-
-    from purl_gym_agents.control.posture import FAST_GAINS, RECOMMENDED_GAINS, simulate_posture
 
     starts = {"goal behind": ((1.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
               "sideways": ((0.0, 1.0, 0.0), (0.0, 0.0, 0.0)),
@@ -197,7 +190,6 @@ def make_figures(out_dir: pathlib.Path) -> list[pathlib.Path]:
     import matplotlib
 
     matplotlib.use("Agg")
-    from purl_gym_agents.papers.reproduction import fig11_plans, fig12_plans
 
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

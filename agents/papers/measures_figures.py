@@ -19,6 +19,13 @@ from pathlib import Path
 
 import numpy as np
 
+from purl_gym.metrics.band_limited import BandLimitedControl
+from purl_gym.metrics.endogenous import endogenous_measures
+from purl_gym.metrics.mk import MKRobot, mk_measures, mk_steps
+from purl_gym.metrics.motion_patterns import PAPER_TABLES
+from purl_gym.metrics.systems import KinematicPurl2
+from purl_gym.metrics.variational import simulate
+
 __all__ = ["FIGURES", "make_figures"]
 
 FIGURES = {
@@ -44,10 +51,6 @@ def _ellipsoid(ax, matrix: np.ndarray, color: str) -> None:
 
 def _motion_pattern_figure(number: int, out_dir: Path) -> Path:
     import matplotlib.pyplot as plt
-
-    from purl_gym.metrics.endogenous import BandLimitedControl, simulate
-    from purl_gym.metrics.mk import MKRobot, mk_measures, mk_steps
-    from purl_gym.metrics.motion_patterns import PAPER_TABLES
 
     kind, harmonics, horizons = FIGURES[number]
     fig = plt.figure(figsize=(11, 9))
@@ -89,9 +92,6 @@ def _motion_pattern_figure(number: int, out_dir: Path) -> Path:
 
 def _landscape_figure(out_dir: Path, params: str = "paper-sim") -> Path:
     import matplotlib.pyplot as plt
-
-    from purl_gym.metrics.endogenous import BandLimitedControl, endogenous_measures
-    from purl_gym.metrics.systems import KinematicPurl2
 
     system = KinematicPurl2(params)
     horizon = 1.0

@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from purl_gym.envs import split_observation
+
 __all__ = ["Measured", "measure"]
 
 
@@ -72,8 +74,6 @@ def measure(observation: Mapping[str, np.ndarray], task: str) -> Measured:
     ValueError
         On an unknown task, a missing key or an observation of the wrong size.
     """
-    from purl_gym.envs import split_observation
-
     try:
         goal = np.asarray(observation["desired_goal"], dtype=float)
         f = split_observation(observation["observation"], task)

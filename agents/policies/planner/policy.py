@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from purl_gym.envs import PurlEnv
 from purl_gym.parameters import RobotParameters
 from purl_gym_agents.control.planner import PlanResult
 from purl_gym_agents.policies.planner.body import Body, Command
@@ -45,8 +46,6 @@ class PlannerPolicy:
     """
 
     def __init__(self, env: Any) -> None:
-        from purl_gym.envs import PurlEnv
-
         if not isinstance(env, PurlEnv):
             raise ValueError(f"the planner policy drives the PURL-II task environments "
                              f"(PurlEnv), got {type(env).__name__}")
