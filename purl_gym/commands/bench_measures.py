@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from purl_gym.commands.arguments import bounded_int, seed
 
@@ -81,24 +82,18 @@ def _solve_ivp_mobility(robot, control, rtol: float) -> float:
     return float(np.sqrt(np.linalg.det(c @ w @ c.T)))
 
 
-def run(args: argparse.Namespace) -> dict:
+def _purl2_times(repeats: int) -> tuple[float, list[str], float]:
+    """Median seconds of the PURL-II kinematic agility (T = 1 s) and of ``measure()`` of the five
+    measure-based reward terms, with the terms' names."""
     import dataclasses
 
     import numpy as np
-    from tqdm import tqdm
 
-    from purl_gym.metrics.endogenous import BandLimitedControl, endogenous_measures, paper_box
-    from purl_gym.metrics.mk import MKRobot, mk_measures
+    from purl_gym.metrics.endogenous import BandLimitedControl, endogenous_measures
     from purl_gym.metrics.systems import KinematicPurl2
     from purl_gym.parameters import get_parameters
     from purl_gym.rewards import make_reward_terms
     from purl_gym.robots.state import RobotState
-
-    if args.repeats < 1 or args.batch < 1 or not args.mk_horizon > 0:
-        raise ValueError("--repeats and --batch must be >= 1 and --mk-horizon > 0")
-    progress = tqdm(total=5, desc="bench measures", unit="stage")
-    env_step = _pybullet_reference(args.repeats)
-    progress.update()
 
     params = get_parameters("purl2")
     system = KinematicPurl2(params)
@@ -106,7 +101,7 @@ def run(args: argparse.Namespace) -> dict:
     z0 = np.r_[0.5, 0.2, 0.8, 0.3, np.radians([10, 60, 90, 20, 0])]
     control = BandLimitedControl.constant(command, 1.0)
     agility = _median_time(lambda: endogenous_measures(system, control, z0).agility,
-                           args.repeats, number=200)
+                           repeats, number=200)
     state = RobotState(platform_pose=z0[:4], platform_velocity=command[[0, 2, 1]],
                        wheel_rates=np.zeros(2), arm_position=z0[4:], arm_velocity=command[3:],
                        gripper_opening=0.0, ee_position=np.zeros(3), ee_velocity=np.zeros(3),
@@ -121,67 +116,93 @@ def run(args: argparse.Namespace) -> dict:
             info.update(term.measure(step_state, info))
 
     measure_terms()
-    terms_time = _median_time(measure_terms, args.repeats, number=200)
-    progress.update()
+    return agility, [t.name for t in terms], _median_time(measure_terms, repeats, number=200)
 
-    horizon = args.mk_horizon
+
+def _mk_compliance(horizon: float, repeats: int, batch_size: int, seed: int,
+                   progress: Any) -> dict[str, Any]:
+    """The MK compliance mobility: solve_ivp against ours, one configuration and a batch."""
+    import numpy as np
+
+    from purl_gym.metrics.endogenous import BandLimitedControl, paper_box
+    from purl_gym.metrics.mk import MKRobot, mk_measures
+
     c = np.array([0.4432, 0.5])
     robot = MKRobot("compliance")
     mk_control = BandLimitedControl.from_vector(c, 2, horizon)
     tight = _solve_ivp_mobility(robot, mk_control, 1e-12)
     reference_value = _solve_ivp_mobility(robot, mk_control, 1e-9)
     reference = _median_time(lambda: _solve_ivp_mobility(robot, mk_control, 1e-9),
-                             max(1, min(args.repeats, 3)))
+                             max(1, min(repeats, 3)))
     progress.update()
     ours_value = float(mk_measures(c, "compliance", horizon).mobility)
     ours = _median_time(lambda: mk_measures(c, "compliance", horizon).mobility,
-                        max(1, min(args.repeats, 5)))
+                        max(1, min(repeats, 5)))
     progress.update()
     low, high = paper_box(2, 0)
-    batch = np.random.default_rng(args.seed).uniform(low, high, size=(args.batch, 2))
+    batch = np.random.default_rng(seed).uniform(low, high, size=(batch_size, 2))
     batch[0] = c
     batch_values = mk_measures(batch, "compliance", horizon).mobility
     batched = _median_time(lambda: mk_measures(batch, "compliance", horizon).mobility,
-                           max(1, min(args.repeats, 3))) / args.batch
+                           max(1, min(repeats, 3))) / batch_size
     progress.update()
-    progress.close()
-
-    result = {
-        "env_step_reference_s": env_step,
-        "purl2_agility": {"median_s": agility, "fraction_of_env_step": agility / env_step,
-                          "target_fraction": 0.2, "ok": agility / env_step <= 0.2},
-        "reward_terms": {"terms": [t.name for t in terms], "median_s": terms_time,
-                         "fraction_of_env_step": terms_time / env_step},
-        "mk_compliance": {
-            "T": horizon, "c": c.tolist(),
-            "solve_ivp_dop853_rtol1e-9_s": reference,
-            "ours_single_s": ours,
-            "ours_batched_per_config_s": batched,
-            "batch": args.batch,
-            "speedup_single": reference / ours,
-            "speedup_batched": reference / batched,
-            "value_tight": tight,
-            "rel_error_ours": abs(ours_value - tight) / tight,
-            "rel_error_batched": abs(float(batch_values[0]) - tight) / tight,
-            "rel_error_solve_ivp_1e-9": abs(reference_value - tight) / tight,
-            "ok_single": reference / ours >= 10 and abs(ours_value - tight) / tight <= 1e-5,
-            "ok_batched": reference / batched >= 10
-            and abs(float(batch_values[0]) - tight) / tight <= 1e-5,
-        },
+    return {
+        "T": horizon, "c": c.tolist(),
+        "solve_ivp_dop853_rtol1e-9_s": reference,
+        "ours_single_s": ours,
+        "ours_batched_per_config_s": batched,
+        "batch": batch_size,
+        "speedup_single": reference / ours,
+        "speedup_batched": reference / batched,
+        "value_tight": tight,
+        "rel_error_ours": abs(ours_value - tight) / tight,
+        "rel_error_batched": abs(float(batch_values[0]) - tight) / tight,
+        "rel_error_solve_ivp_1e-9": abs(reference_value - tight) / tight,
+        "ok_single": reference / ours >= 10 and abs(ours_value - tight) / tight <= 1e-5,
+        "ok_batched": reference / batched >= 10
+        and abs(float(batch_values[0]) - tight) / tight <= 1e-5,
     }
-    mk = result["mk_compliance"]
+
+
+def _print_report(result: dict[str, Any]) -> None:
+    env_step, mk = result["env_step_reference_s"], result["mk_compliance"]
+    agility, terms_time = result["purl2_agility"]["median_s"], result["reward_terms"]["median_s"]
     print(f"reference: 10 PyBullet sub-steps (one env step) of the PURL-II URDF  "
           f"{env_step * 1e6:9.1f} us")
     print(f"PURL-II kinematic agility, T = 1 s (quadrature)               {agility * 1e6:9.1f} us"
           f"  = {agility / env_step:6.1%} of the env step (target <= 20 %)")
     print(f"measure() of the 5 measure-based reward terms                   "
           f"{terms_time * 1e6:9.1f} us  = {terms_time / env_step:6.1%} of the env step")
-    print(f"\nMK compliance mobility, T = {horizon:g}, c = {tuple(c.tolist())}: tight solve_ivp value "
-          f"{tight:.10g}")
-    print(f"  solve_ivp DOP853 rtol 1e-9          {reference * 1e3:10.2f} ms   rel. error "
-          f"{mk['rel_error_solve_ivp_1e-9']:.1e}")
-    print(f"  ours, one configuration             {ours * 1e3:10.2f} ms   rel. error "
+    print(f"\nMK compliance mobility, T = {mk['T']:g}, c = {tuple(mk['c'])}: tight solve_ivp value "
+          f"{mk['value_tight']:.10g}")
+    print(f"  solve_ivp DOP853 rtol 1e-9          {mk['solve_ivp_dop853_rtol1e-9_s'] * 1e3:10.2f} ms"
+          f"   rel. error {mk['rel_error_solve_ivp_1e-9']:.1e}")
+    print(f"  ours, one configuration             {mk['ours_single_s'] * 1e3:10.2f} ms   rel. error "
           f"{mk['rel_error_ours']:.1e}   speed-up {mk['speedup_single']:6.1f}x")
-    print(f"  ours, batch of {args.batch}, per configuration {batched * 1e3:7.3f} ms   rel. error "
+    print(f"  ours, batch of {mk['batch']}, per configuration "
+          f"{mk['ours_batched_per_config_s'] * 1e3:7.3f} ms   rel. error "
           f"{mk['rel_error_batched']:.1e}   speed-up {mk['speedup_batched']:6.1f}x (target >= 10x)")
+
+
+def run(args: argparse.Namespace) -> dict:
+    from tqdm import tqdm
+
+    if args.repeats < 1 or args.batch < 1 or not args.mk_horizon > 0:
+        raise ValueError("--repeats and --batch must be >= 1 and --mk-horizon > 0")
+    progress = tqdm(total=5, desc="bench measures", unit="stage")
+    env_step = _pybullet_reference(args.repeats)
+    progress.update()
+    agility, terms, terms_time = _purl2_times(args.repeats)
+    progress.update()
+    mk = _mk_compliance(args.mk_horizon, args.repeats, args.batch, args.seed, progress)
+    progress.close()
+    result = {
+        "env_step_reference_s": env_step,
+        "purl2_agility": {"median_s": agility, "fraction_of_env_step": agility / env_step,
+                          "target_fraction": 0.2, "ok": agility / env_step <= 0.2},
+        "reward_terms": {"terms": terms, "median_s": terms_time,
+                         "fraction_of_env_step": terms_time / env_step},
+        "mk_compliance": mk,
+    }
+    _print_report(result)
     return result
