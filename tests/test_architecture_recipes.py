@@ -9,6 +9,7 @@ without a warning and runs an episode to its end.
 from __future__ import annotations
 
 import pickle
+import sys
 import textwrap
 import warnings
 
@@ -131,8 +132,8 @@ class PointRobot:
 
 @pytest.fixture
 def recipe_modules(tmp_path, monkeypatch):
-    """The two modules written outside the package and importable; the ids they register
-    are removed again afterwards."""
+    """The two modules written outside the package and importable; they and the ids they
+    register are removed again afterwards."""
     (tmp_path / "hover_task.py").write_text(textwrap.dedent(HOVER_TASK))
     (tmp_path / "point_robot.py").write_text(textwrap.dedent(POINT_ROBOT))
     monkeypatch.syspath_prepend(str(tmp_path))
@@ -140,6 +141,8 @@ def recipe_modules(tmp_path, monkeypatch):
     yield
     for env_id in set(gym.registry) - before:
         del gym.registry[env_id]
+    for name in ("hover_task", "point_robot"):
+        sys.modules.pop(name, None)
 
 
 def check(env: gym.Env) -> None:
