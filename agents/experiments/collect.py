@@ -159,7 +159,7 @@ def collect_dataset(policy_spec: str, env_id: str, episodes: int, name: str, see
             return minari.create_dataset_from_buffers(
                 dataset_id=ds_id, buffer=buffers, env=env.env.spec, eval_env=env.env.spec,
                 algorithm_name=policy_spec,
-                code_permalink="agents/collect.py", author="purl-gym",
+                code_permalink="agents/experiments/collect.py", author="purl-gym",
                 description=f"{episodes} episodes of policy {policy_spec!r} in {env_id} "
                             f"(env kwargs {env_kwargs or {}}), episode i reset with seed "
                             f"{seed} + i.")

@@ -12,6 +12,8 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
+from purl_gym_agents.common.run_directory import MODEL_FILE
+
 __all__ = ["DEFAULT_WORLD", "pretrained_model", "pretrained_names"]
 
 DEFAULT_WORLD = "kinematic"
@@ -24,7 +26,7 @@ def _root() -> Path:
 def pretrained_names() -> list[str]:
     """The names ``ID/WORLD`` of the shipped models, sorted."""
     root = _root()
-    return sorted(f"{m.parent.parent.name}/{m.parent.name}" for m in root.glob("*/*/model.zip"))
+    return sorted(f"{m.parent.parent.name}/{m.parent.name}" for m in root.glob(f"*/*/{MODEL_FILE}"))
 
 
 def pretrained_model(name: str) -> Path:
@@ -36,7 +38,7 @@ def pretrained_model(name: str) -> Path:
         If no model of that name is shipped (the message lists those that are).
     """
     env_id, _, world = name.partition("/")
-    path = _root() / env_id / (world or DEFAULT_WORLD) / "model.zip"
+    path = _root() / env_id / (world or DEFAULT_WORLD) / MODEL_FILE
     if not env_id or "/" in world or not path.is_file():
         raise ValueError(f"no pretrained model {name!r}; shipped: "
                          f"{', '.join(pretrained_names()) or 'none'} (ID alone means "
