@@ -10,7 +10,7 @@ environment and policy from the spec strings, so nothing unpicklable crosses pro
 from __future__ import annotations
 
 import csv
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,10 +24,22 @@ from purl_gym_agents.common.executors import EXECUTORS, RAY_CONNECT_TIMEOUT_S, c
 from purl_gym_agents.common.rollout import EpisodeRecord, run_episode, strict_json, summarize
 from purl_gym_agents.loading.policies import load_policy, parse_policy_spec, policy_env_kwargs
 
-__all__ = ["EXECUTORS", "LABEL_WIDTH", "RAY_CONNECT_TIMEOUT_S", "Cell", "cell_label",
-           "check_benchmark_arguments", "run_benchmark", "write_outputs"]
+__all__ = [
+    "EXECUTORS",
+    "LABEL_WIDTH",
+    "RAY_CONNECT_TIMEOUT_S",
+    "REPORT_FILE",
+    "Cell",
+    "benchmark",
+    "cell_label",
+    "check_benchmark_arguments",
+    "run_benchmark",
+    "write_outputs",
+]
 
 BASE_MODELS = ("kinematic", "wheels")
+REPORT_FILE = "benchmark.json"
+"""The report of a benchmark's output directory (and the file that marks one)."""
 
 
 @dataclass(frozen=True)
@@ -108,6 +120,14 @@ def run_benchmark(
         As :func:`check_benchmark_arguments`.
     """
     check_benchmark_arguments(env_ids, policies, episodes, base_models, workers, executor, address)
+    return _run_cells(env_ids, policies, episodes, seed, base_models, workers, executor, address,
+                      progress)
+
+
+def _run_cells(env_ids: Sequence[str], policies: Sequence[str], episodes: int, seed: int,
+               base_models: Sequence[str], workers: int, executor: str, address: str | None,
+               progress: bool) -> dict[Cell, list[EpisodeRecord]]:
+    """:func:`run_benchmark` on checked arguments."""
     cells = [Cell(e, b, p) for e in env_ids for b in base_models for p in policies]
     jobs = [(cell, seeds, first) for cell in cells for seeds, first in
             _chunks(episodes, seed, workers)]
@@ -225,7 +245,23 @@ def write_outputs(results: dict[Cell, list[EpisodeRecord]], out_dir: str | Path,
     (out / "benchmark.md").write_text(_markdown(summaries))
     plots = _plots(results, summaries, out)
     report = {**meta, "results": summaries,
-              "files": [str(out / n) for n in ("benchmark.json", "episodes.csv", "benchmark.md")]
+              "files": [str(out / n) for n in (REPORT_FILE, "episodes.csv", "benchmark.md")]
               + [str(p) for p in plots]}
     (out / "benchmark.json").write_text(strict_json(report, indent=2))
     return report
+
+
+def benchmark(env_ids: Sequence[str], policies: Sequence[str], episodes: int,
+              claim_out: Callable[[str], Path], seed: int = 0,
+              base_models: Sequence[str] = BASE_MODELS, workers: int = 1,
+              executor: str = "process", address: str | None = None) -> dict[str, Any]:
+    """``purl-gym benchmark``: check the arguments, claim the output directory (``claim_out``,
+    given the file that marks an earlier benchmark, returns it empty), run every cell and write
+    the outputs; returns :func:`write_outputs`' report."""
+    check_benchmark_arguments(env_ids, policies, episodes, base_models, workers, executor, address)
+    out = claim_out(REPORT_FILE)
+    results = _run_cells(env_ids, policies, episodes, seed, base_models, workers, executor,
+                         address, progress=True)
+    meta = {"envs": list(env_ids), "policies": list(policies), "episodes": episodes,
+            "seed": seed, "base_models": list(base_models), "backend": executor}
+    return write_outputs(results, out, meta)

@@ -5,13 +5,7 @@ from __future__ import annotations
 import argparse
 
 from purl_gym.commands.arguments import bounded_int, purl_env_id, run_directory, seed
-from purl_gym_agents.experiments.benchmark import (
-    EXECUTORS,
-    RAY_CONNECT_TIMEOUT_S,
-    check_benchmark_arguments,
-    run_benchmark,
-    write_outputs,
-)
+from purl_gym_agents.experiments.benchmark import EXECUTORS, RAY_CONNECT_TIMEOUT_S, benchmark
 
 DESCRIPTION = """Run each policy on the same seeded episodes (episode i is reset with seed S + i:
 the same starts and goals for every policy), for every environment and base model, and
@@ -70,14 +64,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> dict:
     for env_id in args.envs:
         purl_env_id(env_id, "benchmark")
-    check_benchmark_arguments(args.envs, args.policies, args.episodes, args.base_models,
-                              args.workers, args.backend, args.address)
-    run_directory(args.out, "benchmark.json", args.overwrite)
-    results = run_benchmark(args.envs, args.policies, args.episodes, args.seed,
-                            args.base_models, args.workers, args.backend, args.address)
-    meta = {"envs": args.envs, "policies": args.policies, "episodes": args.episodes,
-            "seed": args.seed, "base_models": args.base_models, "backend": args.backend}
-    report = write_outputs(results, args.out, meta)
+    report = benchmark(args.envs, args.policies, args.episodes,
+                       lambda marker: run_directory(args.out, marker, args.overwrite), args.seed,
+                       args.base_models, args.workers, args.backend, args.address)
     print(open(report["files"][2]).read(), end="")
     print("wrote " + ", ".join(report["files"]))
     return report
