@@ -13,7 +13,8 @@ Conventions
 
 Every function broadcasts over leading batch dimensions: ``q_t`` may have shape ``(5,)`` or
 ``(..., 5)``, and the results gain the same leading shape. Inputs are validated: a wrong
-trailing dimension or a non-finite value raises :class:`ValueError`.
+trailing dimension, a value that is not a real number, NaN, infinite or beyond
+:data:`~purl_gym.parameters.COORDINATE_LIMIT` raises :class:`ValueError`.
 """
 
 from __future__ import annotations
@@ -22,7 +23,8 @@ import math
 
 import numpy as np
 
-from purl_gym.parameters import RobotParameters, get_parameters
+from purl_gym.parameters import COORDINATE_LIMIT, RobotParameters, get_parameters
+from purl_gym.validation import real_array
 
 __all__ = [
     "arm_forward_kinematics",
@@ -56,21 +58,19 @@ def wrap_angle(angle: np.ndarray | float) -> np.ndarray | float:
 
 
 def as_array(value: object, size: int | None, name: str) -> np.ndarray:
-    """Convert ``value`` to a finite float array whose last axis has ``size`` entries.
-
-    ``size=None`` accepts any shape (scalars included).
+    """Convert ``value`` to a finite real float array whose last axis has ``size`` entries,
+    every entry within :data:`~purl_gym.parameters.COORDINATE_LIMIT` (where float64 still
+    resolves the robot's scale). ``size=None`` accepts any shape (scalars included).
 
     Raises
     ------
     ValueError
-        If the trailing dimension is wrong or any entry is NaN or infinite.
+        If the trailing dimension is wrong or any entry is NaN, infinite or beyond the limit
+        (:class:`~purl_gym.validation.InputTypeError`, a ``ValueError`` too, for entries that
+        are not real numbers).
     """
-    arr = np.asarray(value, dtype=float)
-    if size is not None and (arr.ndim == 0 or arr.shape[-1] != size):
-        raise ValueError(f"{name} must have shape (..., {size}), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr}")
-    return arr
+    return real_array(value, name, size, COORDINATE_LIMIT,
+                      "the coordinate limit, where float64 resolves the robot's scale")
 
 
 def _matrix(shape: tuple[int, ...], rows: int, cols: int,
@@ -88,7 +88,7 @@ def _matrix(shape: tuple[int, ...], rows: int, cols: int,
 
 def rotation_z(theta: np.ndarray | float) -> np.ndarray:
     """Rotation matrix about +z, shape ``(..., 3, 3)``."""
-    theta = np.asarray(theta, dtype=float)
+    theta = as_array(theta, None, "theta")
     c, s = np.cos(theta), np.sin(theta)
     return _matrix(theta.shape, 3, 3, {(0, 0): c, (0, 1): -s, (1, 0): s, (1, 1): c, (2, 2): 1.0})
 

@@ -23,9 +23,56 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["PARAMETER_SETS", "RobotParameters", "get_parameters"]
+from purl_gym.validation import real_number
+
+__all__ = ["COORDINATE_LIMIT", "PARAMETER_SETS", "RobotParameters", "get_parameters"]
 
 _DEG = math.pi / 180.0
+
+COORDINATE_LIMIT = 1e6
+"""Largest magnitude of a position (m), an angle (rad) or a rate that the analytic functions
+(kinematics, measures) accept: a thousand times the 100 m arena across, where float64 still
+resolves 1.2e-10 (m or rad), below a nanometre, so a result near the limit keeps even the
+robot's smallest part (the 0.075 m wheel) to 2e-9 of its size. Float64's spacing is the magnitude
+times 2.2e-16: beyond about 1e16 m it loses the whole arm (a metre) in rounding, and at 1e30 m
+it is 1.4e14 m, so a goal there is no place at all at the robot's scale."""
+
+_LIMITS: dict[str, tuple[float, float, bool, str]] = {
+    # field class: (low, high, low excluded, why)
+    "length": (0.0, 10.0, True, "a length of a mobile manipulator, m"),
+    "offset": (0.0, 10.0, False, "a D-H offset, m; 0 allowed"),
+    "angle": (-2 * math.pi, 2 * math.pi, False, "a joint limit, rad"),
+    "speed": (0.0, 100.0, True, "a motor speed limit, m/s or rad/s"),
+    "effort": (0.0, 1e4, True, "a motor force or torque limit, N or N m"),
+    "mass": (0.0, 1000.0, True, "the mass of a part, kg"),
+    "inertia": (0.0, 10.0, True, "a wheel's spin inertia, kg m^2"),
+}
+"""Physically meaningful ranges of the parameters, per kind of field: a robot this library's
+physics (PyBullet at 4 ms sub-steps, the 50 m arena) simulates faithfully. Zero or negative
+lengths, masses and limits have no meaning; beyond these upper ends a typo is likelier than a
+robot."""
+
+_FIELD_KINDS: dict[str, str] = {
+    "d1": "offset", "d5": "offset", "a2": "length", "a3": "length",
+    "arm_lower": "angle", "arm_upper": "angle", "arm_velocity_limit": "speed",
+    "arm_effort_limit": "effort", "lift_range": "offset", "lift_speed_limit": "speed",
+    "lift_effort_limit": "effort", "wheel_radius": "length", "half_track": "length",
+    "wheel_rate_limit": "speed", "wheel_effort_limit": "effort",
+    "wheel_spin_inertia": "inertia", "platform_size": "length", "caster_offset": "length",
+    "platform_mass": "mass", "wheel_mass": "mass", "lift_mass": "mass", "link_masses": "mass",
+    "link_radius": "length", "finger_length": "length", "finger_travel": "length",
+    "finger_force": "effort", "finger_mass": "mass",
+}
+"""The kind of every numeric field of :class:`RobotParameters` (its limits: :data:`_LIMITS`)."""
+
+
+def _check_field(name: str, value: object) -> None:
+    """Refuse a parameter field (a number or a tuple of numbers) outside its kind's limits."""
+    low, high, open_low, why = _LIMITS[_FIELD_KINDS[name]]
+    several = isinstance(value, tuple | list)
+    for i, entry in enumerate(value if several else (value,)):
+        label = f"{name}[{i}]" if several else name
+        real_number(entry, label, low, high, why, open_low=open_low)
 
 
 @dataclass(frozen=True)
@@ -95,11 +142,8 @@ class RobotParameters:
     finger_mass: float
 
     def __post_init__(self) -> None:
-        lengths = (self.d1, self.a2, self.a3, self.d5, self.wheel_radius, self.half_track)
-        if any(not math.isfinite(v) or v < 0 for v in lengths):
-            raise ValueError(f"lengths must be finite and non-negative, got {lengths}")
-        if self.wheel_radius <= 0 or self.half_track <= 0:
-            raise ValueError("wheel_radius and half_track must be positive")
+        for name in _FIELD_KINDS:
+            _check_field(name, getattr(self, name))
         if not self.lift_range[0] < self.lift_range[1]:
             raise ValueError(f"lift_range must be (low, high) with low < high, got {self.lift_range}")
         if any(lo >= hi for lo, hi in zip(self.arm_lower, self.arm_upper, strict=True)):
