@@ -14,6 +14,7 @@ from typing import NamedTuple
 import numpy as np
 
 from purl_gym.parameters import RobotParameters
+from purl_gym.validation import real_array, real_number
 
 __all__ = ["ACTION_FIELDS", "CONTROL_TYPES", "ActionMapping", "Command"]
 
@@ -75,13 +76,15 @@ class ActionMapping:
 
         Raises
         ------
+        InputTypeError
+            For entries that are not real numbers (bools, complex numbers, text, objects).
         ValueError
             For a shape other than ``(9,)`` or a NaN or inf entry.
         """
         if isinstance(action, np.ndarray) and action.shape == (9,) and action.dtype.kind == "f":
-            values = action.tolist()
+            values = action.tolist()  # the common case: no conversion, no copy
         else:
-            a = np.asarray(action, dtype=float)
+            a = real_array(action, "action")
             if a.shape != (9,):
                 raise ValueError(f"action must have shape (9,), got {a.shape}")
             values = a.tolist()
@@ -140,16 +143,18 @@ class ActionMapping:
         Returns a float32 action of shape (9,).
         """
         p, s = self.params, self.action_scale
-        nu, omega = self.saturate(float(nu), float(omega))
+        nu, omega = self.saturate(real_number(nu, "nu"), real_number(omega, "omega"))
+        lift_rate = real_number(lift_rate, "lift_rate")
         if self.control_type == "joints":
             first = [(nu + omega * p.half_track) / p.wheel_radius / s[0],  # eq. (27c, d)
                      (nu - omega * p.half_track) / p.wheel_radius / s[1]]
         else:
             first = [nu / s[0], omega / s[1]]
-        arm = np.asarray(arm_rates, dtype=float)
+        arm = real_array(arm_rates, "arm_rates")
         if arm.shape != (5,):
             raise ValueError(f"arm_rates must have 5 entries, got shape {arm.shape}")
-        grip = -1.0 if gripper_opening is None else gripper_opening / p.finger_travel - 1.0
+        grip = -1.0 if gripper_opening is None else \
+            real_number(gripper_opening, "gripper_opening") / p.finger_travel - 1.0
         a = np.array([*first, lift_rate / s[2], *(arm / s[3:8]), grip])
         if not np.all(np.isfinite(a)):
             raise ValueError(f"command must be finite, got {a}")
