@@ -17,6 +17,9 @@ from collections.abc import Sequence
 import numpy as np
 import pybullet as pb
 
+from purl_gym.parameters import COORDINATE_LIMIT
+from purl_gym.validation import real_array, real_number, whole_number
+
 __all__ = ["Camera", "Simulation", "quaternion_from_euler", "rotation_matrix"]
 
 
@@ -28,6 +31,11 @@ def quaternion_from_euler(euler: Sequence[float]) -> tuple[float, float, float, 
 def rotation_matrix(quaternion: Sequence[float]) -> np.ndarray:
     """The 3x3 rotation matrix of a quaternion ``(x, y, z, w)`` (PyBullet's arithmetic)."""
     return np.asarray(pb.getMatrixFromQuaternion(quaternion)).reshape(3, 3)
+
+
+CAMERA_DISTANCE_LIMIT = 1000.0
+"""Farthest camera (m): ten times the 100 m arena across, beyond which the robot is below a
+pixel."""
 
 
 class Camera:
@@ -56,12 +64,20 @@ class Camera:
         height: int = 360,
         fov: float = 50.0,
     ) -> None:
-        if width <= 0 or height <= 0:
-            raise ValueError(f"frame size must be positive, got {width}x{height}")
-        self.distance, self.yaw, self.pitch, self.fov = distance, yaw, pitch, fov
-        self.target = np.asarray(target, dtype=float)
+        width = whole_number(width, "frame width", 1)
+        height = whole_number(height, "frame height", 1)
+        self.distance = real_number(distance, "camera['distance']", 0.0, CAMERA_DISTANCE_LIMIT,
+                                    "m, the arena in view", open_low=True)
+        self.yaw = real_number(yaw, "camera['yaw']", -360.0, 360.0, "deg, a turn either way")
+        self.pitch = real_number(pitch, "camera['pitch']", -360.0, 360.0,
+                                 "deg, a turn either way")
+        self.fov = real_number(fov, "camera['fov']", 0.0, 180.0, "deg", open_low=True,
+                               open_high=True)
+        self.target = real_array(target, "camera['target']", 3, COORDINATE_LIMIT,
+                                 "the coordinate limit")
         if self.target.shape != (3,):
-            raise ValueError(f"camera target must have 3 entries, got {self.target.shape}")
+            raise ValueError(f"camera['target'] must be 3 finite numbers, got shape "
+                             f"{self.target.shape}")
         self.follow, self.width, self.height = follow, width, height
 
 

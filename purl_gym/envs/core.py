@@ -42,6 +42,7 @@ from purl_gym.scenarios import get_scenario
 from purl_gym.sim import Simulation
 from purl_gym.tasks import TASKS
 from purl_gym.tasks.base import Episode, Task
+from purl_gym.validation import one_of
 
 __all__ = ["OPTIONS", "REWARD_TYPES", "PurlEnv"]
 
@@ -151,10 +152,8 @@ class PurlEnv(gym.Env):
                                            "wheel_control": wheel_control})
         self.params: RobotParameters = self.robot.params
         """The nominal robot parameters (geometry, limits) that policies may use."""
-        if reward_type not in REWARD_TYPES:
-            raise ValueError(f"reward_type must be one of {REWARD_TYPES}, got {reward_type!r}")
-        if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
+        one_of(reward_type, "reward_type", REWARD_TYPES)
+        one_of(render_mode, "render_mode", (None, *self.metadata["render_modes"]))
         self.task_name, self.reward_type, self.render_mode = task_class.name, reward_type, render_mode
         self.base_model, self.wheel_control = base_model, wheel_control
         self.control_type = control_type

@@ -29,7 +29,9 @@ _COMMON_DOC = """
     ====  ===========================================  ==========================================
 
     (*) a twist that needs a wheel beyond 12 rad/s is scaled down, curvature kept. Entries
-    outside [-1, 1] are clipped; NaN or inf raises ``ValueError``. Wheel-rate targets are
+    outside [-1, 1] are clipped; NaN or inf raises ``ValueError``, entries that are no real
+    numbers (bools, complex numbers, text) :class:`~purl_gym.validation.InputTypeError` (a
+    ``ValueError`` too). Wheel-rate targets are
     tracked by the paper's incremental PID on motor torque (``wheel_control="pid"``) or by
     PyBullet's velocity motors (``"motor"``) with the wheeled base; lift and arm rates are
     integrated into joint-limited position targets. Convert physical commands with
@@ -83,14 +85,15 @@ _COMMON_DOC = """
     ``friction_range``, ``mass_scale_range``, ``wheel_radius_error``
         Domain randomisation drawn at every reset
         (:class:`~purl_gym.envs.randomisation.DynamicsRandomisation`): floor, table and cube
-        friction from ``(low, high)``; every link's and the cube's mass and inertia scaled by
-        factors from ``(low, high)``; the simulated wheel radius ``r (1 + u)``, ``u`` uniform in
-        ``[-e, e]``, with controllers and action scaling keeping the nominal ``r`` (wheeled
-        base: the robot is rebuilt, about 20 ms per reset; kinematic base: the realised twist
-        is scaled by ``1 + u``). ``None`` / 0: off.
+        friction from ``(low, high)`` within [0.01, 10]; every link's and the cube's mass and
+        inertia scaled by factors from ``(low, high)`` within [0.1, 10]; the simulated wheel
+        radius ``r (1 + u)``, ``u`` uniform in ``[-e, e]``, ``e`` in [0, 0.5), with controllers
+        and action scaling keeping the nominal ``r`` (wheeled base: the robot is rebuilt, about
+        20 ms per reset; kinematic base: the realised twist is scaled by ``1 + u``). ``None`` /
+        0: off.
     ``observation_noise``
         Standard deviation of Gaussian noise on ``observation`` (not on the goals), in each
-        field's units: a float for all fields or a mapping field name -> std. 0: off.
+        field's units, at most 1: a float for all fields or a mapping field name -> std. 0: off.
     ``render_mode``
         ``None``, ``"rgb_array"`` (TinyRenderer, works headless) or ``"human"`` (PyBullet GUI;
         needs a display: a clear ``RuntimeError`` otherwise).

@@ -6,31 +6,41 @@ stays deterministic with randomisation on.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from purl_gym.sim import Simulation
+from purl_gym.validation import real_number, real_pair
 
-__all__ = ["DynamicsRandomisation", "ObservationNoise"]
+__all__ = ["FRICTION_LIMITS", "MASS_SCALE_LIMITS", "NOISE_LIMIT", "WHEEL_RADIUS_ERROR_LIMIT",
+           "DynamicsRandomisation", "ObservationNoise"]
 
 _VIRTUAL_MASS = 0.02
 """Links at or below this mass (kg) are the virtual planar links and the tool frame: never
 randomised."""
 
 
-def _check_range(name: str, value: Sequence[float] | None) -> tuple[float, float] | None:
-    if value is None:
-        return None
-    try:
-        lo, hi = (float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be None or a (low, high) pair, got {value!r}") from None
-    if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):
-        raise ValueError(f"{name} must be a finite (low, high) pair with 0 < low <= high, got {value!r}")
-    return lo, hi
+FRICTION_LIMITS = (0.01, 10.0)
+"""Lateral friction coefficients a range may draw from: dry contacts of real surfaces lie in
+0.05 (ice) to about 1.5 (rubber on concrete); below 0.01 the wheels cannot drive, above 10
+PyBullet's contacts stick rather than rub."""
+MASS_SCALE_LIMITS = (0.1, 10.0)
+"""Factors a mass scale may draw from: an order of magnitude either way of the nominal masses
+(:mod:`purl_gym.parameters`), for which the motors' effort limits are sized; beyond it the lift
+and arm cannot hold their own links, and link mass ratios beyond ~100 make PyBullet's solver
+unstable."""
+WHEEL_RADIUS_ERROR_LIMIT = 0.5
+"""``wheel_radius_error`` stays below it: a wheel of half the nominal radius or less."""
+NOISE_LIMIT = 1.0
+"""Largest standard deviation of observation noise, in each field's units (m, rad, m/s,
+rad/s): more swamps every field (the arm's links are 0.1-1 m, its joint ranges a few rad)."""
+
+
+def _check_range(name: str, value: Sequence[float] | None, limits: tuple[float, float],
+                 why: str) -> tuple[float, float] | None:
+    return None if value is None else real_pair(value, name, *limits, why)
 
 
 class DynamicsRandomisation:
@@ -39,11 +49,11 @@ class DynamicsRandomisation:
     Parameters
     ----------
     friction_range
-        ``(low, high)``: the lateral friction of the floor and tables, and separately that of
-        the cube, drawn uniformly from it. ``None``: off.
+        ``(low, high)`` within :data:`FRICTION_LIMITS`: the lateral friction of the floor and
+        tables, and separately that of the cube, drawn uniformly from it. ``None``: off.
     mass_scale_range
-        ``(low, high)``: every robot link's mass and inertia and the cube's multiplied by
-        factors drawn independently from it. ``None``: off.
+        ``(low, high)`` within :data:`MASS_SCALE_LIMITS`: every robot link's mass and inertia
+        and the cube's multiplied by factors drawn independently from it. ``None``: off.
     wheel_radius_error
         ``e`` in ``[0, 0.5)``: the simulated wheel radius is ``r (1 + u)``, ``u`` uniform in
         ``[-e, e]``, while controllers and action scaling keep the nominal ``r``. 0: off.
@@ -52,11 +62,15 @@ class DynamicsRandomisation:
     def __init__(self, friction_range: Sequence[float] | None = None,
                  mass_scale_range: Sequence[float] | None = None,
                  wheel_radius_error: float = 0.0) -> None:
-        self.friction_range = _check_range("friction_range", friction_range)
-        self.mass_scale_range = _check_range("mass_scale_range", mass_scale_range)
-        if not (isinstance(wheel_radius_error, int | float) and 0 <= wheel_radius_error < 0.5):
-            raise ValueError(f"wheel_radius_error must be a number in [0, 0.5), got {wheel_radius_error!r}")
-        self.wheel_radius_error = float(wheel_radius_error)
+        self.friction_range = _check_range("friction_range", friction_range, FRICTION_LIMITS,
+                                           "a friction coefficient of real surfaces")
+        self.mass_scale_range = _check_range("mass_scale_range", mass_scale_range,
+                                             MASS_SCALE_LIMITS,
+                                             "a physically meaningful scale of the links' masses")
+        self.wheel_radius_error = real_number(wheel_radius_error, "wheel_radius_error", 0.0,
+                                              WHEEL_RADIUS_ERROR_LIMIT,
+                                              "a fraction of the nominal wheel radius",
+                                              open_high=True)
         self._links: list[tuple[int, int, float, tuple[float, float, float]]] = []
         self._surfaces: list[int] = []
         self._object: int | None = None
@@ -100,12 +114,9 @@ class DynamicsRandomisation:
                 sim.change_dynamics(self._object, -1, lateralFriction=draws["object_friction"])
 
 
-def _std(value: Any, given: Any) -> float:
-    """A standard deviation of ``observation_noise``: a real number (not text, not a flag)."""
-    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
-        raise ValueError(f"observation_noise must be a number >= 0 or a mapping field -> number, "
-                         f"got {given!r}")
-    return float(value)
+def _std(value: Any, name: str) -> float:
+    """A standard deviation of ``observation_noise``: a real number in ``[0, NOISE_LIMIT]``."""
+    return real_number(value, name, 0.0, NOISE_LIMIT, "a noise level in the field's units")
 
 
 class ObservationNoise:
@@ -114,7 +125,8 @@ class ObservationNoise:
     Parameters
     ----------
     observation_noise
-        A standard deviation for every entry, or a mapping field name -> std. 0: off.
+        A standard deviation for every entry, or a mapping field name -> std, each in
+        ``[0, NOISE_LIMIT]``. 0: off.
     slices
         Where each field lies in the observation vector.
     """
@@ -128,11 +140,9 @@ class ObservationNoise:
                 if name not in slices:
                     raise ValueError(f"observation_noise names unknown field {name!r}; "
                                      f"fields: {tuple(slices)}")
-                std[slices[name]] = _std(value, observation_noise)
+                std[slices[name]] = _std(value, f"observation_noise[{name!r}]")
         else:
-            std[:] = _std(observation_noise, observation_noise)
-        if not np.all(np.isfinite(std)) or np.any(std < 0):
-            raise ValueError(f"observation_noise must be finite and >= 0, got {observation_noise!r}")
+            std[:] = _std(observation_noise, "observation_noise")
         self.std = std
         self.active = bool(np.any(std > 0))
 

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from purl_gym.sim import Camera
+from purl_gym.validation import whole_number
 
 __all__ = ["CAMERAS", "MAX_FRAME_SIZE", "CameraRig", "RealTimePacer"]
 
@@ -18,26 +19,13 @@ MAX_FRAME_SIZE = 8192
 _CAMERA_ARGUMENTS = {"distance", "yaw", "pitch", "target", "follow", "fov"}
 
 
-def _number(value: Any) -> bool:
-    return isinstance(value, int | float | np.number) and not isinstance(value, bool) \
-        and bool(np.isfinite(value))
-
-
 def _check_camera(camera: Mapping[str, Any]) -> None:
-    """Refuse a camera dict with unknown keys or values of the wrong kind, naming them."""
+    """Refuse a camera dict with unknown keys or a ``follow`` that is no flag, naming them
+    (:class:`~purl_gym.sim.Camera` checks the numbers)."""
     unknown = set(camera) - _CAMERA_ARGUMENTS
     if unknown:
         raise ValueError(f"unknown camera arguments {sorted(map(str, unknown))}; allowed: "
                          f"{sorted(_CAMERA_ARGUMENTS)}")
-    for key in ("distance", "yaw", "pitch", "fov"):
-        if key in camera and not _number(camera[key]):
-            raise ValueError(f"camera[{key!r}] must be a finite number, got {camera[key]!r}")
-    if not (camera.get("distance", 1.0) > 0 and 0 < camera.get("fov", 50.0) < 180):
-        raise ValueError(f"camera distance must be > 0 and fov in (0, 180) deg, got {camera!r}")
-    target = camera.get("target", (0.0, 0.0, 0.0))
-    if isinstance(target, str | bytes) or not (np.ndim(target) == 1 and len(target) == 3
-                                               and all(_number(v) for v in target)):
-        raise ValueError(f"camera['target'] must be 3 finite numbers, got {target!r}")
     if not isinstance(camera.get("follow", False), bool):
         raise ValueError(f"camera['follow'] must be True or False, got {camera['follow']!r}")
 
@@ -55,10 +43,8 @@ class CameraRig:
     """
 
     def __init__(self, camera: str | Mapping[str, Any], width: int, height: int) -> None:
-        if not all(isinstance(v, int) and not isinstance(v, bool) and 0 < v <= MAX_FRAME_SIZE
-                   for v in (width, height)):
-            raise ValueError(f"render_width and render_height must be ints in [1, {MAX_FRAME_SIZE}], "
-                             f"got {width!r}, {height!r}")
+        for name, value in (("render_width", width), ("render_height", height)):
+            whole_number(value, name, 1, MAX_FRAME_SIZE, "pixels; a GPU texture's largest side")
         if isinstance(camera, Mapping):
             _check_camera(camera)
             self.mode = "custom"

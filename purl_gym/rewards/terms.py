@@ -15,8 +15,10 @@ from typing import Any, ClassVar
 import numpy as np
 
 from purl_gym.robots.state import RobotState
+from purl_gym.validation import real_number
 
 __all__ = [
+    "WEIGHT_LIMIT",
     "ActionCost",
     "Collision",
     "GoalDistance",
@@ -25,6 +27,11 @@ __all__ = [
     "as_values",
     "info_values",
 ]
+
+WEIGHT_LIMIT = 1e6
+"""Largest magnitude of a reward-term weight. The learners keep rewards in float32 (7
+significant digits): 1e6 + 1 is still exact there, 1e7 + 1 is not, so next to a term
+weighted beyond this a unit term is lost in rounding."""
 
 Info = Mapping[str, Any] | Sequence[Mapping[str, Any]] | np.ndarray
 
@@ -72,11 +79,8 @@ class RewardTerm:
     """``info`` keys this term's :meth:`measure` writes (and its :meth:`reward` reads)."""
 
     def __init__(self, weight: float = 1.0) -> None:
-        if isinstance(weight, bool) or not isinstance(weight, int | float | np.number) \
-                or not np.isfinite(weight):
-            raise ValueError(f"reward-term weight of {self.name!r} must be a finite number, "
-                             f"got {weight!r}")
-        self.weight = float(weight)
+        self.weight = real_number(weight, f"reward-term weight of {self.name!r}",
+                                  -WEIGHT_LIMIT, WEIGHT_LIMIT, "rewards stay resolvable in float32")
 
     def measure(self, state: RobotState, info: Mapping[str, Any]) -> dict[str, float]:
         """Raw quantities this term needs beyond the goals, computed from the current state.
