@@ -14,6 +14,7 @@ import numpy as np
 
 from purl_gym.rewards import RewardTerm, as_values, make_reward_terms
 from purl_gym.tasks.base import Task
+from purl_gym.validation import real_array, within_box
 
 __all__ = ["GoalReward"]
 
@@ -58,7 +59,18 @@ class GoalReward:
 
     def __call__(self, achieved_goal: np.ndarray, desired_goal: np.ndarray,
                  info: InfoLike) -> np.ndarray | float:
-        """The total reward: a float for one goal pair, an array ``(batch,)`` for a batch."""
+        """The total reward: a float for one goal pair, an array ``(batch,)`` for a batch.
+
+        Raises
+        ------
+        ValueError
+            For goals that are no real numbers, of another size than the task's goals, NaN
+            or outside the goal space (:attr:`~purl_gym.tasks.base.Task.goal_bounds`).
+        """
+        low, high = self.task.goal_bounds
+        for name, goal in (("achieved_goal", achieved_goal), ("desired_goal", desired_goal)):
+            within_box(real_array(goal, name, self.task.goal_size), name, low, high,
+                       "the goal space")
         try:
             values, _ = self.terms_and_evaluation(achieved_goal, desired_goal, info)
         except KeyError as exc:
