@@ -10,7 +10,14 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-__all__ = ["IncrementalPID"]
+from purl_gym.validation import real_array, real_number, whole_number
+
+__all__ = ["MAX_SAMPLE_TIME", "IncrementalPID"]
+
+
+MAX_SAMPLE_TIME = 1.0
+"""Longest sample period ``Ts`` (s): a loop slower than once a second controls no motor of the
+robot (PURL-II's runs every 4 ms)."""
 
 
 class IncrementalPID:
@@ -43,8 +50,12 @@ class IncrementalPID:
         limit: float | np.ndarray = np.inf,
         channels: int = 1,
     ) -> None:
-        if sample_time <= 0 or not np.isfinite(sample_time):
-            raise ValueError(f"sample_time must be positive and finite, got {sample_time}")
+        kp, ki, kd = (real_number(v, name) for v, name in ((kp, "kp"), (ki, "ki"), (kd, "kd")))
+        sample_time = real_number(sample_time, "sample_time", 0.0, MAX_SAMPLE_TIME,
+                                  "s, a control period", open_low=True)
+        channels = whole_number(channels, "channels", 1)
+        if np.any(real_array(limit, "limit", finite=False) < 0):
+            raise ValueError(f"limit must be >= 0 (inf: no clamp), got {limit!r}")
         k_i, k_d = ki * sample_time, kd / sample_time
         self.nu = np.array([kp + k_i + k_d, -kp - 2 * k_d, k_d])  # eq. (39)
         self.limit = np.broadcast_to(np.asarray(limit, float), (channels,)).copy()

@@ -25,15 +25,13 @@ import numpy as np
 from gymnasium import spaces
 
 from purl_gym.metrics.band_limited import paper_box
-from purl_gym.metrics.mk import MK_OUTPUTS, MKParameters, mk_measures
+from purl_gym.metrics.mk import MAX_HORIZON, MK_OUTPUTS, MKParameters, mk_measures
 from purl_gym.metrics.motion_patterns import PAPER_TABLES, TABLE_PROBLEMS
+from purl_gym.validation import real_array, real_number
 
 __all__ = ["LOG10_FLOOR", "MAX_HORIZON", "REWARDS", "MKMotionPatternEnv"]
 
 REWARDS = ("log10", "linear")
-MAX_HORIZON = 100.0
-"""Longest ``horizon`` T (s) accepted: a step integrates the Gramian over T, so its cost grows
-with T; the paper's tables use T <= 22 s."""
 LOG10_FLOOR = -40.0
 """``log10 m`` reward of a singular configuration (m = 0) or an unreliable one."""
 
@@ -41,15 +39,11 @@ LOG10_FLOOR = -40.0
 def _check_arguments(horizon: Any, params: Any, omega: Any) -> None:
     """Refuse a horizon outside ``(0, MAX_HORIZON]``, params that are not
     :class:`MKParameters` and an ``omega`` that is not a positive finite number."""
-    if isinstance(horizon, bool) or not (isinstance(horizon, int | float) and
-                                         math.isfinite(horizon) and 0 < horizon <= MAX_HORIZON):
-        raise ValueError(f"horizon must be a number in (0, {MAX_HORIZON:g}] s (MAX_HORIZON), "
-                         f"got {horizon!r}")
+    real_number(horizon, "horizon", 0.0, MAX_HORIZON, "s; MAX_HORIZON", open_low=True)
     if params is not None and not isinstance(params, MKParameters):
         raise ValueError(f"params must be None or MKParameters, got {type(params).__name__}")
-    if omega is not None and (isinstance(omega, bool) or not isinstance(omega, int | float)
-                              or not math.isfinite(omega) or omega <= 0):
-        raise ValueError(f"omega must be None or a positive finite number (rad/s), got {omega!r}")
+    if omega is not None:
+        real_number(omega, "omega", 0.0, why="rad/s", open_low=True)
 
 
 class MKMotionPatternEnv(gym.Env):
@@ -122,10 +116,7 @@ class MKMotionPatternEnv(gym.Env):
         ValueError
             If the action has the wrong trailing size or a non-finite entry.
         """
-        a = np.asarray(action, dtype=float)
-        if a.ndim == 0 or a.shape[-1] != self.half_widths.size or not np.all(np.isfinite(a)):
-            raise ValueError(f"action must be finite with shape (..., {self.half_widths.size}), "
-                             f"got {a.shape}")
+        a = real_array(action, "action", self.half_widths.size)
         return np.clip(a, -1.0, 1.0) * self.half_widths
 
     def _rewards(self, coefficients: np.ndarray) -> tuple[np.ndarray, Any]:

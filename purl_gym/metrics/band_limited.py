@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from purl_gym.validation import real_array, real_number, whole_number
+
 __all__ = ["BandLimitedControl", "paper_box"]
 
 
@@ -38,16 +40,13 @@ class BandLimitedControl:
     omega: float
 
     def __post_init__(self) -> None:
-        c = np.asarray(self.coefficients, dtype=float)
+        c = real_array(self.coefficients, "coefficients")
         if c.ndim < 2 or c.shape[-1] % 2 != 1:
             raise ValueError("coefficients must have shape (..., m, 2k+1), got shape "
                              f"{c.shape}")
-        if not np.all(np.isfinite(c)):
-            raise ValueError("band-limited coefficients must be finite")
-        if not (math.isfinite(self.horizon) and self.horizon > 0):
-            raise ValueError(f"horizon T must be positive and finite, got {self.horizon}")
-        if not math.isfinite(self.omega):
-            raise ValueError(f"omega must be finite, got {self.omega}")
+        object.__setattr__(self, "horizon", real_number(self.horizon, "horizon T", 0.0,
+                                                        why="s", open_low=True))
+        object.__setattr__(self, "omega", real_number(self.omega, "omega", why="rad/s"))
         object.__setattr__(self, "coefficients", c)
 
     @classmethod
@@ -76,23 +75,20 @@ class BandLimitedControl:
         ValueError
             If the length is not a multiple ``m (2k + 1)`` or an entry is not finite.
         """
-        c = np.asarray(vector, dtype=float)
-        if n_inputs < 1:
-            raise ValueError(f"n_inputs must be >= 1, got {n_inputs}")
+        c = real_array(vector, "coefficient vector")
+        n_inputs = whole_number(n_inputs, "n_inputs", 1)
         if c.ndim == 0 or c.shape[-1] % n_inputs or (c.shape[-1] // n_inputs) % 2 != 1:
             raise ValueError(f"coefficient vector of {n_inputs} inputs must have length "
                              f"{n_inputs} (2k+1), got shape {c.shape}")
         width = c.shape[-1] // n_inputs
-        horizon = float(horizon)
-        if not (math.isfinite(horizon) and horizon > 0):
-            raise ValueError(f"horizon T must be positive and finite, got {horizon}")
+        horizon = real_number(horizon, "horizon T", 0.0, why="s", open_low=True)
         return cls(c.reshape(*c.shape[:-1], n_inputs, width), horizon,
-                   2 * math.pi / horizon if omega is None else float(omega))
+                   2 * math.pi / horizon if omega is None else omega)
 
     @classmethod
     def constant(cls, u: object, horizon: float) -> BandLimitedControl:
         """Constant controls ``u`` (k = 0), shape ``(..., m)``."""
-        u = np.asarray(u, dtype=float)
+        u = real_array(u, "constant control")
         if u.ndim == 0:
             raise ValueError("constant control must have shape (..., m)")
         return cls.from_vector(u, u.shape[-1], horizon)

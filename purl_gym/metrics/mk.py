@@ -35,8 +35,10 @@ import numpy as np
 from purl_gym.metrics.band_limited import BandLimitedControl
 from purl_gym.metrics.endogenous import EndogenousMeasures, endogenous_measures
 from purl_gym.metrics.systems import ControlAffineSystem, KinematicPurl2, WheeledJack
+from purl_gym.validation import real_number
 
 __all__ = [
+    "MAX_HORIZON",
     "MK_OUTPUTS",
     "SYSTEM_KINDS",
     "MKParameters",
@@ -47,6 +49,24 @@ __all__ = [
 ]
 
 MK_OUTPUTS = ("compliance", "admittance")
+
+
+MAX_HORIZON = 100.0
+"""Longest horizon T (s) of the MK robot's measures: a measure integrates the Gramian over T in
+steps of 0.0125 s beyond T = 7 (:func:`mk_steps`), so its cost grows with T; the paper's tables
+use T <= 22 s."""
+
+_LENGTH = (0.0, 10.0, True, "a length of a wheeled robot, m")
+_MASS = (0.0, 1000.0, True, "a mass, kg")
+_MK_LIMITS: dict[str, tuple[float, float, bool, str]] = {
+    "R": _LENGTH, "d": _LENGTH, "ell": _LENGTH, "r_c": _LENGTH, "l_c": _LENGTH,
+    "m_o": _MASS, "m_k": _MASS, "m_c": _MASS,
+    "g": (0.0, 100.0, False, "a gravitational acceleration, m/s^2"),
+    "k1": (0.0, 1000.0, False, "a viscous friction, N m s"),
+    "k2": (0.0, 1000.0, False, "a viscous friction, N m s"),
+    "pitch_inertia_factor": (0.0, 10.0, False, "a dimensionless inertia factor"),
+}
+"""Physically meaningful ranges of :class:`MKParameters`: (low, high, low excluded, why)."""
 
 
 @dataclass(frozen=True)
@@ -79,17 +99,9 @@ class MKParameters:
     """``beta`` of the body's own pitch inertia ``beta m_c r_c^2`` in ``M33``; printed 1/2."""
 
     def __post_init__(self) -> None:
-        values = dataclasses.asdict(self)
-        bad = {k: v for k, v in values.items() if not math.isfinite(v)}
-        if bad:
-            raise ValueError(f"MK parameters must be finite, got {bad}")
-        positive = ("R", "d", "ell", "r_c", "l_c", "m_o", "m_k", "m_c")
-        bad = {k: values[k] for k in positive if values[k] <= 0}
-        if bad:
-            raise ValueError(f"MK lengths and masses must be positive, got {bad}")
-        bad = {k: values[k] for k in ("g", "k1", "k2", "pitch_inertia_factor") if values[k] < 0}
-        if bad:
-            raise ValueError(f"g, k1, k2 and pitch_inertia_factor must be >= 0, got {bad}")
+        for name, value in dataclasses.asdict(self).items():
+            low, high, open_low, why = _MK_LIMITS[name]
+            real_number(value, f"MK parameter {name}", low, high, why, open_low=open_low)
 
     @property
     def task_point_distance(self) -> float:
@@ -418,6 +430,8 @@ def mk_steps(horizon: float) -> int:
     motions at T >= 12 need finer steps still:
     :func:`~purl_gym.metrics.motion_patterns.maximise_mobility` halves the step until its
     optimum is resolved."""
+    horizon = real_number(horizon, "horizon", 0.0, MAX_HORIZON, "s; MAX_HORIZON",
+                          open_low=True)
     step = 0.05 if horizon <= 7 else 0.0125
     return max(1, math.ceil(horizon / step - 1e-9))
 

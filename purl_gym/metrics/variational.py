@@ -24,6 +24,7 @@ import numpy as np
 
 from purl_gym.metrics.band_limited import BandLimitedControl
 from purl_gym.metrics.systems import ControlAffineSystem, UnicycleSystem
+from purl_gym.validation import whole_number
 
 __all__ = ["DEFAULT_STEP", "METHODS", "endpoint_jacobian", "simulate", "spd_weight", "variational"]
 
@@ -68,8 +69,8 @@ def _check_method(system: ControlAffineSystem, method: str) -> str:
 
 
 def _check_steps(steps: int | None) -> None:
-    if steps is not None and (not isinstance(steps, int | np.integer) or steps < 1):
-        raise ValueError(f"steps must be a positive integer or None, got {steps!r}")
+    if steps is not None:
+        whole_number(steps, "steps", 1)
 
 
 def _prepare(
