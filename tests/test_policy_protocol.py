@@ -1,6 +1,9 @@
-"""The :class:`~purl_gym_agents.loading.policies.Policy` protocol: SB3's ``predict`` convention."""
+"""The :class:`~purl_gym_agents.common.policy.Policy` protocol: SB3's ``predict`` convention."""
 
 from __future__ import annotations
+
+import subprocess
+import sys
 
 import gymnasium as gym
 import numpy as np
@@ -41,3 +44,33 @@ def test_an_object_without_predict_is_not_a_policy():
 
     assert not isinstance(Actor(), Policy)
     assert not isinstance(object(), Policy)
+
+
+_WITHOUT_TRAIN_EXTRA = """
+import sys
+
+class Block:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in ("stable_baselines3", "sb3_contrib", "torch", "yaml", "jax", "sbx"):
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+
+sys.meta_path.insert(0, Block())
+import gymnasium as gym
+
+import purl_gym
+from purl_gym_agents.common.rollout import run_episode
+from purl_gym_agents.loading.policies import load_policy
+import purl_gym_agents.experiments.benchmark, purl_gym_agents.experiments.evaluation
+
+env = gym.make("PurlNavigate-v0")
+print(run_episode(load_policy("planner", env), env, 0).steps > 0)
+"""
+
+
+def test_the_built_in_policies_need_no_training_extra():
+    """The planner and random policies, evaluation and the benchmark import without the train
+    and fast extras (stable-baselines3, torch, PyYAML, JAX)."""
+    done = subprocess.run([sys.executable, "-c", _WITHOUT_TRAIN_EXTRA], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "True"
