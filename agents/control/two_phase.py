@@ -1,4 +1,5 @@
-"""The PURL-II paper's two-phase scheme, reusable by policies and runnable in pure kinematics.
+"""The PURL-II paper's two-phase scheme as a controller (:class:`TwoPhaseScheme`), closed on the
+kinematic model by :func:`run_scheme`.
 
 ``docs/papers/purl2.md`` §6, "Use in the scheme":
 

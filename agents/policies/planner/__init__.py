@@ -1,4 +1,5 @@
-"""The PURL-II paper's two-phase scheme as a policy for every purl-gym task.
+"""The planner policy: a task script per purl-gym task, built on the paper's scheme
+(:mod:`purl_gym_agents.control.two_phase`), behind stable-baselines3's ``predict``.
 
 :class:`PlannerPolicy` has stable-baselines3's calling convention,
 ``predict(observation, state=None, episode_start=None, deterministic=True) -> (action, state)``,

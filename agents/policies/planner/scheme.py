@@ -1,4 +1,5 @@
-"""The paper's two-phase scheme as a stage, closed on the measured state, with re-planning."""
+"""The stage of the planner policy that runs :class:`~purl_gym_agents.control.two_phase.TwoPhaseScheme`
+on the measured state, with re-planning."""
 
 from __future__ import annotations
 
