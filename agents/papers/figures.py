@@ -32,17 +32,24 @@ _AXES = {"x": 0, "y": 1, "z": 2}
 def arm_points(platform: np.ndarray, arm: np.ndarray, params: RobotParameters | str) -> np.ndarray:
     """World points of the robot's chain: floor, lift top, shoulder, elbow, wrist centre, tool.
 
-    The elbow and wrist are the tool point of the chain cut after the upper arm and after the
-    forearm (the same forward kinematics with the later links set to zero length).
+    The links lie in the arm's vertical plane at heading ``theta + q1``: the upper arm ``a2`` at
+    elevation ``q2``, the forearm ``a3`` at ``q2 - q3``, the wrist-to-tool ``d5`` at
+    ``q2 - q3 - q4`` (eq. 12's terms; the tool point is :func:`~purl_gym.kinematics.ee_position`).
     """
     p = get_parameters(params)
     platform = np.asarray(platform, float)
+    q1, q2, q3, q4 = np.asarray(arm, float)[:4]
+    elevations = np.array([q2, q2 - q3, q2 - q3 - q4])
+    lengths = np.array([p.a2, p.a3, p.d5])
+    reach = np.cumsum(lengths * np.cos(elevations))
+    height = platform[2] + p.d1 + np.cumsum(lengths * np.sin(elevations))
+    heading = platform[3] + q1
+    joints = np.column_stack([platform[0] + reach * math.cos(heading),
+                              platform[1] + reach * math.sin(heading), height])
     floor = np.array([platform[0], platform[1], 0.0])
     shoulder = platform[:3] + np.array([0.0, 0.0, p.d1])
-    elbow = ee_position(platform, arm, p.replace(a3=0.0, d5=0.0))
-    wrist = ee_position(platform, arm, p.replace(d5=0.0))
-    tool = ee_position(platform, arm, p)
-    return np.array([floor, platform[:3], shoulder, elbow, wrist, tool])
+    return np.array([floor, platform[:3], shoulder, joints[0], joints[1],
+                     ee_position(platform, arm, p)])
 
 
 def _draw_robot(ax: object, platform: np.ndarray, arm: np.ndarray, params: RobotParameters,
