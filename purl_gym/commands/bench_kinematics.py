@@ -5,7 +5,9 @@ from __future__ import annotations
 import argparse
 import time
 
+from purl_gym import kinematics as kin
 from purl_gym.commands.arguments import bounded_int
+from purl_gym.robots.urdf import urdf_path
 
 DESCRIPTION = """Time the analytic forward kinematics + whole-body Jacobian of PURL-II
 (purl_gym.kinematics) for one configuration and for a batch of 1024, against PyBullet on the
@@ -35,9 +37,6 @@ def _median_time(fn, repeats: int, number: int) -> float:
 def run(args: argparse.Namespace) -> dict:
     import numpy as np
     import pybullet as pb
-
-    from purl_gym import kinematics as kin
-    from purl_gym.robots.urdf import urdf_path
 
     if args.repeats < 1 or args.batch < 1:
         raise ValueError("--repeats and --batch must be positive")

@@ -6,6 +6,13 @@ import argparse
 from typing import Any
 
 from purl_gym.commands.arguments import bounded_int, seed
+from purl_gym.metrics.endogenous import BandLimitedControl, endogenous_measures, paper_box
+from purl_gym.metrics.mk import MKRobot, mk_measures
+from purl_gym.metrics.systems import KinematicPurl2
+from purl_gym.parameters import get_parameters
+from purl_gym.rewards import make_reward_terms
+from purl_gym.robots.state import RobotState
+from purl_gym.robots.urdf import urdf_path
 
 DESCRIPTION = """\
 Costs of the endogenous measures, each beside a reference measured in the same run (medians
@@ -42,8 +49,6 @@ def _pybullet_reference(repeats: int) -> float:
     """Seconds of 10 ``stepSimulation`` calls with the PURL-II URDF on a plane."""
     import pybullet as pb
     import pybullet_data
-
-    from purl_gym.robots.urdf import urdf_path
 
     client = pb.connect(pb.DIRECT)
     try:
@@ -89,12 +94,6 @@ def _purl2_times(repeats: int) -> tuple[float, list[str], float]:
 
     import numpy as np
 
-    from purl_gym.metrics.endogenous import BandLimitedControl, endogenous_measures
-    from purl_gym.metrics.systems import KinematicPurl2
-    from purl_gym.parameters import get_parameters
-    from purl_gym.rewards import make_reward_terms
-    from purl_gym.robots.state import RobotState
-
     params = get_parameters("purl2")
     system = KinematicPurl2(params)
     command = np.array([0.3, 0.2, 0.05, 0.1, -0.1, 0.2, 0.0, 0.0])
@@ -123,9 +122,6 @@ def _mk_compliance(horizon: float, repeats: int, batch_size: int, seed: int,
                    progress: Any) -> dict[str, Any]:
     """The MK compliance mobility: solve_ivp against ours, one configuration and a batch."""
     import numpy as np
-
-    from purl_gym.metrics.endogenous import BandLimitedControl, paper_box
-    from purl_gym.metrics.mk import MKRobot, mk_measures
 
     c = np.array([0.4432, 0.5])
     robot = MKRobot("compliance")

@@ -9,6 +9,7 @@ import time
 from collections.abc import Callable
 
 from purl_gym.commands.arguments import bounded_int
+from purl_gym.scenarios import get_scenario
 from purl_gym_agents.control.plan_problem import PlanProblem
 from purl_gym_agents.control.planner import solve
 from purl_gym_agents.control.two_phase import SchemeConfig, run_scheme
@@ -45,8 +46,6 @@ def _median_ms(fn: Callable[[], object], repeat: int) -> float:
 
 def problems() -> dict[str, object]:
     """The two benchmark problems, as :class:`~purl_gym_agents.control.plan_problem.PlanProblem` instances."""
-    from purl_gym.scenarios import get_scenario
-
     fig11 = get_scenario("fig11")
     exp1 = get_scenario("exp1")
     handover = run_scheme(exp1.start_pose(), exp1.arm_start, exp1.goal, exp1.geometry,
@@ -62,7 +61,6 @@ def problems() -> dict[str, object]:
 def run(args: argparse.Namespace) -> dict:
     import numpy as np
     from scipy.optimize import minimize
-
 
     if args.repeat < 1:
         raise ValueError(f"--repeat must be at least 1, got {args.repeat}")

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from importlib import metadata
 
+from purl_gym.parameters import get_parameters
+
 DESCRIPTION = """Print the versions of purl-gym and the packages it runs on, and the robot
 parameters of one parameter set (all of them: geometry, limits, masses, gripper).
 
@@ -19,8 +21,6 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    from purl_gym.parameters import get_parameters
-
     versions = {}
     for name in PACKAGES:
         try:

@@ -5,6 +5,9 @@ from __future__ import annotations
 import argparse
 
 from purl_gym.commands.arguments import bounded_int
+from purl_gym.metrics.endogenous import BandLimitedControl, dexterity, measures_from_dexterity
+from purl_gym.metrics.manipulability import manipulability
+from purl_gym.metrics.mk import make_system
 
 DESCRIPTION = """\
 Endogenous performance measures (measures paper, section 3) of one band-limited configuration:
@@ -57,10 +60,6 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> dict:
     import numpy as np
-
-    from purl_gym.metrics.endogenous import BandLimitedControl, dexterity, measures_from_dexterity
-    from purl_gym.metrics.manipulability import manipulability
-    from purl_gym.metrics.mk import make_system
 
     options = {"params": args.params, "output": args.output} if args.system == "purl2" else {}
     system = make_system(args.system, args.kind, **options)

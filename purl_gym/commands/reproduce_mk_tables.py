@@ -6,6 +6,8 @@ import argparse
 import math
 
 from purl_gym.commands.arguments import bounded_int, seed
+from purl_gym.metrics.mk import MKParameters, mk_measures
+from purl_gym.metrics.motion_patterns import PAPER_TABLES, maximise_mobility, symmetry_images
 
 DESCRIPTION = """\
 Maximise the MK robot's compliance (Tables 1-2) and admittance (Tables 3-4) mobility
@@ -64,8 +66,6 @@ def closest_image(c: list[float], reference: tuple[float, ...], harmonics: int) 
     to ``reference``."""
     import numpy as np
 
-    from purl_gym.metrics.motion_patterns import symmetry_images
-
     images = symmetry_images(np.asarray(c), harmonics)
     best = np.argmin(np.sum((images - np.asarray(reference)) ** 2, axis=1))
     return images[best].tolist()
@@ -85,9 +85,6 @@ def _fmt_c(c: list[float] | tuple[float, ...]) -> str:
 
 def run(args: argparse.Namespace) -> dict:
     from tqdm import tqdm
-
-    from purl_gym.metrics.mk import MKParameters, mk_measures
-    from purl_gym.metrics.motion_patterns import PAPER_TABLES, maximise_mobility
 
     tables = _numbers(args.tables, int, "tables")
     if not tables or any(t not in (1, 2, 3, 4) for t in tables):

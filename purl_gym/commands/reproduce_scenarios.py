@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 
+from purl_gym.parameters import get_parameters
+from purl_gym.scenarios import get_scenario
 from purl_gym_agents.papers.reproduction import (
     experiment_runs,
     fig10_plan,
@@ -57,8 +59,6 @@ def _print_plans(results: dict[str, object], joints: int) -> None:
 
 
 def _fig10() -> dict:
-    from purl_gym.scenarios import get_scenario
-
     s = get_scenario("fig10")
     r = fig10_plan()
     ours_xy = (r.platform[0], r.platform[2] - s.goal[2])
@@ -79,8 +79,6 @@ def _fig10() -> dict:
 
 def _figure(name: str, plans: dict[str, object], header: str, why: str) -> dict:
     """Print the plan variants of Fig. 11 or 12 below the paper's optimum; their JSON rows."""
-    from purl_gym.scenarios import get_scenario
-
     reported = get_scenario(name).reported
     p, a = reported["platform"], reported["arm_deg"]
     print(f"{name}  {header}")
@@ -107,9 +105,6 @@ def _fig12() -> dict:
 
 
 def _experiment(name: str) -> dict:
-    from purl_gym.parameters import get_parameters
-    from purl_gym.scenarios import get_scenario
-
     s = get_scenario(name)
     params = get_parameters(s.geometry)
     runs = experiment_runs(name)
