@@ -1,8 +1,8 @@
 """Size limits of the library code: no module over 600 lines, no function over 80 lines.
 
 Read with ``ast`` from the source files, so a limit holds for code that is never imported in
-the test run too. The command line (``purl_gym.commands``, ``purl_gym.cli``) is outside the
-limits. Complexity has its own gate: ruff's C901 (``pyproject.toml``).
+the test run too; both packages, the command line included. Complexity has its own gate:
+ruff's C901 (``pyproject.toml``).
 """
 
 from __future__ import annotations
@@ -13,16 +13,14 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("purl_gym",)
-EXCLUDED = ("purl_gym/commands", "purl_gym/cli.py")
+PACKAGES = ("purl_gym", "agents")
 MAX_MODULE_LINES = 600
 MAX_FUNCTION_LINES = 80
 
 
 def library_modules() -> list[Path]:
-    """The Python files of :data:`PACKAGES`, without :data:`EXCLUDED`."""
-    return sorted(path for package in PACKAGES for path in (ROOT / package).rglob("*.py")
-                  if not path.relative_to(ROOT).as_posix().startswith(EXCLUDED))
+    """The Python files of :data:`PACKAGES`."""
+    return sorted(path for package in PACKAGES for path in (ROOT / package).rglob("*.py"))
 
 
 def long_functions(source: str, limit: int) -> list[tuple[str, int]]:
@@ -55,8 +53,8 @@ def test_the_function_measure_counts_the_whole_body():
 
 def test_library_modules_are_found():
     names = {path.relative_to(ROOT).as_posix() for path in library_modules()}
-    assert "purl_gym/envs/core.py" in names and "purl_gym/cli.py" not in names
-    assert not any(name.startswith("purl_gym/commands/") for name in names)
+    assert {"purl_gym/envs/core.py", "purl_gym/cli.py", "purl_gym/commands/train.py",
+            "agents/control/planner.py", "agents/learning/train.py"} <= names
 
 
 @pytest.mark.parametrize("path", library_modules(), ids=lambda p: p.relative_to(ROOT).as_posix())

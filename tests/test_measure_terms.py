@@ -10,7 +10,8 @@ import pytest
 
 import purl_gym
 from purl_gym.kinematics import twist_to_wheel_rates
-from purl_gym.metrics.endogenous import BandLimitedControl, endogenous_measures
+from purl_gym.metrics.band_limited import BandLimitedControl
+from purl_gym.metrics.endogenous import endogenous_measures
 from purl_gym.metrics.manipulability import (
     arm_manipulability,
     max_arm_manipulability,

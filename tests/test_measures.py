@@ -10,14 +10,12 @@ import scipy.linalg
 from scipy.integrate import solve_ivp
 
 from purl_gym.kinematics import whole_body_jacobian
+from purl_gym.metrics.band_limited import BandLimitedControl, paper_box
 from purl_gym.metrics.endogenous import (
-    BandLimitedControl,
     dexterity,
     endogenous_measures,
     global_measures,
     measures_from_dexterity,
-    paper_box,
-    simulate,
 )
 from purl_gym.metrics.manipulability import (
     arm_manipulability,
@@ -30,7 +28,7 @@ from purl_gym.metrics.manipulability import (
 )
 from purl_gym.metrics.mk import make_system
 from purl_gym.metrics.systems import ControlAffineSystem, KinematicPurl2, WheeledJack
-from purl_gym.metrics.variational import endpoint_jacobian
+from purl_gym.metrics.variational import endpoint_jacobian, simulate
 
 
 def get_limits(name: str) -> tuple[np.ndarray, np.ndarray]:

@@ -10,7 +10,8 @@ from scipy.integrate import solve_ivp
 
 from purl_gym.cli import main
 from purl_gym.commands.reproduce_mk_tables import closest_image
-from purl_gym.metrics.endogenous import BandLimitedControl, dexterity
+from purl_gym.metrics.band_limited import BandLimitedControl
+from purl_gym.metrics.endogenous import dexterity
 from purl_gym.metrics.mk import MKParameters, MKRobot, mk_measures, mk_steps
 from purl_gym.metrics.motion_patterns import PAPER_TABLES, maximise_mobility, symmetry_images
 

@@ -6,7 +6,8 @@ import argparse
 from typing import Any
 
 from purl_gym.commands.arguments import bounded_int, seed
-from purl_gym.metrics.endogenous import BandLimitedControl, endogenous_measures, paper_box
+from purl_gym.metrics.band_limited import BandLimitedControl, paper_box
+from purl_gym.metrics.endogenous import endogenous_measures
 from purl_gym.metrics.mk import MKRobot, mk_measures
 from purl_gym.metrics.systems import KinematicPurl2
 from purl_gym.parameters import get_parameters

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 
 from purl_gym.commands.arguments import bounded_int
-from purl_gym.metrics.endogenous import BandLimitedControl, dexterity, measures_from_dexterity
+from purl_gym.metrics.band_limited import BandLimitedControl
+from purl_gym.metrics.endogenous import dexterity, measures_from_dexterity
 from purl_gym.metrics.manipulability import manipulability
 from purl_gym.metrics.mk import make_system
 

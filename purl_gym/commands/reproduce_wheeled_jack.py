@@ -40,7 +40,8 @@ def run(args: argparse.Namespace) -> dict:
 
     import numpy as np
 
-    from purl_gym.metrics.endogenous import BandLimitedControl, dexterity, measures_from_dexterity
+    from purl_gym.metrics.band_limited import BandLimitedControl
+    from purl_gym.metrics.endogenous import dexterity, measures_from_dexterity
     from purl_gym.metrics.manipulability import manipulability
     from purl_gym.metrics.systems import WheeledJack
 

@@ -16,8 +16,6 @@ configuration), linearise along the trajectory (eq. 8): ``xi' = A(t) xi + B(t) d
 Controls are band-limited (eq. 42), :class:`~purl_gym.metrics.band_limited.BandLimitedControl`;
 the trajectory, the Gramians and the coefficient sensitivity come from
 :mod:`purl_gym.metrics.variational` (a Runge-Kutta pass, or quadrature for kinematic systems).
-``BandLimitedControl``, ``paper_box`` and ``simulate`` are importable from here too, beside
-the measures they are used with.
 """
 
 from __future__ import annotations
@@ -27,13 +25,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from purl_gym.metrics.band_limited import BandLimitedControl, paper_box
+from purl_gym.metrics.band_limited import BandLimitedControl
 from purl_gym.metrics.systems import ControlAffineSystem
-from purl_gym.metrics.variational import METHODS, simulate, spd_weight, variational
+from purl_gym.metrics.variational import spd_weight, variational
 
 __all__ = [
-    "METHODS",
-    "BandLimitedControl",
     "Dexterity",
     "EndogenousMeasures",
     "GlobalMeasure",
@@ -41,8 +37,6 @@ __all__ = [
     "endogenous_measures",
     "global_measures",
     "measures_from_dexterity",
-    "paper_box",
-    "simulate",
 ]
 
 RELIABLE_RATIO = 1e-12
