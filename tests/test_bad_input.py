@@ -2,8 +2,9 @@
 
 Each row of :data:`BAD` is one user mistake. The command runs in-process through
 ``purl_gym.cli.main``; the test checks the exit status, that stderr is one ``purl-gym:``
-line with no traceback, and that no file under the working directory changed. The checks
-run before the expensive part, so every row takes at most seconds.
+line with no traceback, that the line names the mistake (:data:`NAMED`: the argument or the
+value given, and the limit or the valid values) and that no file under the working directory
+changed. The checks run before the expensive part, so every row takes at most seconds.
 """
 
 from __future__ import annotations
@@ -16,7 +17,9 @@ from pathlib import Path
 
 import pytest
 
+import purl_gym
 from purl_gym.cli import COMMANDS, build_parser, main
+from purl_gym.commands.arguments import MAX_COUNT, SEED_LIMIT
 
 ZIP = "not-a-model.zip"
 FILE = "a-file"
@@ -145,6 +148,93 @@ BAD: list[tuple[str, list[str]]] = [
 ]
 
 
+TASK_IDS = str(tuple(i for i in purl_gym.ENV_IDS if i.startswith("Purl")))
+"""The ids a rollout command runs, as the messages list them."""
+
+
+def _count(option: str) -> tuple[str, ...]:
+    """What a refused count of 0 names: the option, its range and the value given."""
+    return (f"argument {option}:", f"[1, {MAX_COUNT}]", "got 0")
+
+
+NAMED: dict[str, tuple[str, ...]] = {
+    # what is wrong -> the words its one-line error must hold (argument or value, limit or choices)
+    "curves of a directory that is no run": (FILE, "config.yml"),
+    "curves threshold that is no success rate": ("argument --threshold:", "[0, 1]", "got nan"),
+    "bench train zero steps": ("--steps", ">= 10", "got 0"),
+    "bench train of a bandit": ("MKMotionPattern-v0", TASK_IDS),
+    "results table without a results file": ("--file", "none.json"),
+    "results record of a missing run": ("--run", "nowhere/config.yml"),
+    "results record of a run with a bad config": ("--run", f"{BAD_CONFIG_DIR}/result.json"),
+    "reproduce learners without records": ("--file", "none.json"),
+    "reproduce learners zero budget": _count("--budget"),
+    "unknown id": ("'NoSuch-v0'", TASK_IDS),
+    "bandit id": ("MKMotionPattern-v0", TASK_IDS),
+    "zero episodes": _count("--episodes"),
+    "negative seed": ("argument --seed:", f"[0, {SEED_LIMIT}]", "got -1"),
+    "episodes not a number": ("argument --episodes:", "integer", "'many'"),
+    "zip not a model": (ZIP, "not a saved SB3 model"),
+    "missing model": ("nowhere.zip", "no saved model"),
+    "config.yml unknown algo": (f"{BAD_CONFIG_DIR}/config.yml", "'a2c'",
+                                "('sac', 'td3', 'ddpg', 'ppo', 'tqc', 'bc', 'residual')"),
+    "train out is a file": (f"--out {FILE}", "is a file, not a directory"),
+    "train out inside a file": (f"--out {FILE}/run", f"{FILE} is a file"),
+    "train bandit id": ("MKMotionPattern-v0", TASK_IDS),
+    "train eval-freq 0": _count("--eval-freq"),
+    "train eval-episodes 0": _count("--eval-episodes"),
+    "train malformed yaml": (BAD_YAML, "not valid YAML", "line 2"),
+    "train unknown hyperparameter": ("['learnin_rate']", "'learning_rate'"),
+    "train missing yaml": ("--hyperparams nowhere.yml", "no such file"),
+    "train her with ppo": ("--her", "'ppo'", "('sac', 'td3', 'ddpg', 'tqc', 'residual')"),
+    "train bc with an RL budget": ("--timesteps", "--algo bc", "--demos"),
+    "train bc with her": ("--her", "--algo bc"),
+    "train bc zero demos": ("demonstrations", ">= 1", "got 0"),
+    "train bc unknown hyperparameter": ("['learnin_rate']", "'learning_rate'"),
+    "train residual with her": ("--algo residual", "HER"),
+    "train residual with demos": ("--algo residual", "--demos"),
+    "train residual on jax": ("jax", "'residual'", "'torch'"),
+    "train demo ratio without demos": ("demo_ratio", "--demos N (N >= 1)"),
+    "train demo ratio without her": ("demo_ratio", "(--her)"),
+    "train demo ratio of 1": ("demo_ratio", "(0, 1)", "got 1.0"),
+    "train demo ratio on jax": ("jax", "demo_ratio", "'torch'"),
+    "train repeated seeds": ("argument --seeds:", "distinct", "'1,1'"),
+    "train workers without seeds": ("--workers", "--seeds"),
+    "train bc with seeds": ("--seeds", "--algo bc"),
+    "train seeds on a silent ray": ("127.0.0.1:9", "within 10 s"),
+    "dagger rounds with sac": ("--dagger-rounds", "--algo bc"),
+    "benchmark out is a file": (f"--out {FILE}", "is a file, not a directory"),
+    "benchmark unknown id": ("'Nope-v0'", TASK_IDS),
+    "benchmark bad policy": ("'human'", "random, planner, sac:PATH"),
+    "benchmark bad base model": ("['legs']", "'kinematic' and/or 'wheels'"),
+    "benchmark zero workers": ("argument --workers:", "[1, 256]", "got 0"),
+    "benchmark ray address silent": ("127.0.0.1:9", "within 10 s"),
+    "benchmark ray address malformed": ("Ray address", "HOST:PORT", "'nohost'"),
+    "demo out is a file": (f"--out {FILE}", "is a file, not a directory"),
+    "demo out inside a file": (f"--out {FILE}/demo", f"{FILE} is a file"),
+    "figures out is a file": (f"--out {FILE}", "is a file, not a directory"),
+    "collect unknown id": ("'Nope-v0'", TASK_IDS),
+    "collect bandit id": ("MKMotionPattern-v0", TASK_IDS),
+    "collect bad name": ("dataset name", "lower-case letters, digits", "'Bad Name'"),
+    "collect zero episodes": _count("--episodes"),
+    "collect data path a file": (f"--data-path {FILE}", "is a file, not a directory"),
+    "list unknown id": ("['Nope-v0']", "'PurlReach-v0'", "'MKMotionPattern-v0'"),
+    "info unknown geometry": ("argument --geometry:", "'nope'", "'purl2', 'paper-sim'"),
+    "measures bad controls": ("--controls", "comma-separated numbers", "'a,b'"),
+    "measures zero steps": _count("--steps"),
+    "plan zero iterations": _count("--max-iter"),
+    "bench env zero steps": _count("--steps"),
+    "bench kinematics zero batch": _count("--batch"),
+    "bench measures zero repeats": _count("--repeats"),
+    "bench planner zero repeat": _count("--repeat"),
+    "reproduce mk-tables zero grid": _count("--grid"),
+    "reproduce wheeled-jack zero states": _count("--states"),
+    "reproduce scenarios unknown": ("argument --only:", "'fig99'",
+                                    "'fig10', 'fig11', 'fig12', 'exp1', 'exp2'"),
+    "demo unknown scenario": ("argument --scenario:", "'exp9'", "'exp1', 'exp2'"),
+    "unknown option": ("unrecognized arguments: --fast",),
+}
+
+
 @pytest.fixture
 def workdir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     """A working directory with the files the bad invocations point at."""
@@ -182,8 +272,14 @@ def test_bad_invocation_is_one_line_and_changes_nothing(what, argv, workdir, cap
         code = main(argv)
     except SystemExit as exc:  # argparse's own usage errors
         code = exc.code
-    _one_line_error(capsys, code)
+    error = _one_line_error(capsys, code)
+    missing = [words for words in NAMED[what] if words not in error]
+    assert not missing, (what, missing, error)
     assert _tree(workdir) == before, what
+
+
+def test_every_bad_invocation_says_what_its_error_names():
+    assert set(NAMED) == {what for what, _ in BAD}
 
 
 def test_every_subcommand_has_a_bad_invocation():

@@ -14,8 +14,8 @@ import tempfile
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-__all__ = ["MAX_COUNT", "SEED_LIMIT", "bounded_int", "output_files", "purl_env_id", "run_directory", "seed",
-           "seed_list", "unit_interval", "writable_directory"]
+__all__ = ["MAX_COUNT", "SEED_LIMIT", "bounded_int", "existing_file", "output_files", "purl_env_id",
+           "run_directory", "seed", "seed_list", "unit_interval", "writable_directory"]
 
 MAX_COUNT = 10_000_000
 """Largest count (episodes, steps, workers ...) a command accepts: beyond it a run would not
@@ -89,8 +89,9 @@ def purl_env_id(env_id: str, command: str) -> str:
     raise ValueError(f"unknown environment id {env_id!r}; expected one of {runnable}")
 
 
-def writable_directory(path: str | Path) -> Path:
-    """Create ``path`` (and its parents) if missing and check a file can be written in it.
+def writable_directory(path: str | Path, option: str = "--out") -> Path:
+    """Create ``path`` (and its parents) if missing and check a file can be written in it;
+    ``option`` is the command-line option that gave ``path`` (named in the error).
 
     Raises
     ------
@@ -100,14 +101,30 @@ def writable_directory(path: str | Path) -> Path:
     out = Path(path)
     for parent in (out, *out.parents):
         if parent.exists() and not parent.is_dir():
-            raise ValueError(f"--out {out}: {parent} is a file, not a directory")
+            raise ValueError(f"{option} {out}: {parent} is a file, not a directory")
     try:
         out.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryFile(dir=out):
             pass
     except OSError as exc:
-        raise ValueError(f"--out {out} is not writable ({exc.strerror or exc})") from None
+        raise ValueError(f"{option} {out} is not writable ({exc.strerror or exc})") from None
     return out
+
+
+def existing_file(path: str | Path, option: str, what: str = "") -> Path:
+    """``path`` if it is a file, else a one-line error naming ``option`` and the missing file.
+
+    ``what`` says what the file is (``"a purl-gym train run has one"``), appended in brackets.
+
+    Raises
+    ------
+    ValueError
+        If ``path`` is not an existing file.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{option}: no file {path}" + (f" ({what})" if what else ""))
+    return path
 
 
 def _remove(paths: Iterable[Path]) -> None:

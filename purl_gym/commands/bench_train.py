@@ -9,6 +9,8 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from purl_gym.commands.arguments import purl_env_id
+
 DESCRIPTION = """\
 Environment steps per second of off-policy training, the project's fast pipeline (the JAX
 learner, purl_gym_agents.learners; SAC only, needs purl-gym[fast]) against
@@ -157,12 +159,11 @@ def measure(env_id: str, algo: str, her: bool | None, steps: int, rounds: int, w
 
 
 def run(args: argparse.Namespace) -> dict:
-    import purl_gym
-
-    if args.env not in purl_gym.ENV_IDS:
-        raise ValueError(f"unknown environment id {args.env!r}; expected one of {purl_gym.ENV_IDS}")
-    if args.steps < 10 or args.rounds < 1 or args.warmup < 0:
-        raise ValueError("--steps must be >= 10, --rounds >= 1 and --warmup >= 0")
+    purl_env_id(args.env, "bench train")
+    for option, value, least in (("--steps", args.steps, 10), ("--rounds", args.rounds, 1),
+                                 ("--warmup", args.warmup, 0)):
+        if value < least:
+            raise ValueError(f"{option} must be >= {least}, got {value}")
     results = measure(args.env, args.algo, args.her, args.steps, args.rounds, args.warmup, args.seed)
     print(f"{args.env} {args.algo}{' + HER' if args.her else ''}: {args.rounds} rounds of "
           f"{args.steps} steps (wall time; ms per step: env, replay sampling, update, rest)")

@@ -45,7 +45,7 @@ def run(args: argparse.Namespace) -> dict:
     dataset_id(args.dataset)
     parse_policy_spec(args.policy)
     if args.data_path is not None:
-        writable_directory(args.data_path)
+        writable_directory(args.data_path, "--data-path")
     env_kwargs = {"base_model": args.base_model} if args.base_model else {}
     dataset = collect_dataset(args.policy, env_id, args.episodes, args.dataset, args.seed,
                               env_kwargs, args.data_path, overwrite=args.overwrite)

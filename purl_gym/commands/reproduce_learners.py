@@ -6,7 +6,7 @@ import argparse
 import shlex
 from pathlib import Path
 
-from purl_gym.commands.arguments import bounded_int, run_directory
+from purl_gym.commands.arguments import bounded_int, existing_file, run_directory
 from purl_gym.commands.results_table import RESULTS_FILE
 
 DESCRIPTION = """\
@@ -77,7 +77,8 @@ def run(args: argparse.Namespace) -> dict:
     from purl_gym.commands import evaluate, train
     from purl_gym_agents.results import kernels, load_records
 
-    record = cheapest_record(load_records(args.file), args.env)
+    record = cheapest_record(
+        load_records(existing_file(args.file, "--file", "the learner results file")), args.env)
     out = run_directory(args.out, "config.yml", overwrite=args.overwrite)
     train_tokens = retrain_command(record, str(out), args.budget, args.overwrite)
     print("training:  " + shlex.join(train_tokens))

@@ -8,7 +8,7 @@ import shlex
 import subprocess
 from pathlib import Path
 
-from purl_gym.commands.arguments import bounded_int, seed
+from purl_gym.commands.arguments import bounded_int, existing_file, seed
 from purl_gym.commands.results_table import RESULTS_FILE
 
 DESCRIPTION = """\
@@ -90,8 +90,10 @@ def run(args: argparse.Namespace) -> dict:
     from purl_gym.commands import evaluate
     from purl_gym_agents.results import check_record
 
-    config = yaml.safe_load((args.run / "config.yml").read_text())
-    trained = json.loads((args.run / "result.json").read_text())
+    run_files = [existing_file(args.run / name, "--run", "a purl-gym train run writes it")
+                 for name in ("config.yml", "result.json")]
+    config = yaml.safe_load(run_files[0].read_text())
+    trained = json.loads(run_files[1].read_text())
     if not shlex.split(args.train_command)[:2] == ["purl-gym", "train"]:
         raise ValueError("--train-command must be the purl-gym train command line of the run")
     commit = args.commit or _head_commit()

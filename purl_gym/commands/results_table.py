@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from purl_gym.commands.arguments import existing_file
+
 RESULTS_FILE = Path("results/learners.json")
 PAGE = Path("docs/learners.md")
 
@@ -32,7 +34,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> dict:
     from purl_gym_agents.results import learner_table, load_records, render_tables
 
-    records = load_records(args.file)
+    records = load_records(existing_file(args.file, "--file", "the learner results file"))
     if not (args.check or args.write):
         print(learner_table(records))
         return {"records": len(records)}
