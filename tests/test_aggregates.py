@@ -1,0 +1,181 @@
+"""The numbers users read their results from: ``summarize``, the benchmark's outputs and
+``purl-gym evaluate``'s summary, on heterogeneous episode records against sums written out
+by hand, and the 95 % Wilson interval against published values.
+
+The records differ in every field, the first episode included (so a mean that skips it is
+wrong), and success at the end differs from success at some step (so the two rates cannot
+stand in for each other).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from purl_gym_agents.benchmark import Cell, write_outputs
+from purl_gym_agents.rollout import EpisodeRecord, summarize
+
+
+def _record(episode, success, success_once, steps, steps_to_success, final_distance, path,
+            joint, energy, compute, failure) -> EpisodeRecord:
+    return EpisodeRecord(episode=episode, seed=100 + episode, success=success,
+                         success_once=success_once, steps=steps, steps_to_success=steps_to_success,
+                         final_distance=final_distance, path_length=path,
+                         joint_displacement_cost=joint, energy=energy,
+                         compute_time_per_action=compute, episode_return=-float(steps),
+                         physics_failure=failure)
+
+
+RECORDS = [
+    # episode, success, once, steps, to success, final m, path m, joint, energy, compute s, failure
+    _record(0, True, True, 40, 12, 0.02, 1.5, 0.3, 2.0, 0.001, False),
+    _record(1, False, True, 150, 30, 0.30, 2.5, 0.5, 4.0, 0.003, False),
+    _record(2, False, False, 150, None, 1.20, 0.5, 0.1, 1.0, 0.002, True),
+    _record(3, True, True, 60, 45, 0.04, 3.0, 0.9, 3.0, 0.004, False),
+    _record(4, False, False, 20, None, 2.44, 0.0, 0.2, 0.5, 0.005, True),
+]
+SUMMARY = {  # by hand from the rows above
+    "episodes": 5,
+    "success_rate": 2 / 5,
+    "success_ci95": [0.1176, 0.7693],  # Wilson at 2 / 5, checked below against the literature
+    "success_once_rate": 3 / 5,
+    "final_distance": (0.02 + 0.30 + 1.20 + 0.04 + 2.44) / 5,  # 0.8
+    "steps_to_success": (12 + 30 + 45) / 3,  # over the episodes that reached it: 29
+    "path_length": (1.5 + 2.5 + 0.5 + 3.0 + 0.0) / 5,  # 1.5
+    "joint_displacement_cost": (0.3 + 0.5 + 0.1 + 0.9 + 0.2) / 5,  # 0.4
+    "energy": (2.0 + 4.0 + 1.0 + 3.0 + 0.5) / 5,  # 2.1
+    "compute_time_per_action_ms": 1e3 * (0.001 + 0.003 + 0.002 + 0.004 + 0.005) / 5,  # 3 ms
+    "physics_failures": 2,
+}
+OTHER = [  # a second cell: every episode fails, none ever reaches the goal
+    _record(0, False, False, 150, None, 0.9, 2.0, 1.0, 6.0, 0.010, False),
+    _record(1, False, False, 150, None, 0.7, 4.0, 3.0, 2.0, 0.030, False),
+]
+OTHER_SUMMARY = {"episodes": 2, "success_rate": 0.0, "success_ci95": [0.0, 0.6576],
+                 "success_once_rate": 0.0, "final_distance": 0.8, "steps_to_success": None,
+                 "path_length": 3.0, "joint_displacement_cost": 2.0, "energy": 4.0,
+                 "compute_time_per_action_ms": 20.0, "physics_failures": 0}
+
+
+def _assert_summary(summary: dict, expected: dict) -> None:
+    assert set(summary) == set(expected)
+    for key, value in expected.items():
+        if key == "success_ci95":
+            assert summary[key] == pytest.approx(value, abs=5e-5), key  # 4 printed digits
+        elif value is None or isinstance(value, int):
+            assert summary[key] == value and type(summary[key]) is type(value), key
+        else:
+            assert summary[key] == pytest.approx(value, rel=1e-12), key
+
+
+def test_summarize_every_field_against_the_hand_sums():
+    _assert_summary(summarize(RECORDS), SUMMARY)
+    _assert_summary(summarize(OTHER), OTHER_SUMMARY)
+
+
+def test_summarize_does_not_depend_on_the_episode_order():
+    _assert_summary(summarize(RECORDS[::-1]), SUMMARY)
+
+
+def test_summarize_refuses_no_episodes():
+    with pytest.raises(ValueError, match="no episodes"):
+        summarize([])
+
+
+# ---------------------------------------------------------------------- Wilson interval
+NEWCOMBE = [
+    # (k, n, lower, upper): Wilson score intervals of Newcombe, Stat. Med. 17 (1998) 857-872,
+    # Table II, method 3, and their mirror images k -> n - k.
+    (0, 20, 0.0, 0.1611), (1, 29, 0.0061, 0.1718), (15, 148, 0.0624, 0.1605),
+    (81, 263, 0.2553, 0.3662),
+    (20, 20, 0.8389, 1.0), (28, 29, 0.8282, 0.9939),
+]
+HAND = [  # (k, n, lower, upper) at k = 0, 1, n - 1, n with n = 20, from the closed form by hand
+    (0, 20, 0.0, 0.1611), (1, 20, 0.0089, 0.2361), (19, 20, 0.7639, 0.9911), (20, 20, 0.8389, 1.0),
+]
+
+
+def _rate(k: int, n: int) -> list[EpisodeRecord]:
+    return [_record(i, i < k, i < k, 10, 5 if i < k else None, 0.0, 0.0, 0.0, 0.0, 0.0, False)
+            for i in range(n)]
+
+
+@pytest.mark.parametrize(("k", "n", "lower", "upper"), NEWCOMBE + HAND)
+def test_wilson_interval_matches_the_published_values(k, n, lower, upper):
+    low, high = summarize(_rate(k, n))["success_ci95"]
+    assert low == pytest.approx(lower, abs=5e-5) and high == pytest.approx(upper, abs=5e-5)
+    assert 0.0 <= low <= k / n <= high <= 1.0
+    if k == 0:
+        assert low == 0.0  # exactly: the bound, not the formula's rounding of it
+    if k == n:
+        assert high == 1.0
+
+
+# ---------------------------------------------------------------------- benchmark outputs
+@pytest.fixture(scope="module")
+def benchmark(tmp_path_factory):
+    out = tmp_path_factory.mktemp("benchmark")
+    cells = {Cell("PurlReach-v0", "kinematic", "planner"): RECORDS,
+             Cell("PurlNavigate-v0", "wheels", "random"): OTHER}
+    return out, write_outputs(cells, out, {"seed": 100, "episodes": 5})
+
+
+def test_benchmark_json_holds_each_cell_and_every_summary_field(benchmark):
+    out, report = benchmark
+    written = json.loads((out / "benchmark.json").read_text())
+    assert written == report
+    assert written["seed"] == 100 and written["episodes"] == 5
+    first, second = written["results"]
+    assert (first["env"], first["base_model"], first["policy"]) == \
+        ("PurlReach-v0", "kinematic", "planner")
+    assert (second["env"], second["base_model"], second["policy"]) == \
+        ("PurlNavigate-v0", "wheels", "random")
+    _assert_summary({k: v for k, v in first.items() if k not in ("env", "base_model", "policy")},
+                    SUMMARY)
+    _assert_summary({k: v for k, v in second.items() if k not in ("env", "base_model", "policy")},
+                    OTHER_SUMMARY)
+
+
+def test_benchmark_csv_has_one_row_per_episode_as_recorded(benchmark):
+    out, _ = benchmark
+    with open(out / "episodes.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == len(RECORDS) + len(OTHER)
+    for row, record in zip(rows, RECORDS + OTHER, strict=True):
+        assert row["env"] == ("PurlReach-v0" if record in RECORDS else "PurlNavigate-v0")
+        assert row["episode"] == str(record.episode) and row["seed"] == str(record.seed)
+        assert row["success"] == str(record.success)
+        assert row["steps_to_success"] == ("" if record.steps_to_success is None
+                                           else str(record.steps_to_success))
+        assert float(row["final_distance"]) == record.final_distance
+
+
+def test_benchmark_markdown_rows_print_the_summaries(benchmark):
+    out, _ = benchmark
+    lines = (out / "benchmark.md").read_text().splitlines()
+    assert lines[2] == ("| PurlReach-v0 | kinematic | planner | 0.40 (0.12-0.77) | 0.60 | 0.800 | "
+                        "29.0 | 1.50 | 0.4 | 2.1 | 3.00 |")
+    assert lines[3] == ("| PurlNavigate-v0 | wheels | random | 0.00 (0.00-0.66) | 0.00 | 0.800 | "
+                        "- | 3.00 | 2 | 4 | 20.00 |")
+
+
+# ---------------------------------------------------------------------- purl-gym evaluate
+def test_evaluate_prints_and_returns_the_hand_summary(monkeypatch, capsys):
+    from purl_gym.cli import main
+    from purl_gym_agents import rollout
+
+    monkeypatch.setattr(rollout, "run_episodes", lambda *args, **kwargs: list(RECORDS))
+    assert main(["evaluate", "--policy", "random", "--env", "PurlReach-v0", "--episodes", "5",
+                 "--seed", "100", "--json"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    report = json.loads(lines[-1])
+    assert (report["env"], report["policy"], report["seed"]) == ("PurlReach-v0", "random", 100)
+    _assert_summary({k: report[k] for k in SUMMARY}, SUMMARY)
+    assert report["per_episode"] == [r.as_dict() for r in RECORDS]
+    text = "\n".join(lines[:-1])
+    assert "success_rate                0.400  (95% CI 0.118-0.769)" in text
+    assert "success_once_rate           0.6" in text
+    assert "final_distance              0.8" in text
+    assert "steps_to_success            29" in text
