@@ -157,18 +157,18 @@ def _drive(env_id, kwargs, action, steps=25, seed=0):
     return split_observation(obs0, "navigate"), split_observation(obs, "navigate")
 
 
-@pytest.mark.parametrize("base_model", ["kinematic", "wheels"])
 @pytest.mark.parametrize("control_type", ["joints", "twist"])
-def test_forward_drive_speed_matches_the_action_scaling(base_model, control_type):
-    # joints: both wheels at 0.5 * 12 rad/s -> 0.45 m/s; twist: nu = 0.5 * 0.9 m/s.
+def test_forward_drive_speed_matches_the_action_scaling(control_type):
+    # joints: both wheels at 0.5 * 12 rad/s -> 0.45 m/s; twist: nu = 0.5 * 0.9 m/s. The
+    # kinematic base follows the unicycle exactly; the wheeled base: tests/test_wheeled_base.py.
     action = np.zeros(9, np.float32)
     action[:2] = (0.5, 0.5) if control_type == "joints" else (0.5, 0.0)
-    a, b = _drive("PurlNavigate-v0", {"base_model": base_model, "control_type": control_type}, action)
+    a, b = _drive("PurlNavigate-v0", {"base_model": "kinematic", "control_type": control_type},
+                  action)
     c, s = a["heading_cos_sin"]
     travelled = (b["platform_position"] - a["platform_position"]) @ np.array([c, s])
-    tolerance = 1e-3 if base_model == "kinematic" else 0.08  # PID spin-up, slip, rocking
-    assert abs(travelled - 0.45) < tolerance, travelled
-    assert abs(b["platform_velocity"][0] - 0.45) < tolerance
+    assert abs(travelled - 0.45) < 1e-3, travelled
+    assert abs(b["platform_velocity"][0] - 0.45) < 1e-3
 
 
 @pytest.mark.parametrize(("base_model", "wheel_control"), [
@@ -406,10 +406,10 @@ def test_domain_randomisation_is_seeded_and_changes_the_world():
         e.close()
 
 
-@pytest.mark.parametrize("base_model", ["kinematic", "wheels"])
-def test_wheel_radius_error_scales_the_realised_motion(base_model):
+def test_wheel_radius_error_scales_the_realised_motion():
+    # The kinematic base: the odometry factor; the wheeled base: tests/test_wheeled_base.py.
     action = np.array([0.5, 0.5, 0, 0, 0, 0, 0, 0, 0], np.float32)
-    env = gym.make("PurlNavigate-v0", base_model=base_model, wheel_radius_error=0.2)
+    env = gym.make("PurlNavigate-v0", base_model="kinematic", wheel_radius_error=0.2)
     travelled = []
     for seed in range(3):
         obs0, _ = env.reset(seed=seed)
@@ -420,7 +420,7 @@ def test_wheel_radius_error_scales_the_realised_motion(base_model):
         travelled.append((factor, d))
     for factor, d in travelled:
         assert 0.8 <= factor <= 1.2
-        assert d == pytest.approx(0.45 * factor, abs=1e-3 if base_model == "kinematic" else 0.08)
+        assert d == pytest.approx(0.45 * factor, abs=1e-3)
     assert len({f for f, _ in travelled}) == 3
     env.close()
 
