@@ -6,6 +6,7 @@ import json
 
 import pytest
 
+import purl_gym
 from purl_gym.cli import COMMANDS, main
 
 
@@ -26,11 +27,15 @@ def test_top_level_help_lists_every_command(capsys):
         assert words[0] in out
 
 
-@pytest.mark.parametrize("command", [["list"], ["info", "--geometry", "paper-sim"]])
-def test_json_is_the_last_line(command, capsys):
+@pytest.mark.parametrize(("command", "read", "expected"), [
+    (["list"], lambda r: [e["id"] for e in r["environments"]], list(purl_gym.ENV_IDS)),
+    (["info", "--geometry", "paper-sim"], lambda r: r["parameters"]["name"], "paper-sim"),
+])
+def test_json_is_the_last_line(command, read, expected, capsys):
     assert main([*command, "--json"]) == 0
-    result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert result
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert read(json.loads(lines[-1])) == expected
+    assert all(not line.startswith("{") for line in lines[:-1])  # one object, the last line
 
 
 def test_info_reports_versions_and_the_parameters(capsys):

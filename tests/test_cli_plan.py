@@ -9,11 +9,22 @@ import types
 import pytest
 
 from purl_gym.cli import main
+from purl_gym.scenarios import get_scenario
+from purl_gym_agents.planner import PlanProblem, solve
 
 
 def run_json(capsys: pytest.CaptureFixture, *argv: str) -> dict:
     assert main([*argv, "--json"]) == 0
     return json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+
+
+def fig11_identity_iterations() -> int:
+    """The gradient method's iteration count on Fig. 11 with W = I, from the library: the
+    commands report the solver's count (tests/test_planner.py pins it to the spec's table)."""
+    s = get_scenario("fig11")
+    problem = PlanProblem(s.start_pose(), s.arm_start, s.goal, s.geometry, planned_joints=3,
+                          weights="identity", lift_limits=False)
+    return solve(problem, "gradient").iterations
 
 
 def test_plan_defaults_are_fig11_with_the_mobility_weights(capsys):
@@ -28,7 +39,7 @@ def test_plan_defaults_are_fig11_with_the_mobility_weights(capsys):
 
 def test_plan_with_explicit_weights_reproduces_the_spec(capsys):
     out = run_json(capsys, "plan", "--weights=1,1,1,1", "--no-lift-limits")
-    assert out["iterations"] == 131
+    assert out["iterations"] == fig11_identity_iterations()
     assert out["platform"] == pytest.approx([-0.198, -0.558, 0.876, 41.72], abs=5e-3)
     assert out["cost"] == pytest.approx(1.5805, abs=5e-5)
     for solver in ("fast", "scipy"):
@@ -52,7 +63,7 @@ def test_plan_prints_a_readable_report(capsys):
     assert main(["plan", "--weights=1,1,1,1", "--no-lift-limits"]) == 0
     out = capsys.readouterr().out
     assert "platform  (-0.1977, -0.5577, 0.8761, 41.72 deg)" in out
-    assert "131 iterations" in out and "converged True" in out
+    assert f"{fig11_identity_iterations()} iterations" in out and "converged True" in out
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -83,7 +94,7 @@ def test_bench_planner_one_run(capsys):
             assert row["gradient_norm"] < 1e-6
             assert row["median_ms"] > 0
         assert rows["fast"]["time_vs_fast"] == 1.0
-    assert out["problems"]["fig11"]["gradient"]["iterations"] == 131
+    assert out["problems"]["fig11"]["gradient"]["iterations"] == fig11_identity_iterations()
     assert set(out["target_met"]) == set(out["speedups"])
 
 

@@ -357,7 +357,9 @@ def test_pluggable_reward_terms_are_reported_every_step():
     assert set(values) == {"goal_distance", "action_cost", "collision"}
     assert values["goal_distance"] == pytest.approx(-2.0 * info["distance"])
     assert values["action_cost"] == pytest.approx(-0.5 * 0.25)
-    assert reward == pytest.approx(sum(values.values()))
+    # 2 * -distance + 0.5 * -(mean squared action = 0.25) + 1 * -collision, from the goals
+    distance = float(np.linalg.norm(obs["achieved_goal"].astype(float) - obs["desired_goal"]))
+    assert reward == pytest.approx(-2.0 * distance - 0.125 - info["collision"], abs=1e-12)
     assert env.unwrapped.compute_reward(obs["achieved_goal"], obs["desired_goal"], info) == reward
     # Two terms of the same kind get distinct names.
     env2 = gym.make("PurlReach-v0", reward_terms=[GoalDistance(1.0), GoalDistance(0.5)])

@@ -155,7 +155,12 @@ def test_compute_reward_equals_step_reward_single_and_batched():
     u = env.unwrapped
     for ag, dg, info, reward in zip(achieved, desired, infos, rewards, strict=True):
         assert u.compute_reward(ag, dg, info) == reward
-        assert info["reward_terms"]["goal_distance"] + info["reward_terms"]["success"] == reward
+        # Dense Carry, from the documented rule: -distance - 1 + success, with success when the
+        # cube is within 0.05 m of the target, released and slower than 0.05 m/s.
+        distance = float(np.linalg.norm(ag.astype(float) - dg.astype(float)))
+        success = distance < 0.05 and info["object_released"] == 1.0 and info["object_speed"] < 0.05
+        assert info["is_success"] is success
+        assert reward == pytest.approx(-distance - 1.0 + success, abs=1e-12)
     batch = u.compute_reward(np.array(achieved), np.array(desired), np.array(infos, dtype=object))
     assert batch.shape == (len(actions),)
     assert batch.tolist() == rewards
@@ -445,7 +450,10 @@ def test_bench_env_command(capsys):
                      "--base-model", "wheels", "--no-panda"], capsys)
     (r,) = out["results"]
     assert r["id"] == "PurlReach-v0" and r["base_model"] == "wheels" and r["substeps_per_step"] == 10
-    assert r["steps_per_second"] > 0 and 0 < r["ratio"] < 100  # two timed runs on a shared CPU
+    # No bound on a timing (the CPU is shared); what must hold whatever the times are:
+    assert r["steps"] == 20 and r["repeats"] == 1 and r["first_episode_seeds"] == [0]
+    assert r["ratio_range"] == [r["ratio"], r["ratio"]]  # one repeat: its median is its range
+    assert out["targets"]["ratio_met"] is (r["ratio"] <= out["targets"]["ratio_max"])
     assert out["panda_gym"] is None
 
 

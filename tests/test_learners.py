@@ -15,7 +15,7 @@ from purl_gym.cli import main
 from purl_gym_agents.benchmark import run_benchmark, write_outputs
 from purl_gym_agents.features import EgocentricGoalExtractor
 from purl_gym_agents.policies import load_policy, policy_env_kwargs, sb3_class
-from purl_gym_agents.rollout import run_episode, run_episodes, summarize
+from purl_gym_agents.rollout import run_episode, run_episodes
 from purl_gym_agents.train import DEMONSTRATION_SEED, add_demonstrations, load_hyperparams, train
 
 TINY = {"buffer_size": 2000, "batch_size": 32, "learning_starts": 260}  # > one episode (HER)
@@ -192,4 +192,7 @@ def test_minari_dataset_round_trip(tmp_path):
             np.testing.assert_array_equal(episode.observations["observation"][t + 1],
                                           obs["observation"])
     env.close()
-    assert summarize(run_episodes(policy, "PurlNavigate-v0", 1, 11, progress=False))
+    # The same seeded policy through run_episodes: the first stored episode again.
+    first = next(iter(dataset.iterate_episodes()))
+    (record,) = run_episodes(policy, "PurlNavigate-v0", 1, 11, progress=False)
+    assert record.seed == 11 and record.steps == len(first.actions)

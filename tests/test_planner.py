@@ -113,6 +113,8 @@ def test_fig11_gradient_method_reproduces_the_spec_reference_table(variant):
     problem = fig11_problem(weights=weights)
     result = solve(problem, "gradient")
     assert result.converged and result.gradient_norm < 1e-6
+    # pinned on purpose: the spec's reference table (and docs/planner.md) states the count, so
+    # a change to the step rule (24) or the stopping test shows here, with the docs to update
     assert result.iterations == iterations
     assert result.armijo_backtracks == 0  # the guard never fires on a paper scenario
     assert result.monotone

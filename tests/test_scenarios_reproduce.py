@@ -125,6 +125,8 @@ def test_exp1_full_pipeline_matches_the_spec_reference(exp1_runs):
     np.testing.assert_allclose(plan.platform[:3], (0.952, 1.210, 0.599), atol=5e-4)
     assert math.degrees(plan.platform[3]) == pytest.approx(66.35, abs=5e-3)
     np.testing.assert_allclose(np.degrees(plan.arm), (14.24, 28.42, 99.26, 2.56, 0.0), atol=5e-3)
+    # pinned on purpose: the spec's table and docs/planner.md state about 2500 iterations, the
+    # cost of the stiff lift penalty's small fixed step (eta = 0.0021, checked next)
     assert plan.iterations == pytest.approx(2497, abs=3)
     assert plan.step == pytest.approx(0.0021, abs=5e-5)  # the stiff lift penalty
     assert plan.lift_violation == pytest.approx(1e-3, abs=2e-4)  # lift at its lower stop
@@ -142,7 +144,7 @@ def test_exp1_with_the_papers_weights(exp1_runs):
     np.testing.assert_allclose(plan.platform[:3], (0.891, 1.190, 0.599), atol=5e-4)
     assert math.degrees(plan.platform[3]) == pytest.approx(61.36, abs=5e-3)
     np.testing.assert_allclose(np.degrees(plan.arm), (9.24, 25.21, 91.29, 0.34, 0.0), atol=5e-3)
-    assert plan.iterations == pytest.approx(2274, abs=3)
+    assert plan.iterations == pytest.approx(2274, abs=3)  # pinned: the spec's Exp. 1 table
 
 
 def test_exp2_full_pipeline():
@@ -215,5 +217,5 @@ def test_reproduce_command_prints_ours_beside_the_papers(capsys):
     assert data["fig10"]["paper"]["arm_deg"] == [36.22, 79.28]
     assert "not reproduced" in data["fig10"]["explanation"]
     variants = {v["variant"]: v for v in data["fig11"]["variants"]}
-    assert variants["(20) W = I"]["iterations"] == 131
+    assert variants["(20) W = I"]["iterations"] == 131  # pinned: the spec's Fig. 11 table
     assert "paper" in out and "(0.040, -0.500, 1.140, 44.10)" in out
