@@ -34,7 +34,7 @@ RECORDS = [
     _record(1, False, True, 150, 30, 0.30, 2.5, 0.5, 4.0, 0.003, False),
     _record(2, False, False, 150, None, 1.20, 0.5, 0.1, 1.0, 0.002, True),
     _record(3, True, True, 60, 45, 0.04, 3.0, 0.9, 3.0, 0.004, False),
-    _record(4, False, False, 20, None, 2.44, 0.0, 0.2, 0.5, 0.005, True),
+    _record(4, False, False, 20, None, 2.44, 0.0, 0.2, 0.5, 0.005, False),
 ]
 SUMMARY = {  # by hand from the rows above
     "episodes": 5,
@@ -47,7 +47,7 @@ SUMMARY = {  # by hand from the rows above
     "joint_displacement_cost": (0.3 + 0.5 + 0.1 + 0.9 + 0.2) / 5,  # 0.4
     "energy": (2.0 + 4.0 + 1.0 + 3.0 + 0.5) / 5,  # 2.1
     "compute_time_per_action_ms": 1e3 * (0.001 + 0.003 + 0.002 + 0.004 + 0.005) / 5,  # 3 ms
-    "physics_failures": 2,
+    "physics_failures": 1,  # 2 successes, 3 successes once, 1 failure: no count stands in
 }
 OTHER = [  # a second cell: every episode fails, none ever reaches the goal
     _record(0, False, False, 150, None, 0.9, 2.0, 1.0, 6.0, 0.010, False),
@@ -87,10 +87,9 @@ def test_summarize_refuses_no_episodes():
 # ---------------------------------------------------------------------- Wilson interval
 NEWCOMBE = [
     # (k, n, lower, upper): Wilson score intervals of Newcombe, Stat. Med. 17 (1998) 857-872,
-    # Table II, method 3, and their mirror images k -> n - k.
-    (0, 20, 0.0, 0.1611), (1, 29, 0.0061, 0.1718), (15, 148, 0.0624, 0.1605),
-    (81, 263, 0.2553, 0.3662),
-    (20, 20, 0.8389, 1.0), (28, 29, 0.8282, 0.9939),
+    # Table II, method 3 (its 0 / 20 is the first row of HAND), and mirror images k -> n - k.
+    (1, 29, 0.0061, 0.1718), (15, 148, 0.0624, 0.1605), (81, 263, 0.2553, 0.3662),
+    (28, 29, 0.8282, 0.9939),
 ]
 HAND = [  # (k, n, lower, upper) at k = 0, 1, n - 1, n with n = 20, from the closed form by hand
     (0, 20, 0.0, 0.1611), (1, 20, 0.0089, 0.2361), (19, 20, 0.7639, 0.9911), (20, 20, 0.8389, 1.0),
