@@ -12,7 +12,7 @@ import yaml
 from stable_baselines3 import SAC, HerReplayBuffer
 
 from purl_gym.cli import main
-from purl_gym_agents.common.rollout import run_episode, run_episodes, summarize
+from purl_gym_agents.common.rollout import run_episode, run_episodes
 from purl_gym_agents.common.run_directory import DEMONSTRATION_SEED
 from purl_gym_agents.experiments.benchmark import run_benchmark, write_outputs
 from purl_gym_agents.learning.demonstrations import add_demonstrations
@@ -196,4 +196,7 @@ def test_minari_dataset_round_trip(tmp_path):
             np.testing.assert_array_equal(episode.observations["observation"][t + 1],
                                           obs["observation"])
     env.close()
-    assert summarize(run_episodes(policy, "PurlNavigate-v0", 1, 11, progress=False))
+    # The same seeded policy through run_episodes: the first stored episode again.
+    first = next(iter(dataset.iterate_episodes()))
+    (record,) = run_episodes(policy, "PurlNavigate-v0", 1, 11, progress=False)
+    assert record.seed == 11 and record.steps == len(first.actions)

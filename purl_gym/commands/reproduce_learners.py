@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from purl_gym.commands.arguments import bounded_int, run_directory
+from purl_gym.commands.arguments import bounded_int, existing_file, run_directory
 from purl_gym_agents.common.run_directory import CONFIG_FILE
 from purl_gym_agents.experiments.rerun import cheapest_record, comparison_rows, rerun
 from purl_gym_agents.experiments.results import RESULTS_FILE, load_records
@@ -37,7 +37,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    record = cheapest_record(load_records(args.file), args.env)
+    records = load_records(existing_file(args.file, "--file", "the learner results file"))
+    record = cheapest_record(records, args.env)
     out = run_directory(args.out, CONFIG_FILE, overwrite=args.overwrite)
     report = rerun(record, out, args.budget, args.overwrite)
     print(f"\n{args.env}, seed {record['seed']}" + ("" if report["like_for_like"] else

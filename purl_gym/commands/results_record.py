@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from purl_gym.commands.arguments import bounded_int, seed
+from purl_gym.commands.arguments import bounded_int, existing_file, seed
+from purl_gym_agents.common.run_directory import CONFIG_FILE, RESULT_FILE
 from purl_gym_agents.experiments.evaluation import evaluation_lines
 from purl_gym_agents.experiments.recording import MODELS, record_run
 from purl_gym_agents.experiments.results import RESULTS_FILE
@@ -45,6 +46,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
+    for name in (CONFIG_FILE, RESULT_FILE):
+        existing_file(args.run / name, "--run", "a purl-gym train run writes it")
     done = record_run(args.run, args.train_command, args.file, args.episodes, args.seed,
                       args.commit, args.model)
     print("\n".join(evaluation_lines(done.evaluation, args.episodes)))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from purl_gym.commands.arguments import existing_file
 from purl_gym_agents.experiments.results import RESULTS_FILE, learner_table, load_records, render_tables
 
 PAGE = Path("docs/learners.md")
@@ -31,7 +32,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    records = load_records(args.file)
+    records = load_records(existing_file(args.file, "--file", "the learner results file"))
     if not (args.check or args.write):
         print(learner_table(records))
         return {"records": len(records)}
