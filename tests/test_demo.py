@@ -29,7 +29,8 @@ def test_demo_writes_the_gif_and_the_strip_and_prints_the_comparison(tmp_path, c
     frames = iio.imread(gif, index=None)
     assert frames.shape[1:3] == (demo.FRAME_SIZE[1], demo.FRAME_SIZE[0])
     assert len(frames) > 20 and gif.stat().st_size < 2e6
-    assert iio.imread(strip).shape[1] > demo.STRIP_FRAMES * demo.FRAME_SIZE[0]
+    assert iio.imread(strip).shape[:2] == (demo.FRAME_SIZE[1] + 28, demo.STRIP_FRAMES * demo.FRAME_SIZE[0])
+    assert "replacing" not in out and result["replaced"] == []
     # ours beside the paper's reported numbers
     reported = get_scenario("exp1").reported
     rows = {name: (ours, paper) for name, ours, paper in result["comparison"]}
@@ -39,6 +40,26 @@ def test_demo_writes_the_gif_and_the_strip_and_prints_the_comparison(tmp_path, c
     for name, (ours, paper) in rows.items():
         assert name in out and ours in out and paper in out
     json.dumps(result)  # the CLI's --json prints it
+
+
+def test_a_second_run_replaces_the_demo_s_own_images_and_says_so(tmp_path, capsys):
+    _run(["--out", str(tmp_path)])
+    capsys.readouterr()
+    result = _run(["--out", str(tmp_path)])
+    assert "replacing the demo's earlier images" in capsys.readouterr().out
+    assert sorted(result["replaced"]) == sorted(str(tmp_path / n) for n in demo.image_names("exp1"))
+    # an image changed since (the user's now) is refused, as is a file the demo did not write
+    strip = tmp_path / "demo_exp1_strip.png"
+    strip.write_bytes(strip.read_bytes() + b"edited")
+    with pytest.raises(ValueError, match=r"earlier run .*demo_exp1_strip\.png.*--overwrite"):
+        _run(["--out", str(tmp_path)])
+    assert strip.read_bytes().endswith(b"edited")
+    other = tmp_path / "mine"
+    (other / "demo_exp2.gif").parent.mkdir()
+    (other / "demo_exp2.gif").write_bytes(b"a user's file")
+    with pytest.raises(ValueError, match=r"demo_exp2\.gif"):
+        _run(["--scenario", "exp2", "--out", str(other)])
+    assert demo.own_files(other, "exp2") == []
 
 
 def test_demo_exp2_with_the_wheeled_base(tmp_path):

@@ -8,6 +8,8 @@ reported numbers and writes an animated GIF and a PNG strip of the run.
 from __future__ import annotations
 
 import argparse
+import hashlib
+import json
 import math
 import time
 from dataclasses import dataclass, field
@@ -16,15 +18,17 @@ from typing import Any
 
 import numpy as np
 
-from purl_gym.commands.arguments import output_files
+from purl_gym.commands.arguments import output_files, writable_directory
 
 DESCRIPTION = """Run the PURL-II paper's experiment 1 (or --scenario exp2) in PurlCarry-v0 with the
 planner policy: the platform carries the held cube to the target stand (the two-phase scheme:
 Lyapunov approach, hand-over, planner, converge), lowers it onto the stand and lets it go.
 Prints the outcome beside the paper's reported numbers and writes DIR/demo_<scenario>.gif and
-DIR/demo_<scenario>_strip.png (headless, TinyRenderer); --render shows the run in PyBullet's
-GUI instead (needs a display) and writes no images. Existing images of the scenario in DIR
-are refused before the run (--overwrite replaces them).
+DIR/demo_<scenario>_strip.png (headless, TinyRenderer; the strip's frames are labelled with
+their step and time); --render shows the run in PyBullet's GUI instead (needs a display) and
+writes no images. Images the demo wrote itself are replaced, and the command says so (it
+keeps their digests in DIR/demo_<scenario>.json), so the command can be run again; any other
+file of those names in DIR is refused before the run (--overwrite replaces it too).
 
 The printed numbers: lengths in m, angles in deg. "W_m at the hand-over" is the diagonal
 (w_x, w_y, w_z) of the mobility weights of eq. (30) the planner used at the hand-over (the
@@ -42,12 +46,16 @@ Examples:
   purl-gym demo --scenario exp2 --base-model wheels --out runs/demo --json"""
 
 SCENARIOS = ("exp1", "exp2")
-FRAME_SIZE = (320, 240)
+FRAME_SIZE = (400, 320)
 """Width and height of the GIF frames (pixels)."""
 FRAME_EVERY = 4
 """Control steps between two GIF frames (0.16 s)."""
+
 STRIP_FRAMES = 6
 """Frames of the PNG strip, evenly spread over the run."""
+CAMERA = {"follow": True, "distance": 2.0, "yaw": -150.0, "pitch": -30.0, "fov": 56.0}
+"""The frames' camera (the env's ``camera`` argument): it follows the platform, close enough
+that the 4 cm cube shows, far enough that the platform and the raised arm stay in the frame."""
 HOLD_STEPS = 25
 """Steps the run goes on after the first success, to show the cube stays put (1 s)."""
 
@@ -58,7 +66,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="runs/demo", metavar="DIR",
                         help="directory of the GIF and the PNG strip (default runs/demo)")
     parser.add_argument("--overwrite", action="store_true",
-                        help="replace the scenario's images in DIR if they exist")
+                        help="replace files of the images' names in DIR that the demo did not "
+                             "write (its own earlier images are always replaced)")
     parser.add_argument("--render", action="store_true",
                         help="show the run in PyBullet's GUI (needs a display; no images written)")
     parser.add_argument("--base-model", choices=("kinematic", "wheels"), default="kinematic",
@@ -92,8 +101,10 @@ class DemoResult:
         Diagonal of ``W_m`` of the first plan (at the hand-over), or ``None``.
     wall_time
         Seconds the run took (rendering included).
-    frames
-        The recorded RGB frames (empty with ``--render``).
+    frames, frame_steps
+        The recorded RGB frames (empty with ``--render``) and the step of each (0: the reset).
+    control_dt
+        The env's control step (s).
     """
 
     scenario: str
@@ -111,6 +122,8 @@ class DemoResult:
     handover_weights: np.ndarray | None
     wall_time: float
     frames: list[np.ndarray] = field(default_factory=list, repr=False)
+    frame_steps: list[int] = field(default_factory=list, repr=False)
+    control_dt: float = 0.04
 
     @property
     def error(self) -> np.ndarray:
@@ -142,12 +155,14 @@ def run_demo(scenario: str = "exp1", base_model: str = "kinematic", render: bool
     width, height = FRAME_SIZE
     env = gym.make("PurlCarry-v0", base_model=base_model,
                    render_mode="human" if render else "rgb_array",
-                   render_width=width, render_height=height, camera=camera(scenario))
+                   render_width=width, render_height=height, camera=dict(CAMERA))
     tic = time.perf_counter()
     try:
         policy = PlannerPolicy(env.unwrapped)
+        control_dt = float(env.unwrapped.control_dt)
         obs, info = env.reset(seed=0, options={"scenario": scenario})
         frames = [] if render else [env.render()]
+        frame_steps = [] if render else [0]
         poses = [measure(obs, "carry").pose]
         release: tuple[np.ndarray, np.ndarray] | None = None
         weights, first_success, step, start = None, None, 0, True
@@ -165,6 +180,7 @@ def run_demo(scenario: str = "exp1", base_model: str = "kinematic", render: bool
                 first_success = step
             if not render and step % frame_every == 0:
                 frames.append(env.render())
+                frame_steps.append(step)
             held = first_success is not None and step - first_success >= HOLD_STEPS
             if terminated or truncated or held:
                 break
@@ -179,17 +195,8 @@ def run_demo(scenario: str = "exp1", base_model: str = "kinematic", render: bool
         release_arm=None if release is None else release[1],
         heading=float(poses[-1][3]), wheel_distances=wheel_distances(np.array(poses), half_track),
         path_length=float(info["platform_path_length"]), handover_weights=weights,
-        wall_time=time.perf_counter() - tic, frames=frames)
-
-
-def camera(scenario: str) -> dict[str, Any]:
-    """A camera that frames the scenario's start and target (the env's camera arguments)."""
-    from purl_gym.scenarios import get_scenario
-
-    s = get_scenario(scenario)
-    start, goal = np.asarray(s.platform_start[:2], float), s.goal_array[:2]
-    return {"target": (*(start + goal) / 2, 0.5), "distance": 1.2 + 0.9 * float(np.linalg.norm(goal - start)),
-            "yaw": -150.0, "pitch": -35.0}
+        wall_time=time.perf_counter() - tic, frames=frames,
+        frame_steps=frame_steps, control_dt=control_dt)
 
 
 def _handover_weights(policy: Any) -> np.ndarray | None:
@@ -203,9 +210,54 @@ def image_names(scenario: str) -> tuple[str, str]:
     return f"demo_{scenario}.gif", f"demo_{scenario}_strip.png"
 
 
+def record_name(scenario: str) -> str:
+    """File name of the record of the images the demo wrote for ``scenario`` (their digests)."""
+    return f"demo_{scenario}.json"
+
+
+def _digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def own_files(out: str | Path, scenario: str) -> list[str]:
+    """The files of ``scenario`` in ``out`` that an earlier demo wrote and that are unchanged
+    since: the images whose digests its record holds, and the record itself."""
+    out = Path(out)
+    try:
+        digests = json.loads((out / record_name(scenario)).read_text())["sha256"]
+        names = [n for n in image_names(scenario)
+                 if (out / n).is_file() and digests.get(n) == _digest(out / n)]
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return []
+    return [*names, record_name(scenario)]
+
+
+def strip_image(frames: list[np.ndarray], labels: list[str], count: int = STRIP_FRAMES) -> np.ndarray:
+    """``count`` of ``frames`` evenly spread over the run, side by side, each with its label
+    above it, as one RGB image."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    picks = np.linspace(0, len(frames) - 1, min(count, len(frames))).round().astype(int)
+    height, width = frames[0].shape[:2]
+    label, dpi = 28, 100
+    fig = Figure(figsize=(len(picks) * width / dpi, (height + label) / dpi), dpi=dpi)
+    FigureCanvasAgg(fig)
+    for k, i in enumerate(picks):
+        ax = fig.add_axes((k / len(picks) + 0.001, 0, 1 / len(picks) - 0.002, height / (height + label)))
+        ax.imshow(frames[i])
+        ax.set_axis_off()
+        fig.text((k + 0.5) / len(picks), 1 - 0.5 * label / (height + label),
+                 labels[i], ha="center", va="center",
+                 fontsize=11)
+    fig.canvas.draw()
+    return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+
+
 def write_images(result: DemoResult, out: str | Path) -> tuple[Path, Path]:
-    """Write ``demo_<scenario>.gif`` (every recorded frame) and ``demo_<scenario>_strip.png``
-    (:data:`STRIP_FRAMES` frames side by side) into ``out``; returns both paths.
+    """Write ``demo_<scenario>.gif`` (every recorded frame), ``demo_<scenario>_strip.png``
+    (:func:`strip_image`) and their record ``demo_<scenario>.json`` into ``out``; returns the
+    paths of both images.
 
     Raises
     ------
@@ -219,12 +271,14 @@ def write_images(result: DemoResult, out: str | Path) -> tuple[Path, Path]:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     gif, strip = (out / name for name in image_names(result.scenario))
-    frames = np.stack(result.frames)
-    iio.imwrite(gif, frames, duration=1000 * FRAME_EVERY * 0.04, loop=0)
-    picks = np.linspace(0, len(frames) - 1, min(STRIP_FRAMES, len(frames))).round().astype(int)
-    gap = np.full((frames.shape[1], 4, 3), 255, np.uint8)
-    parts = [part for i in picks for part in (frames[i], gap)][:-1]
-    iio.imwrite(strip, np.concatenate(parts, axis=1))
+    steps, dt = result.frame_steps, result.control_dt
+    period = (steps[1] - steps[0]) * dt if len(steps) > 1 else dt
+    iio.imwrite(gif, np.stack(result.frames), duration=1000 * period, loop=0)
+    labels = [f"step {n} ({n * dt:.1f} s)" for n in steps]
+    iio.imwrite(strip, strip_image(result.frames, labels))
+    record = {"written_by": "purl-gym demo", "scenario": result.scenario,
+              "sha256": {p.name: _digest(p) for p in (gif, strip)}}
+    (out / record_name(result.scenario)).write_text(json.dumps(record, indent=1) + "\n")
     return gif, strip
 
 
@@ -270,8 +324,11 @@ def comparison(result: DemoResult, reported: dict[str, Any]) -> list[tuple[str, 
 def run(args: argparse.Namespace) -> dict:
     from purl_gym.scenarios import get_scenario
 
+    replaced: list[str] = []
     if not args.render:
-        output_files(args.out, image_names(args.scenario), args.overwrite)
+        replaced = own_files(writable_directory(args.out), args.scenario)
+        others = [n for n in (*image_names(args.scenario), record_name(args.scenario)) if n not in replaced]
+        output_files(args.out, others, args.overwrite)
     result = run_demo(args.scenario, args.base_model, args.render)
     reported = get_scenario(args.scenario).reported
     rows = comparison(result, reported)
@@ -293,7 +350,9 @@ def run(args: argparse.Namespace) -> dict:
         gif, strip = write_images(result, args.out)
         images = {"gif": str(gif), "strip": str(strip)}
         print(f"  wrote {gif} ({gif.stat().st_size / 1e6:.2f} MB, {len(result.frames)} frames) "
-              f"and {strip}")
+              f"and {strip}" + (", replacing the demo's earlier images" if replaced else ""))
+        images["replaced"] = [str(Path(args.out) / n) for n in replaced
+                              if n in image_names(args.scenario)]
     return {"scenario": result.scenario, "base_model": result.base_model,
             "success": result.success, "steps": result.steps,
             "steps_to_success": result.steps_to_success, "target": result.target.tolist(),
