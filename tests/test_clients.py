@@ -13,20 +13,34 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 
 
-@pytest.mark.rl_zoo
+def _zoo(module: str, *args: str, cwd: Path) -> subprocess.CompletedProcess:
+    """``python -m rl_zoo3.MODULE ARGS`` as docs/learners.md runs it (the installed package)."""
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    return subprocess.run([sys.executable, "-m", f"rl_zoo3.{module}", *args], env=env, cwd=cwd,
+                          capture_output=True, text=True, timeout=600)
+
+
+@pytest.mark.zoo
 @pytest.mark.parametrize("algo", ["sac", "ppo"])
-def test_rl_zoo_trains_from_the_shipped_file(algo, tmp_path):
+def test_rl_zoo_trains_from_the_installed_file_and_keeps_the_whole_env_kwargs(algo, tmp_path):
     pytest.importorskip("rl_zoo3")
+    import importlib.resources
+
+    import yaml
+
     env_id = "PurlReach-v0" if algo == "sac" else "PurlReachDense-v0"
-    env = {**os.environ, "OMP_NUM_THREADS": "1",
-           "PYTHONPATH": os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")])}
-    result = subprocess.run(
-        [sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", env_id,
-         "--gym-packages", "purl_gym", "--conf-file", str(REPO / f"agents/hyperparams/{algo}.yml"),
-         "-n", "64", "--eval-freq", "-1", "--seed", "0", "-f", str(tmp_path)],
-        env=env, capture_output=True, text=True, timeout=600)
+    conf = importlib.resources.files("purl_gym_agents") / "hyperparams" / f"{algo}.yml"
+    result = _zoo("train", "--algo", algo, "--env", env_id, "--gym-packages", "purl_gym",
+                  "--conf-file", str(conf), "--env-kwargs", "base_model:'wheels'", "control_type:'twist'",
+                  "-n", "64", "--eval-freq", "-1", "--seed", "0", "-f", "logs", cwd=tmp_path)
     assert result.returncode == 0, result.stderr[-2000:]
-    assert list(tmp_path.glob(f"{algo}/{env_id}_1/{env_id}.zip"))
+    run = tmp_path / "logs" / algo / f"{env_id}_1"
+    assert (run / f"{env_id}.zip").is_file()
+    used = dict(yaml.load((run / env_id / "config.yml").read_text(), Loader=yaml.UnsafeLoader))
+    assert used["env_kwargs"] == {"base_model": "wheels", "control_type": "twist"}
+    result = _zoo("enjoy", "--algo", algo, "--env", env_id, "--gym-packages", "purl_gym", "-f", "logs",
+                  "--exp-id", "1", "-n", "20", "--no-render", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr[-2000:]
 
 
 def test_shipped_files_read_the_same_in_purl_gym_train():

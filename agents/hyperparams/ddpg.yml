@@ -2,8 +2,13 @@
 # Versioned with the package; `purl-gym train` records the exact values used in config.yml.
 # The features extractor is named as importlib.import_module('purl_gym_agents.features')
 # .EgocentricGoalExtractor (the goal in the platform frame): rl-baselines3-zoo evaluates the
-# string as it stands (python -m rl_zoo3.train --gym-packages purl_gym --conf-file THIS_FILE),
-# and purl-gym train reads it without eval, allowing only literals and that class.
+# string as it stands, and purl-gym train reads it without eval, allowing only literals and
+# that class. With stock rl_zoo3 (pip install "purl-gym[zoo]"; docs/learners.md, rl-baselines3-zoo):
+#   python -m rl_zoo3.train --algo ddpg --env PurlReach-v0 --gym-packages purl_gym --conf-file THIS_FILE
+#   python -m rl_zoo3.enjoy --algo ddpg --env PurlReach-v0 --gym-packages purl_gym --exp-id 1 --no-render
+# where THIS_FILE is this installed file: python -c "import importlib.resources as r;
+# print(r.files('purl_gym_agents') / 'hyperparams' / 'ddpg.yml')". rl_zoo3's --env-kwargs
+# replace a section's env_kwargs whole: give all of them (control_type included).
 
 PurlReach-v0:
   policy: 'MultiInputPolicy'

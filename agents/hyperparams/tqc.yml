@@ -2,6 +2,12 @@
 # purl-gym, rl-baselines3-zoo format: the sparse-goal sections of sac.yml with TQC's quantile
 # critics (25 quantiles a critic, the top 2 of each critic's dropped from the target).
 # `purl-gym train --algo tqc --her` trains with HER as sac.yml does.
+# With stock rl_zoo3 (pip install "purl-gym[zoo]"; docs/learners.md, rl-baselines3-zoo):
+#   python -m rl_zoo3.train --algo tqc --env PurlReach-v0 --gym-packages purl_gym --conf-file THIS_FILE
+#   python -m rl_zoo3.enjoy --algo tqc --env PurlReach-v0 --gym-packages purl_gym --exp-id 1 --no-render
+# where THIS_FILE is this installed file: python -c "import importlib.resources as r;
+# print(r.files('purl_gym_agents') / 'hyperparams' / 'tqc.yml')". rl_zoo3's --env-kwargs
+# replace a section's env_kwargs whole: give all of them (control_type included).
 
 PurlReach-v0:
   policy: 'MultiInputPolicy'
