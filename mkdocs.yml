@@ -15,6 +15,13 @@ theme:
     primary: blue grey
 extra_css:
   - stylesheets/extra.css
+  - assets/katex/katex.min.css
+# The formulas: pymdownx.arithmatex marks them, the vendored KaTeX (docs/assets/katex/SOURCE.txt)
+# renders them in the browser; no CDN.
+extra_javascript:
+  - assets/katex/katex.min.js
+  - assets/katex/contrib/auto-render.min.js
+  - javascripts/katex.js
 hooks:
   - docs/hooks.py
 exclude_docs: |
@@ -34,6 +41,8 @@ markdown_extensions:
   - toc:
       permalink: true
   - pymdownx.superfences
+  - pymdownx.arithmatex:
+      generic: true
 plugins:
   - search
   - mkdocstrings:

@@ -337,7 +337,10 @@ def cli_page() -> str:
            "same). Every command takes `--json` and then prints its results as one JSON object "
            "on the last line.", "", "```text", build_parser([]).format_help().rstrip(), "```", ""]
     seen_groups = set()
+    first = {}  # a group's commands together, where its first one is
     for words in COMMANDS:
+        first.setdefault(words[0], len(first))
+    for words in sorted(COMMANDS, key=lambda w: first[w[0]]):
         parser = build_parser(list(words))
         sub = _subparsers(parser)[words[0]]
         if len(words) == 2:

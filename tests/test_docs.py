@@ -4,9 +4,11 @@ whose space table is the one of ``gym.make(id)``, and the code cites the docs' p
 from __future__ import annotations
 
 import html.parser
+import json
 import os
 import pathlib
 import re
+import shutil
 import subprocess
 import sys
 
@@ -144,6 +146,15 @@ def test_the_cli_page_has_every_command(site):
     page = (site / "cli" / "index.html").read_text()
     for words in COMMANDS:
         assert f"usage: purl-gym {' '.join(words)}" in page, words
+    # each group's commands are headed under that group, not under the group before them
+    headings = re.findall(r"<h([23])[^>]*>purl-gym ([\w -]+?)<", page)
+    group = None
+    for level, name in headings:
+        if level == "2":
+            group = name
+        else:
+            assert name.split()[0] == group, f"{name} is under purl-gym {group}"
+    assert sum(level == "3" for level, _ in headings) == sum(len(w) == 2 for w in COMMANDS)
 
 
 def _sections(paper: str) -> set[str]:
@@ -167,3 +178,91 @@ def test_citations_name_sections_of_the_paper_pages():
                     assert number in sections[paper], f"{name}:{n}: no §{number} in {paper}.md"
                     cited += 1
     assert cited > 50
+
+
+class _PageText(html.parser.HTMLParser):
+    """The texts of a page's table cells and paragraphs, and the formulas KaTeX renders
+    (the ``arithmatex`` elements)."""
+
+    def __init__(self) -> None:
+        super().__init__(convert_charrefs=True)
+        self.cells: list[str] = []
+        self.paragraphs: list[str] = []
+        self.formulas: list[str] = []
+        self.scripts: list[str] = []
+        self._open: list[tuple[str, list[str], list[str]]] = []  # (tag, target, parts)
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        classes = (dict(attrs).get("class") or "").split()
+        if tag == "script" and dict(attrs).get("src"):
+            self.scripts.append(dict(attrs)["src"] or "")
+        if tag in ("td", "th"):
+            self._open.append((tag, self.cells, []))
+        elif tag == "p":
+            self._open.append((tag, self.paragraphs, []))
+        elif tag in ("span", "div") and "arithmatex" in classes:
+            self._open.append((tag, self.formulas, []))
+
+    def handle_endtag(self, tag: str) -> None:
+        for k in range(len(self._open) - 1, -1, -1):
+            if self._open[k][0] == tag:
+                _, target, parts = self._open.pop(k)
+                target.append("".join(parts))
+                break
+
+    def handle_data(self, data: str) -> None:
+        for _, _, parts in self._open:
+            parts.append(data)
+
+
+def _pages(site: pathlib.Path) -> dict[str, _PageText]:
+    pages = {}
+    for path in sorted(site.rglob("*.html")):
+        parser = _PageText()
+        parser.feed(path.read_text())
+        pages[str(path.relative_to(site))] = parser
+    return pages
+
+
+def test_tables_show_no_escaped_pipe_and_paragraphs_hold_no_list(site):
+    pages = _pages(site)
+    assert len(pages) > 20
+    assert sum(len(page.cells) for page in pages.values()) > 500
+    for name, page in pages.items():
+        for cell in page.cells:
+            assert "\\|" not in cell, f"{name}: a table cell shows a literal \\| ({cell!r})"
+        for text in page.paragraphs:
+            marker = re.search(r"\n\s*([*+-]|\d+\.) \S", text)
+            assert not marker, f"{name}: a list item inside a paragraph ({text[:200]!r})"
+
+
+def test_the_checks_catch_an_escaped_pipe_and_a_list_in_a_paragraph():
+    page = _PageText()
+    page.feed("<table><tr><td><code>a \\| b</code></td></tr></table>"
+              "<p>the inverse\n* <strong>Half-track.</strong> from</p>")
+    assert page.cells == ["a \\| b"] and re.search(r"\n\s*([*+-]|\d+\.) \S", page.paragraphs[0])
+
+
+def test_equations_are_math_rendered_by_the_shipped_katex(site):
+    pages = _pages(site)
+    formulas = {name: page.formulas for name, page in pages.items() if page.formulas}
+    for name in ("papers/purl2/index.html", "measures/index.html"):
+        assert len(formulas.get(name, [])) >= 5, name
+    for name, page in pages.items():
+        assert not [s for s in page.scripts if "//" in s], f"{name} loads a script from elsewhere"
+    for asset in ("assets/katex/katex.min.js", "assets/katex/katex.min.css",
+                  "assets/katex/contrib/auto-render.min.js", "assets/katex/fonts/KaTeX_Main-Regular.woff2"):
+        assert (site / asset).is_file(), asset
+    node = shutil.which("node")
+    if node is None:
+        pytest.skip("node is not installed: the formulas are not parsed by KaTeX here")
+    tex = [f.strip()[2:-2] for found in formulas.values() for f in found]
+    script = ("const katex = require(process.argv[1]); const bad = [];"
+              "for (const t of JSON.parse(require('fs').readFileSync(0, 'utf8'))) {"
+              " try { katex.renderToString(t, {throwOnError: true, displayMode: true}); }"
+              " catch (e) { bad.push(t + ': ' + e.message); } }"
+              "console.log(JSON.stringify(bad));")
+    result = subprocess.run([node, "-e", script, str(ROOT / "docs/assets/katex/katex.min.js")],
+                            input=json.dumps(tex), capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout) == [], "KaTeX cannot render these formulas"
