@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from purl_gym_agents.executors import BACKENDS, RAY_CONNECT_TIMEOUT_S, check_backend, run_jobs
-from purl_gym_agents.rollout import EpisodeRecord, strict_json, summarize
+from purl_gym_agents.rollout import METRICS, EpisodeRecord, format_metric, strict_json, summarize
 
 __all__ = ["BACKENDS", "LABEL_WIDTH", "RAY_CONNECT_TIMEOUT_S", "Cell", "cell_label",
            "check_benchmark_arguments", "run_benchmark", "write_outputs"]
@@ -134,13 +134,10 @@ def _markdown(summaries: list[dict[str, Any]]) -> str:
             "|---|---|---|---|---|---|---|---|---|---|---|\n")
     rows = []
     for s in summaries:
-        lo, hi = s["success_ci95"]
-        steps = "-" if s["steps_to_success"] is None else f"{s['steps_to_success']:.1f}"
-        rows.append(f"| {s['env']} | {s['base_model']} | {s['policy']} | "
-                    f"{s['success_rate']:.2f} ({lo:.2f}-{hi:.2f}) | {s['success_once_rate']:.2f} | "
-                    f"{s['final_distance']:.3f} | {steps} | {s['path_length']:.2f} | "
-                    f"{s['joint_displacement_cost']:.3g} | {s['energy']:.3g} | "
-                    f"{s['compute_time_per_action_ms']:.2f} |")
+        lo, hi = (format_metric("success_ci95", bound) for bound in s["success_ci95"])
+        cells = [f"{format_metric('success_rate', s['success_rate'])} ({lo}-{hi})",
+                 *(format_metric(key, s[key]) for key in METRICS)]
+        rows.append(f"| {s['env']} | {s['base_model']} | {s['policy']} | " + " | ".join(cells) + " |")
     return head + "\n".join(rows) + "\n"
 
 

@@ -17,7 +17,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-__all__ = ["EpisodeRecord", "run_episode", "run_episodes", "strict_json", "summarize"]
+__all__ = ["METRICS", "EpisodeRecord", "format_metric", "run_episode", "run_episodes", "strict_json",
+           "summarize"]
 
 
 @dataclass
@@ -154,6 +155,23 @@ def summarize(records: list[EpisodeRecord]) -> dict[str, float]:
                                                            for r in records])),
         "physics_failures": int(sum(r.physics_failure for r in records)),
     }
+
+
+METRICS = ("success_once_rate", "final_distance", "steps_to_success", "path_length",
+           "joint_displacement_cost", "energy", "compute_time_per_action_ms")
+"""The episode metrics of :func:`summarize` that the tables show after the success rate."""
+
+
+def format_metric(key: str, value: float | None) -> str:
+    """A value of :func:`summarize` as every table prints it, one rule for all: a rate
+    (``*_rate``) or a bound of its interval (``success_ci95``) with 3 decimals, any other metric
+    with 4 significant digits, trailing zeros kept (``18.00``, ``0.001234``); ``None`` as ``-``."""
+    if value is None:
+        return "-"
+    if key.endswith("_rate") or key == "success_ci95":
+        return f"{value:.3f}"
+    text = np.format_float_positional(value, precision=4, unique=False, fractional=False, trim="k")
+    return text.removesuffix(".")
 
 
 def _finite(value: Any, pointer: str, undefined: dict[str, str]) -> Any:

@@ -258,7 +258,12 @@ def test_collect_refuses_an_existing_dataset_before_any_episode(workdir, capsys,
     assert "exists already" in _one_line_error(capsys, main(argv))
 
 
-def test_demo_refuses_its_earlier_images(workdir, capsys):
+def test_evaluate_model_planner_points_to_policy_planner(workdir, capsys):
+    err = _one_line_error(capsys, main(["evaluate", "--model", "planner", "--env", "PurlReach-v0"]))
+    assert "use --policy planner" in err
+
+
+def test_demo_refuses_images_it_did_not_write(workdir, capsys):
     out = workdir / "demo"
     out.mkdir()
     (out / "demo_exp1.gif").write_bytes(b"GIF89a")

@@ -78,3 +78,13 @@ def test_episode_chunks_cover_every_seed_once():
     seeds = [s for chunk, _ in chunks for s in chunk]
     assert seeds == list(range(100, 110))
     assert [first for _, first in chunks] == [0, 4, 8]
+
+
+def test_one_rounding_rule_for_the_tables():
+    from purl_gym_agents.rollout import format_metric
+
+    assert format_metric("success_rate", 1.0) == format_metric("success_once_rate", 1.0) == "1.000"
+    assert format_metric("success_ci95", 0.4385) == "0.439"
+    assert [format_metric("energy", v) for v in (18.0, 3.4312, 1246.3, 0.00021093)] == \
+        ["18.00", "3.431", "1246", "0.0002109"]
+    assert format_metric("steps_to_success", None) == "-"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from purl_gym.commands.arguments import bounded_int, purl_env_id, seed
 
@@ -41,9 +42,19 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def policy_spec(args: argparse.Namespace) -> str:
-    """The :func:`purl_gym_agents.policies.load_policy` spec of the command line's policy."""
+    """The :func:`purl_gym_agents.policies.load_policy` spec of the command line's policy.
+
+    Raises
+    ------
+    ValueError
+        On ``--model planner`` or ``--model random`` where no such file exists: the built-in
+        policies are ``--policy``'s.
+    """
     if args.policy:
         return args.policy
+    if args.model in ("planner", "random") and not Path(args.model).exists():
+        raise ValueError(f"--model {args.model}: no saved model of that name; for the built-in "
+                         f"{args.model} policy use --policy {args.model}")
     return args.model if ":" in args.model.split("/")[0] and not args.model.startswith("/") \
         else f"model:{args.model}"
 
@@ -52,7 +63,7 @@ def run(args: argparse.Namespace) -> dict:
     import gymnasium as gym
 
     from purl_gym_agents.policies import load_policy, policy_env_kwargs
-    from purl_gym_agents.rollout import run_episodes, summarize
+    from purl_gym_agents.rollout import METRICS, format_metric, run_episodes, summarize
 
     purl_env_id(args.env, "evaluate")
     spec = policy_spec(args)
@@ -68,10 +79,9 @@ def run(args: argparse.Namespace) -> dict:
     summary = summarize(records)
     lo, hi = summary["success_ci95"]
     print(f"{args.env}  policy={spec}  episodes={args.episodes}  seed={args.seed}")
-    print(f"  {'success_rate':<28}{summary['success_rate']:.3f}  (95% CI {lo:.3f}-{hi:.3f})")
-    for key in ("success_once_rate", "final_distance", "steps_to_success", "path_length",
-                "joint_displacement_cost", "energy", "compute_time_per_action_ms"):
-        value = summary[key]
-        print(f"  {key:<28}{'-' if value is None else f'{value:.4g}'}")
+    ci = "-".join(format_metric("success_ci95", bound) for bound in (lo, hi))
+    print(f"  {'success_rate':<28}{format_metric('success_rate', summary['success_rate'])}  (95% CI {ci})")
+    for key in METRICS:
+        print(f"  {key:<28}{format_metric(key, summary[key])}")
     return {"env": args.env, "policy": spec, "seed": args.seed, **env_kwargs,
             **summary, "per_episode": [r.as_dict() for r in records]}
