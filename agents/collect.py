@@ -3,8 +3,11 @@
 The paper's planner becomes a demonstrator: imitation learning and offline RL can start from
 its episodes. Episode ``i`` is reset with ``seed + i``, as in evaluation and the benchmark.
 The dataset records the env's full spec, keyword arguments included, so
-``dataset.recover_environment()`` makes the env it was recorded in; each episode carries the
-numeric ``info`` entries of every step (``is_success``, ``distance``, the reward terms, ...).
+``dataset.recover_environment()`` makes the env it was recorded in, and its ``requirements``
+name the purl-gym release that recorded it; each episode carries the ``info`` entries of every
+step (``is_success``, ``distance``, the reward terms, the text ``physics_failure_reason``, ...)
+as Minari's own ``DataCollector(record_infos=True)`` keeps them: text as bytes, entries that
+are ``None`` (``scenario`` of a random start) left out.
 """
 
 from __future__ import annotations
@@ -37,11 +40,11 @@ def dataset_id(name: str) -> str:
 
 
 def recorded_infos(info: dict[str, Any]) -> dict[str, Any]:
-    """The entries of a step's ``info`` a dataset keeps: numbers and flags, and mappings of
-    them (``reward_terms``); text (``physics_failure_reason``) and ``None`` are left out."""
+    """The entries of a step's ``info`` a dataset keeps: numbers, flags and text, and mappings
+    of them (``reward_terms``); ``None`` is left out, as Minari's ``DataCollector`` does."""
     kept: dict[str, Any] = {}
     for key, value in info.items():
-        if isinstance(value, bool | int | float | np.number | np.bool_):
+        if isinstance(value, bool | int | float | str | np.number | np.bool_):
             kept[key] = value
         elif isinstance(value, dict):
             inner = recorded_infos(value)
@@ -54,6 +57,7 @@ def _stack(infos: list[dict[str, Any]]) -> dict[str, Any]:
     """Per-key arrays over the steps of a list of (nested) info dicts with the same keys."""
     first = infos[0]
     return {k: _stack([i[k] for i in infos]) if isinstance(first[k], dict)
+            else np.array([i[k].encode() for i in infos], dtype=object) if isinstance(first[k], str)
             else np.asarray([i[k] for i in infos]) for k in first}
 
 
@@ -158,7 +162,7 @@ def collect_dataset(policy_spec: str, env_id: str, episodes: int, name: str, see
             warnings.filterwarnings("ignore", message=".*author_email.*")
             return minari.create_dataset_from_buffers(
                 dataset_id=ds_id, buffer=buffers, env=env.env.spec, eval_env=env.env.spec,
-                algorithm_name=policy_spec,
+                algorithm_name=policy_spec, requirements=[f"purl-gym=={purl_gym.__version__}"],
                 code_permalink="agents/collect.py", author="purl-gym",
                 description=f"{episodes} episodes of policy {policy_spec!r} in {env_id} "
                             f"(env kwargs {env_kwargs or {}}), episode i reset with seed "

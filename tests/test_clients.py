@@ -86,6 +86,12 @@ def test_minari_recovers_the_recorded_env_and_its_infos(tmp_path):
     assert episode.infos["is_success"].shape == (steps + 1,)
     assert episode.infos["distance"].shape == (steps + 1,)
     assert set(episode.infos["reward_terms"]) == {"success"}
+    # the text infos as Minari's DataCollector keeps them, and what the dataset needs
+    assert episode.infos["physics_failure_reason"].tolist() == [b""] * (steps + 1)
+    assert "scenario" not in episode.infos
+    import purl_gym
+
+    assert dataset.storage.metadata["requirements"] == [f"purl-gym=={purl_gym.__version__}"]
 
 
 def test_benchmark_plots_keep_long_labels_apart(tmp_path):

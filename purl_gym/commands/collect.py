@@ -11,7 +11,9 @@ them as a Minari dataset (pip install 'purl-gym[offline]'), id purl_gym/<NAME>-v
 imitation learning and offline RL can start from the planner's demonstrations.
 
 The dataset records the env's spec with its keyword arguments (dataset.recover_environment()
-makes the env it was recorded in) and each step's numeric info (is_success, distance, ...).
+makes the env it was recorded in), its requirements (the purl-gym release) and each step's
+info as Minari's DataCollector(record_infos=True) keeps it (is_success, distance, ..., the
+text physics_failure_reason as bytes; entries that are None left out).
 An existing dataset of the same name is refused before any episode runs (--overwrite
 replaces it).
 
