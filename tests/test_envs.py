@@ -307,7 +307,10 @@ def test_pickle_and_deepcopy_reproduce_the_episode():
 
 
 def test_async_vector_env_with_two_workers():
-    envs = gym.vector.AsyncVectorEnv([lambda: gym.make("PurlCarry-v0")] * 2)
+    # forkserver: the workers are not forked from this process, where JAX (other tests) may
+    # have started threads; they import purl_gym through the id's module prefix
+    envs = gym.vector.AsyncVectorEnv([lambda: gym.make("purl_gym:PurlCarry-v0")] * 2,
+                                     context="forkserver")
     obs, infos = envs.reset(seed=[4, 5])
     single = gym.make("PurlCarry-v0")
     ref, _ = single.reset(seed=5)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import csv
 import json
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
 
 import gymnasium as gym
 import numpy as np
@@ -138,15 +140,24 @@ def test_benchmark_outputs_are_consistent_and_reproducible(tmp_path):
         _strip_timing(report)
 
 
+def _benchmark_on_local_ray() -> dict:
+    import ray
+
+    try:
+        return run_benchmark(["PurlNavigate-v0"], ["random"], episodes=2, seed=1,
+                             base_models=["kinematic"], workers=2, backend="ray", progress=False)
+    finally:
+        ray.shutdown()
+
+
 def test_benchmark_runs_on_local_ray(tmp_path):
     pytest.importorskip("ray")
     local = run_benchmark(["PurlNavigate-v0"], ["random"], episodes=2, seed=1,
                           base_models=["kinematic"], progress=False)
-    on_ray = run_benchmark(["PurlNavigate-v0"], ["random"], episodes=2, seed=1,
-                           base_models=["kinematic"], workers=2, backend="ray", progress=False)
-    import ray
-
-    ray.shutdown()
+    # Ray starts its processes by fork and exec: from a spawned driver, not from this process,
+    # where JAX (other tests) may have started threads
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        on_ray = pool.submit(_benchmark_on_local_ray).result(timeout=600)
     assert _strip_timing(write_outputs(on_ray, tmp_path / "ray", {})) == \
         _strip_timing(write_outputs(local, tmp_path / "local", {}))
 
