@@ -302,20 +302,19 @@ def env_table(root: str = "") -> str:
 
     ``root`` is the path from the including page to the docs folder.
     """
+    from purl_gym.envs.catalogue import describe
+
+    def shown(value: Any, unit: str = "") -> str:
+        return "-" if value is None else f"{value:g}{unit}" if isinstance(value, float) else str(value)
+
     rows = []
     for env_id in purl_gym.ENV_IDS:
-        env = made(env_id)
-        u, spec = env.unwrapped, gym.spec(env_id)
-        obs = env.observation_space
-        if isinstance(obs, gym.spaces.Dict):
-            sizes = "/".join(str(obs[k].shape[0]) for k in ("observation", "desired_goal"))
-            reward = spec.kwargs.get("reward_type", "sparse")
-            success = f"{u.task.distance_threshold:g} m"
-        else:
-            sizes, reward, success = f"{obs.shape[0]}/-", u.reward_kind, "-"
-        rows.append((f"[{env_id}]({root}{ENV_DIR}/{env_id}.md)", summary_of(type(u).__doc__), reward,
-                     str(spec.max_episode_steps or 1), sizes,
-                     str(env.action_space.shape[0]), success))
+        facts = describe(env_id)
+        task = summary_of(type(made(env_id).unwrapped).__doc__)
+        rows.append((f"[{env_id}]({root}{ENV_DIR}/{env_id}.md)", task, facts["reward_type"],
+                     shown(facts["max_episode_steps"]),
+                     f"{facts['observation_size']}/{shown(facts['goal_size'])}",
+                     shown(facts["action_size"]), shown(facts["success_radius"], " m")))
     return _table(("id", "task", "reward", "max steps", "obs/goal", "action", "success radius"),
                   rows)
 

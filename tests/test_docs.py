@@ -266,3 +266,21 @@ def test_equations_are_math_rendered_by_the_shipped_katex(site):
                             input=json.dumps(tex), capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert json.loads(result.stdout) == [], "KaTeX cannot render these formulas"
+
+
+def test_the_home_page_s_id_table_says_what_purl_gym_list_says(site, capsys):
+    from purl_gym.cli import main
+
+    assert main(["list", "--json"]) == 0
+    listed = json.loads(capsys.readouterr().out.strip().splitlines()[-1])["environments"]
+    page = (site / "index.html").read_text()
+    table = page[page.index("<table>"):page.index("</table>")]
+    rows = [[re.sub(r"<[^>]+>", "", cell).strip() for cell in re.findall(r"<td>(.*?)</td>", row, re.S)]
+            for row in re.findall(r"<tr>(.*?)</tr>", table, re.S)]
+    rows = [row for row in rows if row]
+    assert [row[0] for row in rows] == [r["id"] for r in listed]
+    for row, facts in zip(rows, listed, strict=True):
+        none = "-"
+        assert row[2:6] == [facts["reward_type"], str(facts["max_episode_steps"]),
+                            f"{facts['observation_size']}/{facts['goal_size'] or none}",
+                            str(facts["action_size"])], facts["id"]

@@ -75,6 +75,8 @@ class MKMotionPatternEnv(gym.Env):
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+    episode_steps: ClassVar[int] = 1
+    """Steps of every episode: the first step ends it (``terminated`` is always True)."""
 
     def __init__(
         self,
