@@ -50,7 +50,6 @@ FRAME_SIZE = (400, 320)
 """Width and height of the GIF frames (pixels)."""
 FRAME_EVERY = 4
 """Control steps between two GIF frames (0.16 s)."""
-
 STRIP_FRAMES = 6
 """Frames of the PNG strip, evenly spread over the run."""
 CAMERA = {"follow": True, "distance": 2.0, "yaw": -150.0, "pitch": -30.0, "fov": 56.0}
