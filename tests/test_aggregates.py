@@ -154,18 +154,19 @@ def test_benchmark_csv_has_one_row_per_episode_as_recorded(benchmark):
 def test_benchmark_markdown_rows_print_the_summaries(benchmark):
     out, _ = benchmark
     lines = (out / "benchmark.md").read_text().splitlines()
-    assert lines[2] == ("| PurlReach-v0 | kinematic | planner | 0.40 (0.12-0.77) | 0.60 | 0.800 | "
-                        "29.0 | 1.50 | 0.4 | 2.1 | 3.00 |")
-    assert lines[3] == ("| PurlNavigate-v0 | wheels | random | 0.00 (0.00-0.66) | 0.00 | 0.800 | "
-                        "- | 3.00 | 2 | 4 | 20.00 |")
+    # one rounding rule (rollout.format_metric): rates 3 decimals, other metrics 4 digits
+    assert lines[2] == ("| PurlReach-v0 | kinematic | planner | 0.400 (0.118-0.769) | 0.600 | "
+                        "0.8000 | 29.00 | 1.500 | 0.4000 | 2.100 | 3.000 |")
+    assert lines[3] == ("| PurlNavigate-v0 | wheels | random | 0.000 (0.000-0.658) | 0.000 | "
+                        "0.8000 | - | 3.000 | 2.000 | 4.000 | 20.00 |")
 
 
 # ---------------------------------------------------------------------- purl-gym evaluate
 def test_evaluate_prints_and_returns_the_hand_summary(monkeypatch, capsys):
     from purl_gym.cli import main
-    from purl_gym_agents.common import rollout
+    from purl_gym_agents.experiments import evaluation
 
-    monkeypatch.setattr(rollout, "run_episodes", lambda *args, **kwargs: list(RECORDS))
+    monkeypatch.setattr(evaluation, "run_episodes", lambda *args, **kwargs: list(RECORDS))
     assert main(["evaluate", "--policy", "random", "--env", "PurlReach-v0", "--episodes", "5",
                  "--seed", "100", "--json"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()

@@ -3,23 +3,30 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 
-from purl_gym_agents.common.rollout import run_episodes, summarize
-from purl_gym_agents.loading.policies import load_policy, policy_env_kwargs
+from purl_gym_agents.common.rollout import METRICS, format_metric, run_episodes, summarize
+from purl_gym_agents.loading.policies import BUILT_IN, load_policy, policy_env_kwargs
 
-__all__ = ["REPORTED", "evaluate_policy", "evaluation_lines", "model_spec"]
-
-REPORTED = ("success_once_rate", "final_distance", "steps_to_success", "path_length",
-            "joint_displacement_cost", "energy", "compute_time_per_action_ms")
-"""The metrics the report prints below the success rate, in order."""
+__all__ = ["evaluate_policy", "evaluation_lines", "model_spec"]
 
 
 def model_spec(model: str) -> str:
     """The policy spec of a model named as ``ALGO:PATH``, ``pretrained:ID`` or a bare path (a
-    model of a training run, ``model:PATH``)."""
+    model of a training run, ``model:PATH``).
+
+    Raises
+    ------
+    ValueError
+        On ``--model planner`` or ``--model random`` where no such file exists: the built-in
+        policies are ``--policy``'s.
+    """
+    if model in BUILT_IN and not Path(model).exists():
+        raise ValueError(f"--model {model}: no saved model of that name; for the built-in "
+                         f"{model} policy use --policy {model}")
     return model if ":" in model.split("/")[0] and not model.startswith("/") \
         else f"model:{model}"
 
@@ -46,10 +53,10 @@ def evaluate_policy(spec: str, env_id: str, episodes: int, seed: int,
 def evaluation_lines(report: dict[str, Any], episodes: int) -> list[str]:
     """The printed report of :func:`evaluate_policy`'s ``report``."""
     lo, hi = report["success_ci95"]
+    ci = "-".join(format_metric("success_ci95", bound) for bound in (lo, hi))
     lines = [f"{report['env']}  policy={report['policy']}  episodes={episodes}  "
              f"seed={report['seed']}",
-             f"  {'success_rate':<28}{report['success_rate']:.3f}  (95% CI {lo:.3f}-{hi:.3f})"]
-    for key in REPORTED:
-        value = report[key]
-        lines.append(f"  {key:<28}{'-' if value is None else f'{value:.4g}'}")
+             f"  {'success_rate':<28}{format_metric('success_rate', report['success_rate'])}"
+             f"  (95% CI {ci})"]
+    lines += [f"  {key:<28}{format_metric(key, report[key])}" for key in METRICS]
     return lines

@@ -4,20 +4,31 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 
 import numpy as np
 
-from purl_gym.commands.arguments import output_files
+from purl_gym.commands.arguments import output_files, writable_directory
 from purl_gym.scenarios import get_scenario
-from purl_gym_agents.papers.demo import SCENARIOS, comparison, image_names, run_demo, write_images
+from purl_gym_agents.papers.demo import (
+    SCENARIOS,
+    comparison,
+    image_names,
+    own_files,
+    record_name,
+    run_demo,
+    write_images,
+)
 
 DESCRIPTION = """Run the PURL-II paper's experiment 1 (or --scenario exp2) in PurlCarry-v0 with the
 planner policy: the platform carries the held cube to the target stand (the two-phase scheme:
 Lyapunov approach, hand-over, planner, converge), lowers it onto the stand and lets it go.
 Prints the outcome beside the paper's reported numbers and writes DIR/demo_<scenario>.gif and
-DIR/demo_<scenario>_strip.png (headless, TinyRenderer); --render shows the run in PyBullet's
-GUI instead (needs a display) and writes no images. Existing images of the scenario in DIR
-are refused before the run (--overwrite replaces them).
+DIR/demo_<scenario>_strip.png (headless, TinyRenderer; the strip's frames are labelled with
+their step and time); --render shows the run in PyBullet's GUI instead (needs a display) and
+writes no images. Images the demo wrote itself are replaced, and the command says so (it
+keeps their digests in DIR/demo_<scenario>.json), so the command can be run again; any other
+file of those names in DIR is refused before the run (--overwrite replaces it too).
 
 The printed numbers: lengths in m, angles in deg. "W_m at the hand-over" is the diagonal
 (w_x, w_y, w_z) of the mobility weights of eq. (30) the planner used at the hand-over (the
@@ -40,7 +51,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="runs/demo", metavar="DIR",
                         help="directory of the GIF and the PNG strip (default runs/demo)")
     parser.add_argument("--overwrite", action="store_true",
-                        help="replace the scenario's images in DIR if they exist")
+                        help="replace files of the images' names in DIR that the demo did not "
+                             "write (its own earlier images are always replaced)")
     parser.add_argument("--render", action="store_true",
                         help="show the run in PyBullet's GUI (needs a display; no images written)")
     parser.add_argument("--base-model", choices=("kinematic", "wheels"), default="kinematic",
@@ -48,8 +60,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
+    replaced: list[str] = []
     if not args.render:
-        output_files(args.out, image_names(args.scenario), args.overwrite)
+        replaced = own_files(writable_directory(args.out), args.scenario)
+        others = [n for n in (*image_names(args.scenario), record_name(args.scenario))
+                  if n not in replaced]
+        output_files(args.out, others, args.overwrite)
     result = run_demo(args.scenario, args.base_model, args.render)
     reported = get_scenario(args.scenario).reported
     rows = comparison(result, reported)
@@ -71,7 +87,9 @@ def run(args: argparse.Namespace) -> dict:
         gif, strip = write_images(result, args.out)
         images = {"gif": str(gif), "strip": str(strip)}
         print(f"  wrote {gif} ({gif.stat().st_size / 1e6:.2f} MB, {len(result.frames)} frames) "
-              f"and {strip}")
+              f"and {strip}" + (", replacing the demo's earlier images" if replaced else ""))
+        images["replaced"] = [str(Path(args.out) / n) for n in replaced
+                              if n in image_names(args.scenario)]
     return {"scenario": result.scenario, "base_model": result.base_model,
             "success": result.success, "steps": result.steps,
             "steps_to_success": result.steps_to_success, "target": result.target.tolist(),
