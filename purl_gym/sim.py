@@ -195,6 +195,11 @@ class Simulation:
         pb.resetBasePositionAndOrientation(body, position, orientation, physicsClientId=self.client)
         pb.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
 
+    def set_base_velocity(self, body: int, linear: Sequence[float],
+                          angular: Sequence[float]) -> None:
+        """Set a body's base velocity (an impulse: the physics carries it on)."""
+        pb.resetBaseVelocity(body, tuple(linear), tuple(angular), physicsClientId=self.client)
+
     def create_visual_box(self, half_extents: Sequence[float], position: Sequence[float],
                           frame_offset: Sequence[float] = (0.0, 0.0, 0.0),
                           color: Sequence[float] = (0.1, 0.8, 0.1, 0.7)) -> int:

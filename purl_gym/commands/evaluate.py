@@ -20,8 +20,9 @@ Examples:
 
 def configure(parser: argparse.ArgumentParser) -> None:
     who = parser.add_mutually_exclusive_group(required=True)
-    who.add_argument("--policy", choices=("planner", "random"),
-                     help="a built-in policy: the paper's planner scheme, or random actions "
+    who.add_argument("--policy", choices=("planner", "feedback-planner", "random"),
+                     help="a built-in policy: the paper's planner scheme, the same closed on "
+                          "the observation (memoryless), or random actions "
                           "(no default: give --policy or --model)")
     who.add_argument("--model", metavar="PATH",
                      help="a model saved by purl-gym train (its config.yml names the algorithm), "
@@ -35,6 +36,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--base-model", choices=("wheels", "kinematic"),
                         help="override the world (default: a model's training base_model, "
                              "else the env's, kinematic)")
+    parser.add_argument("--disturbance", type=lambda v: tuple(v.split(",")), default=(),
+                        metavar="NAME[,NAME...]",
+                        help="seeded disturbances of every episode (push, goal-move, "
+                             "cube-shift; the env keyword disturbances); default none")
     parser.add_argument("--control-type", choices=("joints", "twist"),
                         help="override the env's control_type (default: a model's training "
                              "control_type, else the env's)")
@@ -58,8 +63,12 @@ def run(args: argparse.Namespace) -> dict:
     spec = policy_spec(args)
     env_kwargs = {**policy_env_kwargs(spec),
                   **{k: v for k, v in (("base_model", args.base_model),
-                                       ("control_type", args.control_type)) if v}}
-    env = gym.make(args.env, **env_kwargs)
+                                       ("control_type", args.control_type),
+                                       ("disturbances", args.disturbance)) if v}}
+    try:
+        env = gym.make(args.env, **env_kwargs)
+    except ValueError as exc:
+        raise SystemExit(f"purl-gym evaluate: error: {exc}") from None
     try:
         policy = load_policy(spec, env, seed=args.seed)
     finally:

@@ -19,6 +19,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from purl_gym.envs.disturbances import Disturbances, apply_event
 from purl_gym.envs.meter import EpisodeMeter
 from purl_gym.envs.randomisation import DynamicsRandomisation, ObservationNoise
 from purl_gym.envs.rendering import CameraRig, RealTimePacer
@@ -103,6 +104,7 @@ class PurlEnv(gym.Env):
         render_width: int = 480,
         render_height: int = 360,
         camera: str | Mapping[str, Any] = "fixed",
+        disturbances: Sequence[str] = (),
     ) -> None:
         self._init_kwargs = {k: copy.deepcopy(v) for k, v in locals().items()
                              if k not in ("self", "__class__")}
@@ -120,6 +122,7 @@ class PurlEnv(gym.Env):
         self.task_name, self.reward_type, self.render_mode = task, reward_type, render_mode
         self.base_model, self.wheel_control = base_model, wheel_control
         self.task = TASKS[task](self.params)
+        self.disturbances = Disturbances(disturbances, task)
         self.randomisation = DynamicsRandomisation(friction_range, mass_scale_range,
                                                    wheel_radius_error)
         self.noise = ObservationNoise(observation_noise, observation_slices(task))
@@ -192,6 +195,8 @@ class PurlEnv(gym.Env):
         draws = self.randomisation.draw(self.np_random)
         self._rng_after_draws = copy.deepcopy(self.np_random.bit_generator.state)
         self._start(episode, draws)
+        if self.disturbances:
+            self.disturbances.schedule(seed)
         return self._first_observation()
 
     def _start(self, episode: Episode, draws: dict[str, Any]) -> None:
@@ -253,6 +258,9 @@ class PurlEnv(gym.Env):
             obs, info, reward = self._last_failure
             return copy.deepcopy(obs), reward, True, False, copy.deepcopy(info)
         self._actions.append(np.array(action, dtype=float))
+        if self.disturbances:  # the events due at this step, before its action
+            for event in self.disturbances.due(len(self._actions) - 1):
+                self.disturbances.events.append(apply_event(self, event))
         nu, omega, lift, arm, grip = self.actions.command_values(a)
         if self._radius_factor != 1.0 and self.base_model == "kinematic":  # odometry error
             nu, omega = nu * self._radius_factor, omega * self._radius_factor
@@ -313,6 +321,8 @@ class PurlEnv(gym.Env):
             "physics_failure_reason": "",
             "scenario": self._episode.scenario,
         }
+        if self.disturbances:
+            info["disturbances"] = [dict(e) for e in self.disturbances.events]
         info.update(self.task.measure(state, contacts))
         for term in self.reward.terms:
             measured = term.measure(state, info)

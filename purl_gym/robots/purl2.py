@@ -227,6 +227,18 @@ class Purl2Robot:
                 self.sim.set_velocity_motors(self.body, self._wheels, [p.wheel_effort_limit] * 2,
                                              self._wheel_target)
 
+    def push(self, dx: float, dy: float, dtheta: float, duration: float) -> None:
+        """Displace the platform by ``(dx, dy)`` (m) and turn it by ``dtheta`` (rad) over
+        ``duration`` (s): the kinematic base's reference unicycle jumps (its planar joints
+        catch up within the next step); the wheeled chassis gets the base velocity that covers
+        the displacement in ``duration`` (an impulse; contact and friction decide the rest)."""
+        if self.base_model == "kinematic":
+            x, y, th = self._unicycle
+            self._unicycle = (x + dx, y + dy, th + dtheta)
+            return
+        self.sim.set_base_velocity(self.body, (dx / duration, dy / duration, 0.0),
+                                   (0.0, 0.0, dtheta / duration))
+
     def _drive_unicycle(self, nu: float, omega: float, qdot_r: float, qdot_l: float) -> None:
         """Advance the reference unicycle exactly (an arc) and steer the planar joints onto it."""
         x, y, th = self._unicycle

@@ -1,0 +1,175 @@
+"""Seeded disturbances: events that change the world under a policy mid-episode.
+
+An env made with ``disturbances=("push", ...)`` draws, at every reset, one event per name
+from a random stream of its own, seeded from the reset seed and independent of the env's
+other streams (``np_random``), so every policy meets the same disturbance on the same seed;
+an env without disturbances draws nothing and behaves exactly as before. Each event happens
+at the start of its step (before that step's action), and ``info["disturbances"]`` lists
+every event of the episode so far with its step and size.
+
+``push``
+    The platform is displaced 0.1-0.3 m in a random direction and turned by up to 20 degrees
+    (with the wheeled base through the physics, as an impulse over 0.25 s; the size recorded
+    is the one asked for). Steps 20-60.
+``goal-move``
+    The goal jumps to another goal drawn as the task draws its goals (reachable by
+    construction). Steps 20-60.
+``cube-shift``
+    Before the grasp, the cube slides 3-8 cm across its table in a random direction (clipped
+    so that it stays on the table, 3 cm from its edges; the recorded size is the slide made).
+    Steps 10-40; nothing happens if the robot already touches the cube then.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+__all__ = ["APPLIES_TO", "DISTURBANCES", "Disturbances"]
+
+APPLIES_TO: dict[str, tuple[str, ...]] = {
+    "push": ("reach", "navigate", "carry", "pick_and_place"),
+    "goal-move": ("reach", "navigate"),
+    "cube-shift": ("pick_and_place",),
+}
+"""The tasks each disturbance applies to."""
+DISTURBANCES = tuple(APPLIES_TO)
+"""The disturbance names."""
+_STEPS = {"push": (20, 60), "goal-move": (20, 60), "cube-shift": (10, 40)}
+_SALT = 0x5D157
+"""Mixed with the reset seed: the disturbance stream differs from ``np_random``'s."""
+PUSH_DURATION = 0.25
+"""Duration of the wheeled base's push impulse (s)."""
+
+
+def _valid(names: Any, task: str) -> tuple[str, ...]:
+    """The checked names, or ``ValueError`` naming the valid ones and their tasks."""
+    if isinstance(names, str):
+        names = (names,)
+    names = tuple(names)
+    valid = "; ".join(f"{n} ({', '.join(t)})" for n, t in APPLIES_TO.items())
+    for name in names:
+        if name not in APPLIES_TO:
+            raise ValueError(f"disturbances: unknown name {name!r}; valid (tasks): {valid}")
+        if task not in APPLIES_TO[name]:
+            raise ValueError(f"disturbances: {name!r} does not apply to the {task!r} task; "
+                             f"valid (tasks): {valid}")
+    if len(set(names)) != len(names):
+        raise ValueError(f"disturbances: each name at most once, got {list(names)}")
+    return names
+
+
+class Disturbances:
+    """The disturbances of one env: their schedule per episode, and the events so far.
+
+    Parameters
+    ----------
+    names
+        Names from :data:`DISTURBANCES` that apply to ``task``.
+    task
+        The env's task name.
+
+    Raises
+    ------
+    ValueError
+        On an unknown name, one that does not apply to ``task``, or a repeated name.
+    """
+
+    def __init__(self, names: Sequence[str], task: str) -> None:
+        self.names = _valid(names, task)
+        self.rng = np.random.default_rng(_SALT)
+        self.pending: list[dict[str, Any]] = []
+        self.events: list[dict[str, Any]] = []
+
+    def __bool__(self) -> bool:
+        return bool(self.names)
+
+    def schedule(self, seed: int | None) -> None:
+        """Draw this episode's events (a new stream from ``seed``, or the stream's next draws
+        for a reset without a seed)."""
+        if seed is not None:
+            self.rng = np.random.default_rng([seed, _SALT])
+        self.events, self.pending = [], []
+        for name in self.names:
+            lo, hi = _STEPS[name]
+            self.pending.append({"name": name, "step": int(self.rng.integers(lo, hi + 1)),
+                                 "draw": self.rng.uniform(size=3)})
+
+    def due(self, step: int) -> list[dict[str, Any]]:
+        """The events scheduled for ``step`` (removed from the schedule)."""
+        now = [e for e in self.pending if e["step"] == step]
+        self.pending = [e for e in self.pending if e["step"] != step]
+        return now
+
+
+def push_size(draw: np.ndarray) -> dict[str, float]:
+    """The push of three uniform draws: distance 0.1-0.3 m, direction, turn within 20 deg."""
+    return {"distance": 0.1 + 0.2 * float(draw[0]),
+            "direction": math.pi * (2 * float(draw[1]) - 1),
+            "turn": math.radians(20.0) * (2 * float(draw[2]) - 1)}
+
+
+def shift_of(draw: np.ndarray, cube: np.ndarray, table: Sequence[float], half: float
+             ) -> np.ndarray:
+    """The cube's new centre: 3-8 cm in a drawn direction, kept ``half`` within the table's
+    centre (per axis)."""
+    distance = 0.03 + 0.05 * float(draw[0])
+    phi = math.pi * (2 * float(draw[1]) - 1)
+    new = np.array(cube, float)
+    new[:2] += distance * np.array([math.cos(phi), math.sin(phi)])
+    new[:2] = np.clip(new[:2], np.asarray(table[:2]) - half, np.asarray(table[:2]) + half)
+    return new
+
+
+def apply_event(env: Any, event: dict[str, Any]) -> dict[str, Any]:
+    """Make one scheduled event happen in ``env`` (a :class:`~purl_gym.envs.PurlEnv` between
+    steps); returns its record for ``info``: ``name``, ``step`` and its size."""
+    name, draw = event["name"], event["draw"]
+    record: dict[str, Any] = {"name": name, "step": event["step"]}
+    if name == "push":
+        size = push_size(draw)
+        dx = size["distance"] * math.cos(size["direction"])
+        dy = size["distance"] * math.sin(size["direction"])
+        env.robot.push(dx, dy, size["turn"], PUSH_DURATION)
+        record.update(size)
+    elif name == "goal-move":
+        rng = np.random.default_rng([int(draw[0] * 2**31), _SALT])
+        goal = np.asarray(env.task.sample_episode(rng).goal, float)
+        _move_goal(env, goal)
+        record["goal"] = [float(v) for v in goal]
+    else:
+        record.update(_shift_cube(env, draw))
+    return record
+
+
+def _move_goal(env: Any, goal: np.ndarray) -> None:
+    """Give the task the goal ``goal`` and move its marker there."""
+    from purl_gym.sim import quaternion_from_euler
+
+    task = env.task
+    task.goal = goal.copy()
+    env._desired = np.clip(goal, env._goal_low, env._goal_high).astype(np.float32)
+    if task.name == "navigate":
+        task.sim.set_pose(task.marker, (goal[0], goal[1], 0.006),
+                          quaternion_from_euler((0, 0, math.atan2(goal[3], goal[2]))))
+    else:
+        task.sim.set_pose(task.marker, goal[:3].tolist())
+
+
+def _shift_cube(env: Any, draw: np.ndarray) -> dict[str, Any]:
+    """Slide the resting cube across its table, unless the robot touches it."""
+    from purl_gym.tasks.base import CUBE_SIZE, TABLE_SIZE
+
+    task = env.task
+    if env._last[1].get("object_released", 1.0) < 0.5:
+        return {"skipped": True, "distance": 0.0}
+    pos, orn = task._object_state[:2]
+    new = shift_of(draw, np.asarray(pos), env._episode.supports[0],
+                   TABLE_SIZE / 2 - CUBE_SIZE / 2 - 0.03)
+    task.sim.set_pose(task.object, tuple(new), tuple(orn))
+    task.update()
+    return {"skipped": False, "distance": float(math.dist(new[:2], pos[:2])),
+            "to": [float(v) for v in new]}
