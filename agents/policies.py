@@ -12,6 +12,9 @@ loop. :func:`load_policy` builds one from a short spec string:
     uniform random actions (seeded);
 ``planner``
     the PURL-II paper's two-phase scheme (:mod:`purl_gym_agents.planner_policy`);
+``feedback-planner``
+    the same planner and posture law closed on the observation, memoryless
+    (:mod:`purl_gym_agents.feedback_planner`);
 ``sac:PATH``, ``td3:PATH``, ``ddpg:PATH``, ``ppo:PATH``, ``tqc:PATH``
     a saved SB3 model (``tqc``: sb3-contrib's TQC); ``model:PATH`` reads the algorithm from
     the ``config.yml`` that :func:`purl_gym_agents.train.train` wrote beside it;
@@ -36,13 +39,15 @@ import numpy as np
 __all__ = ["POLICY_KINDS", "TRAINED_WITH", "Policy", "RandomPolicy", "load_policy", "parse_policy_spec",
            "policy_env_kwargs", "sb3_class", "training_config"]
 
-POLICY_KINDS = ("random", "planner", "sac", "td3", "ddpg", "ppo", "tqc", "bc", "residual",
-                "model", "pretrained")
+POLICY_KINDS = ("random", "planner", "feedback-planner", "sac", "td3", "ddpg", "ppo", "tqc", "bc",
+                "residual", "model", "pretrained")
 _SB3_CLASS = {"bc": "SAC", "residual": "SAC"}
 """The SB3 class of a kind whose name is not one (a bc model is a SAC actor, a residual
 learner a SAC model)."""
 _CONTRIB = ("tqc",)
 """The kinds whose class is sb3-contrib's, not stable-baselines3's."""
+_BUILT_IN = ("random", "planner", "feedback-planner")
+"""The kinds that need no saved model."""
 
 
 def sb3_class(kind: str) -> type:
@@ -123,13 +128,13 @@ def parse_policy_spec(spec: str) -> tuple[str, Path | None]:
     kind, _, arg = spec.partition(":")
     if kind not in POLICY_KINDS:
         raise ValueError(f"unknown policy {spec!r}; expected one of random, planner, "
-                         "sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH, tqc:PATH, bc:PATH, "
-                         "residual:PATH, model:PATH, pretrained:ID[/WORLD]")
+                         "feedback-planner, sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH, tqc:PATH, "
+                         "bc:PATH, residual:PATH, model:PATH, pretrained:ID[/WORLD]")
     if kind == "pretrained":
         from purl_gym_agents.pretrained import pretrained_model
 
         return "model", pretrained_model(arg)
-    needs_path = kind not in ("random", "planner")
+    needs_path = kind not in _BUILT_IN
     if needs_path and not arg:
         raise ValueError(f"policy {kind!r} needs a path: {kind}:PATH")
     if not needs_path and arg:
@@ -159,7 +164,7 @@ def training_config(path: Path) -> dict[str, Any] | None:
     return None
 
 
-_ALGOS = tuple(k for k in POLICY_KINDS if k not in ("random", "planner", "model", "pretrained"))
+_ALGOS = tuple(k for k in POLICY_KINDS if k not in (*_BUILT_IN, "model", "pretrained"))
 
 
 def _checked_config(config: Any, where: Path) -> dict[str, Any]:
@@ -259,6 +264,10 @@ def load_policy(spec: str, env: gym.Env | str, seed: int | None = None) -> Polic
             return _sb3_model(kind, path, target)
         if kind == "random":
             return RandomPolicy(target.action_space, seed)
+        if kind == "feedback-planner":
+            from purl_gym_agents.feedback_planner import FeedbackPlannerPolicy
+
+            return FeedbackPlannerPolicy(target.unwrapped)
         from purl_gym_agents.planner_policy import PlannerPolicy
 
         return PlannerPolicy(target.unwrapped)

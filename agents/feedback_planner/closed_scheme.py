@@ -1,0 +1,67 @@
+"""The paper's two-phase scheme evaluated afresh from every observation.
+
+:func:`closed_scheme` builds the scheme (:class:`~purl_gym_agents.pipeline.TwoPhaseScheme`)
+at the measured state and takes its first command: farther than the hand-over distance it is
+phase 1 (the posture law towards the goal point, the lift and the arm standing); inside it the
+planner fixes the final configuration from the measured state, the posture law drives the
+platform to the planned pose and the lift and the arm track the plan; within ``near`` of the
+planned pose the arm closes the loop on the observed tool point. Planning at every step from
+the observed state replaces the staged scheme's stored hand-over state and its re-planning.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from purl_gym.kinematics import wrap_angle
+from purl_gym_agents.pipeline import SchemeConfig, TwoPhaseScheme
+from purl_gym_agents.planner import PlanResult
+from purl_gym_agents.planner_policy import Body, Command, Measured
+from purl_gym_agents.planner_policy.scheme import Planner
+
+__all__ = ["closed_scheme"]
+
+
+def closed_scheme(body: Body, goal: np.ndarray, m: Measured, config: SchemeConfig,
+                  planner: Planner, opening: float | None, elevation: float | None = None,
+                  roll: float | None = None, near: float = 0.1, near_heading: float = 0.2
+                  ) -> tuple[Command, PlanResult | None]:
+    """The scheme's command for the measured state, and the plan it made (``None`` in phase 1).
+
+    Parameters
+    ----------
+    body
+        The lift and arm feedback of the robot.
+    goal
+        The tool point's goal (m).
+    m
+        The measured state of this step.
+    config
+        The scheme's settings; its ``handover_speed`` must be ``None`` (a scheme built afresh
+        has no hand-over to wait at).
+    planner
+        The hand-over planner, called with the measured pose and arm.
+    opening
+        Finger opening to keep (``None``: closed).
+    elevation, roll
+        Approach elevation and roll the arm holds while it closes on the tool point.
+    near, near_heading
+        Within this distance (m) and heading error (rad) of the planned pose the arm closes the
+        loop on the observed tool point.
+    """
+    arm = np.clip(m.arm, body.lower[1:], body.upper[1:])
+    scheme = TwoPhaseScheme(goal, body.params, config, planner)
+    scheme.reset(m.pose, arm)
+    cmd = scheme.step(m.pose, arm, m.speed)
+    plan = scheme.plan_result
+    if cmd.phase == "failed":
+        return Command(opening=opening), plan
+    if cmd.phase == "approach":  # the lift and the arm stand
+        return Command(cmd.nu, cmd.omega, opening=opening), plan
+    heading_error = abs(float(wrap_angle(scheme.posture_goal[2] - m.pose[3])))
+    posture = np.array([plan.platform[2], *plan.arm])
+    if cmd.phase == "done" or (cmd.e < near and heading_error < near_heading):
+        lift, rates = body.reach(m, np.asarray(goal, float) - m.ee, elevation, roll, posture)
+    else:
+        lift, rates = body.track(m, posture[0], posture[1:])
+    return Command(cmd.nu, cmd.omega, lift, rates, opening), plan

@@ -1,0 +1,85 @@
+"""The feedback planner as a policy with stable-baselines3's ``predict``."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from purl_gym.parameters import RobotParameters
+from purl_gym_agents.feedback_planner.laws import LAWS
+from purl_gym_agents.planner_policy import Body, Command, measure
+
+__all__ = ["FeedbackPlannerPolicy"]
+
+
+class FeedbackPlannerPolicy:
+    """The paper's planner and posture law closed on the observation: every action is a
+    function of the observation it answers alone (no episode state, no phase memory).
+
+    Parameters
+    ----------
+    env
+        The unwrapped :class:`~purl_gym.envs.PurlEnv` the policy will act in; only its static
+        configuration is read (``task_name``, ``params``, ``control_dt`` and
+        ``action_from_command``), as by :class:`~purl_gym_agents.planner_policy.PlannerPolicy`.
+
+    Raises
+    ------
+    ValueError
+        If ``env`` is not a PURL-II task environment, or its task has no feedback law
+        (:data:`~purl_gym_agents.feedback_planner.laws.LAWS`).
+    """
+
+    def __init__(self, env: Any) -> None:
+        from purl_gym.envs import PurlEnv
+
+        if not isinstance(env, PurlEnv):
+            raise ValueError(f"the feedback planner drives the PURL-II task environments "
+                             f"(PurlEnv), got {type(env).__name__}")
+        if env.task_name not in LAWS:
+            raise ValueError(f"the feedback planner drives the tasks {tuple(LAWS)}; the "
+                             f"{env.task_name!r} task has no feedback law yet (use 'planner')")
+        self.task: str = env.task_name
+        self.params: RobotParameters = env.params
+        self._action = env.action_from_command
+        self.body = Body(self.params, env.control_dt)
+        self._law = LAWS[self.task]
+
+    def predict(self, observation: Mapping[str, np.ndarray], state: Any = None,
+                episode_start: np.ndarray | Sequence[bool] | bool | None = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """The action for one observation, or a batch of them (a leading batch axis);
+        ``state``, ``episode_start`` and ``deterministic`` have no effect (``state`` is passed
+        through).
+
+        A ``ValueError`` answers anything but the env's dict observation.
+        """
+        rows, batched = _rows(observation)
+        actions = np.stack([self._act(row) for row in rows])
+        return (actions if batched else actions[0]), state
+
+    def _act(self, one: Mapping[str, np.ndarray]) -> np.ndarray:
+        """The action for one unbatched observation."""
+        from purl_gym.envs import split_observation
+
+        m = measure(one, self.task)
+        rate = float(split_observation(one["observation"], self.task)["gripper_velocity"][0])
+        return self._to_action(self._law(self.body, m, rate))
+
+    def _to_action(self, cmd: Command) -> np.ndarray:
+        return self._action(cmd.nu, cmd.omega, cmd.lift_rate, cmd.arm_rates, cmd.opening)
+
+
+def _rows(observation: Any) -> tuple[list[dict[str, np.ndarray]], bool]:
+    """The unbatched observations of ``observation`` (one, or one per row of a batch), and
+    whether it was a batch."""
+    if not isinstance(observation, Mapping) or "observation" not in observation:
+        raise ValueError(f"the feedback planner acts on the env's dict observation, got "
+                         f"{type(observation).__name__}")
+    arrays = {k: np.asarray(v) for k, v in observation.items()}
+    batched = arrays["observation"].ndim == 2
+    if not batched:
+        return [arrays], False
+    return [{k: v[i] for k, v in arrays.items()} for i in range(len(arrays["observation"]))], True

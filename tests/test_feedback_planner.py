@@ -1,0 +1,102 @@
+"""The feedback planner acts on the observation alone; disturbances happen as seeded."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import purl_gym  # noqa: F401
+from purl_gym_agents.policies import load_policy
+
+
+@pytest.mark.parametrize("base_model", ["kinematic", "wheels"])
+@pytest.mark.parametrize("env_id", ["PurlReach-v0", "PurlNavigate-v0"])
+def test_rebuilt_every_step_acts_as_one_kept(env_id, base_model):
+    env = gym.make(env_id, base_model=base_model)
+    kept = load_policy("feedback-planner", env)
+    obs, _ = env.reset(seed=3)
+    for _ in range(env.spec.max_episode_steps):
+        action, _ = kept.predict(obs)
+        fresh, _ = load_policy("feedback-planner", env).predict(obs)
+        np.testing.assert_array_equal(action, fresh)
+        obs, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            break
+    env.close()
+
+
+def test_feedback_planner_refuses_tasks_without_a_law():
+    env = gym.make("PurlCarry-v0")
+    with pytest.raises(ValueError, match="no feedback law"):
+        load_policy("feedback-planner", env)
+    env.close()
+
+
+def _events(env_id, names, seed, actions, **kwargs):
+    env = gym.make(env_id, disturbances=names, **kwargs)
+    obs, info = env.reset(seed=seed)
+    rows = [(obs, info)]
+    for a in actions:
+        obs, _, _, _, info = env.step(a)
+        rows.append((obs, info))
+    env.close()
+    return rows
+
+
+def test_events_depend_on_the_seed_alone():
+    rng = np.random.default_rng(0)
+    still = [np.zeros(9, np.float32)] * 70
+    noisy = [rng.uniform(-1, 1, 9).astype(np.float32) for _ in range(70)]
+    a = _events("PurlReach-v0", ("push", "goal-move"), 5, still)[-1][1]["disturbances"]
+    b = _events("PurlReach-v0", ("push", "goal-move"), 5, noisy)[-1][1]["disturbances"]
+    c = _events("PurlReach-v0", ("push", "goal-move"), 6, still)[-1][1]["disturbances"]
+    assert a == b and a != c
+    assert sorted(e["name"] for e in a) == ["goal-move", "push"]
+
+
+def test_push_displaces_the_platform_at_its_step():
+    rows = _events("PurlNavigate-v0", ("push",), 2, [np.zeros(9, np.float32)] * 70)
+    event = rows[-1][1]["disturbances"][0]
+    k = event["step"]
+    assert rows[k][1]["disturbances"] == [] and rows[k + 1][1]["disturbances"] == [event]
+    before, after = rows[k][0]["observation"][:2], rows[k + 1][0]["observation"][:2]
+    assert 0.1 <= event["distance"] <= 0.3 and abs(event["turn"]) <= math.radians(20)
+    assert math.dist(before, after) == pytest.approx(event["distance"], abs=2e-3)
+
+
+def test_goal_move_changes_the_desired_goal_at_its_step():
+    rows = _events("PurlReach-v0", ("goal-move",), 1, [np.zeros(9, np.float32)] * 70)
+    event = rows[-1][1]["disturbances"][0]
+    k = event["step"]
+    np.testing.assert_array_equal(rows[k][0]["desired_goal"], rows[0][0]["desired_goal"])
+    np.testing.assert_allclose(rows[k + 1][0]["desired_goal"], event["goal"], atol=1e-6)
+    assert not np.allclose(rows[k + 1][0]["desired_goal"], rows[0][0]["desired_goal"])
+
+
+def test_cube_shift_slides_the_cube_on_its_table():
+    rows = _events("PurlPickAndPlace-v0", ("cube-shift",), 0, [np.zeros(9, np.float32)] * 45)
+    event = rows[-1][1]["disturbances"][0]
+    k = event["step"]
+    assert not event["skipped"] and 0.0 < event["distance"] <= 0.08
+    before, after = rows[k][0]["achieved_goal"], rows[k + 1][0]["achieved_goal"]
+    assert math.dist(before[:2], after[:2]) == pytest.approx(event["distance"], abs=2e-3)
+
+
+@pytest.mark.parametrize("names, message", [(("bogus",), "unknown name 'bogus'"),
+                                            (("cube-shift",), "does not apply"),
+                                            (("push", "push"), "at most once")])
+def test_bad_disturbances_name_the_valid_ones(names, message):
+    with pytest.raises(ValueError, match=message) as err:
+        gym.make("PurlReach-v0", disturbances=names)
+    assert "push (reach, navigate, carry, pick_and_place)" in str(err.value) or \
+        "at most once" in str(err.value)
+
+
+def test_no_disturbances_no_info_key():
+    env = gym.make("PurlReach-v0")
+    _, info = env.reset(seed=0)
+    assert "disturbances" not in info
+    env.close()
