@@ -21,9 +21,15 @@ Solvers: the paper's gradient method (24), the fast projected Newton, our scipy 
 scipy.optimize.minimize called directly on PlanProblem.cost_and_gradient: L-BFGS-B with the
 joint limits as bounds (gtol 1e-7, ftol 1e-16) and BFGS without bounds (gtol 1e-6; the limits
 are inactive at both optima). Medians over --repeat solves after one warm-up; ratios against
-the fast solver. Target: fast >= 5x faster than scipy's minimize."""
+the fast solver. Target: fast >= 5x faster than scipy's minimize.
+
+Then the feedback planner's time per action (it plans from every observation): the mean
+predict time over the first 100 observations of the seed-0 episode of each task it drives
+(kinematic world), the median of --repeat passes. Target: at most 2 ms per action."""
 
 TARGET = 5.0
+ACTION_TARGET_MS = 2.0
+"""Largest time per action of the feedback planner (ms)."""
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -56,6 +62,51 @@ def problems() -> dict[str, object]:
         "exp1": PlanProblem(handover["platform"], handover["arm"], exp1.goal, exp1.geometry,
                             planned_joints=5),
     }
+
+
+def feedback_action_ms(repeat: int, steps: int = 100) -> dict[str, float]:
+    """The feedback planner's mean time per action (ms) on each task it drives: the median
+    over ``repeat`` passes over the first ``steps`` observations of the seed-0 episode."""
+    import gymnasium as gym
+
+    from purl_gym import ENV_IDS
+    from purl_gym_agents.feedback_planner import LAWS
+    from purl_gym_agents.policies import load_policy
+    from purl_gym_agents.rollout import run_episode
+
+    class Seen:
+        def __init__(self) -> None:
+            self.observations: list = []
+
+        def reset(self, obs) -> None:
+            self.observations.append(obs)
+
+        def step(self, action, obs, *rest) -> None:
+            if len(self.observations) < steps:
+                self.observations.append(obs)
+
+    times = {}
+    for env_id in (i for i in ENV_IDS if i.startswith("Purl") and "Dense" not in i):
+        env = gym.make(env_id)
+        if env.unwrapped.task_name not in LAWS:
+            env.close()
+            continue
+        policy, seen = load_policy("feedback-planner", env), Seen()
+        run_episode(policy, env, 0, recorder=seen)
+        env.close()
+        times[env_id] = _pass_ms(policy, seen.observations, repeat)
+    return times
+
+
+def _pass_ms(policy: object, observations: list, repeat: int) -> float:
+    """Median over ``repeat`` passes of the mean ``predict`` time over ``observations`` (ms)."""
+    passes = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        for obs in observations:
+            policy.predict(obs)
+        passes.append((time.perf_counter() - start) / len(observations))
+    return 1e3 * statistics.median(passes)
 
 
 def run(args: argparse.Namespace) -> dict:
@@ -113,5 +164,12 @@ def run(args: argparse.Namespace) -> dict:
             met = "met" if ratio >= TARGET else "NOT met"
             print(f"{name}: fast is {ratio:.1f}x faster than scipy {ref} "
                   f"(target {TARGET:g}x: {met})")
+    per_action = feedback_action_ms(args.repeat)
+    for env_id, ms in per_action.items():
+        met = "met" if ms <= ACTION_TARGET_MS else "NOT met"
+        print(f"feedback-planner on {env_id}: {ms:.3f} ms per action "
+              f"(target <= {ACTION_TARGET_MS:g} ms: {met})")
     return {"problems": results, "speedups": verdict, "target": TARGET,
-            "target_met": {k: v >= TARGET for k, v in verdict.items()}}
+            "target_met": {k: v >= TARGET for k, v in verdict.items()},
+            "feedback_planner_ms_per_action": per_action,
+            "action_target_ms": ACTION_TARGET_MS}
