@@ -10,6 +10,7 @@ environment and policy from the spec strings, so nothing unpicklable crosses pro
 from __future__ import annotations
 
 import csv
+import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,11 +29,14 @@ BASE_MODELS = ("kinematic", "wheels")
 
 @dataclass(frozen=True)
 class Cell:
-    """One (environment, base model, policy) combination of the benchmark."""
+    """One (environment, base model, policy, disturbance) combination of the benchmark;
+    ``disturbance`` is a name of :data:`purl_gym.envs.disturbances.DISTURBANCES`, or ``""``
+    for none."""
 
     env_id: str
     base_model: str
     policy: str
+    disturbance: str = ""
 
 
 def _run_chunk(cell: Cell, seeds: Sequence[int], first_episode: int) -> list[dict[str, Any]]:
@@ -48,7 +52,9 @@ def _run_chunk(cell: Cell, seeds: Sequence[int], first_episode: int) -> list[dic
     from purl_gym_agents.policies import load_policy, policy_env_kwargs
     from purl_gym_agents.rollout import run_episode
 
-    env = gym.make(cell.env_id, **{**policy_env_kwargs(cell.policy), "base_model": cell.base_model})
+    disturbed = {"disturbances": (cell.disturbance,)} if cell.disturbance else {}
+    env = gym.make(cell.env_id, **{**policy_env_kwargs(cell.policy), "base_model": cell.base_model,
+                                   **disturbed})
     try:
         policy = load_policy(cell.policy, env, seed=seeds[0] if seeds else 0)
         return [run_episode(policy, env, seed, first_episode + k).as_dict()
@@ -59,13 +65,15 @@ def _run_chunk(cell: Cell, seeds: Sequence[int], first_episode: int) -> list[dic
 
 def check_benchmark_arguments(env_ids: Sequence[str], policies: Sequence[str], episodes: int,
                               base_models: Sequence[str] = BASE_MODELS, workers: int = 1,
-                              backend: str = "process", address: str | None = None) -> None:
+                              backend: str = "process", address: str | None = None,
+                              disturbances: Sequence[str] = ()) -> None:
     """Check a benchmark's arguments before any episode runs.
 
     Raises
     ------
     ValueError
-        On unknown ids, backends, base models or policy kinds, or a non-positive count.
+        On unknown ids, backends, base models, policy kinds or disturbance names, or a
+        non-positive count.
     FileNotFoundError
         If a policy's model file does not exist.
     ConnectionError
@@ -84,7 +92,26 @@ def check_benchmark_arguments(env_ids: Sequence[str], policies: Sequence[str], e
         raise ValueError(f"episodes must be positive, got {episodes}")
     for spec in policies:  # fail fast on malformed specs, before any worker starts
         parse_policy_spec(spec)
+    from purl_gym.envs.disturbances import DISTURBANCES, valid_names
+
+    for name in disturbances:
+        if name not in DISTURBANCES:
+            valid_names((name,), "reach")  # the one-line error naming the valid ones
     check_backend(backend, workers, address)
+
+
+def _applying(env_id: str, disturbances: Sequence[str]) -> list[str]:
+    """The names of ``disturbances`` that apply to ``env_id``'s task."""
+    import gymnasium as gym
+
+    from purl_gym.envs.disturbances import APPLIES_TO
+
+    if not disturbances:
+        return []
+    env = gym.make(env_id)
+    task = getattr(env.unwrapped, "task_name", None)
+    env.close()
+    return [d for d in disturbances if task in APPLIES_TO[d]]
 
 
 def _chunks(episodes: int, seed: int, workers: int) -> list[tuple[list[int], int]]:
@@ -103,16 +130,24 @@ def run_benchmark(
     backend: str = "process",
     address: str | None = None,
     progress: bool = True,
+    disturbances: Sequence[str] = (),
 ) -> dict[Cell, list[EpisodeRecord]]:
     """Run every cell on the same seeded episodes and return the per-episode records.
+
+    Each (environment, base model, policy) runs undisturbed and with each of
+    ``disturbances`` that applies to the environment's task
+    (:data:`purl_gym.envs.disturbances.APPLIES_TO`), on the same seeds: every policy meets
+    the same events.
 
     Raises
     ------
     ValueError, FileNotFoundError, ConnectionError
         As :func:`check_benchmark_arguments`.
     """
-    check_benchmark_arguments(env_ids, policies, episodes, base_models, workers, backend, address)
-    cells = [Cell(e, b, p) for e in env_ids for b in base_models for p in policies]
+    check_benchmark_arguments(env_ids, policies, episodes, base_models, workers, backend, address,
+                              disturbances)
+    cells = [Cell(e, b, p, d) for e in env_ids for d in ("", *_applying(e, disturbances))
+             for b in base_models for p in policies]
     jobs = [(cell, seeds, first) for cell in cells for seeds, first in
             _chunks(episodes, seed, workers)]
     from tqdm.auto import tqdm
@@ -129,14 +164,15 @@ def run_benchmark(
 
 
 def _markdown(summaries: list[dict[str, Any]]) -> str:
-    head = ("| env | base | policy | success (95% CI) | success once | final error (m) | "
-            "steps to success | path (m) | joint disp. | energy | ms/action |\n"
-            "|---|---|---|---|---|---|---|---|---|---|---|\n")
+    head = ("| env | base | policy | disturbance | success (95% CI) | success once | "
+            "final error (m) | steps to success | path (m) | joint disp. | energy | ms/action |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|\n")
     rows = []
     for s in summaries:
         lo, hi = s["success_ci95"]
         steps = "-" if s["steps_to_success"] is None else f"{s['steps_to_success']:.1f}"
         rows.append(f"| {s['env']} | {s['base_model']} | {s['policy']} | "
+                    f"{s['disturbance'] or '-'} | "
                     f"{s['success_rate']:.2f} ({lo:.2f}-{hi:.2f}) | {s['success_once_rate']:.2f} | "
                     f"{s['final_distance']:.3f} | {steps} | {s['path_length']:.2f} | "
                     f"{s['joint_displacement_cost']:.3g} | {s['energy']:.3g} | "
@@ -158,7 +194,8 @@ def cell_label(cell: Cell, width: int = LABEL_WIDTH) -> str:
         keep = width - 1
         return text[: keep // 2] + "…" + text[len(text) - (keep - keep // 2):]
 
-    return f"{fit(f'{cell.env_id} ({cell.base_model})')}\n{fit(cell.policy)}"
+    policy = f"{cell.policy} + {cell.disturbance}" if cell.disturbance else cell.policy
+    return f"{fit(f'{cell.env_id} ({cell.base_model})')}\n{fit(policy)}"
 
 
 def _cell_axes(count: int):
@@ -219,15 +256,19 @@ def write_outputs(results: dict[Cell, list[EpisodeRecord]], out_dir: str | Path,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summaries = [{"env": c.env_id, "base_model": c.base_model, "policy": c.policy,
-                  **summarize(records)} for c, records in results.items()]
+                  "disturbance": c.disturbance, **summarize(records),
+                  "disturbance_events": [r.disturbances for r in records]}
+                 for c, records in results.items()]
     with open(out / "episodes.csv", "w", newline="") as f:
-        fields = ["env", "base_model", "policy", *EpisodeRecord.__dataclass_fields__]
+        fields = ["env", "base_model", "policy", "disturbance",
+                  *EpisodeRecord.__dataclass_fields__]
         writer = csv.DictWriter(f, fieldnames=fields)
         writer.writeheader()
         for c, records in results.items():
-            for r in records:
+            for r in records:  # the events as one strict JSON list per episode
                 writer.writerow({"env": c.env_id, "base_model": c.base_model, "policy": c.policy,
-                                 **r.as_dict()})
+                                 "disturbance": c.disturbance, **r.as_dict(),
+                                 "disturbances": json.dumps(r.disturbances)})
     (out / "benchmark.md").write_text(_markdown(summaries))
     plots = _plots(results, summaries, out)
     report = {**meta, "results": summaries,

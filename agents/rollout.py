@@ -11,7 +11,7 @@ import json
 import math
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import gymnasium as gym
@@ -42,6 +42,9 @@ class EpisodeRecord:
         Energy proxy: ``sum_k ||a_k||^2 dt`` over the normalised actions (s).
     compute_time_per_action
         Mean wall time of one ``predict`` call (s).
+    disturbances
+        The episode's disturbance events, ``info["disturbances"]`` at the end (name, step
+        and size of each); empty without disturbances.
     """
 
     episode: int
@@ -57,6 +60,7 @@ class EpisodeRecord:
     compute_time_per_action: float
     episode_return: float
     physics_failure: bool
+    disturbances: list[dict[str, Any]] = field(default_factory=list)
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -103,6 +107,7 @@ def run_episode(policy: Any, env: gym.Env, seed: int, episode: int = 0,
         joint_displacement_cost=float(info["joint_displacement_cost"]), energy=energy,
         compute_time_per_action=think / steps, episode_return=ret,
         physics_failure=bool(info.get("physics_failure", False)),
+        disturbances=list(info.get("disturbances", [])),
     )
 
 

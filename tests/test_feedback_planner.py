@@ -100,3 +100,23 @@ def test_no_disturbances_no_info_key():
     _, info = env.reset(seed=0)
     assert "disturbances" not in info
     env.close()
+
+
+def test_benchmark_disturbance_axis(tmp_path):
+    import csv
+    import json
+
+    from purl_gym_agents.benchmark import run_benchmark, write_outputs
+
+    results = run_benchmark(["PurlReach-v0"], ["random", "feedback-planner"], episodes=2, seed=4,
+                            base_models=["kinematic"], progress=False,
+                            disturbances=["push", "cube-shift"])
+    assert sorted({c.disturbance for c in results}) == ["", "push"]  # cube-shift: no cube
+    report = write_outputs(results, tmp_path, {})
+    rows = list(csv.DictReader(open(tmp_path / "episodes.csv")))
+    pushed = [json.loads(r["disturbances"]) for r in rows if r["disturbance"] == "push"]
+    assert len(pushed) == 4 and pushed[:2] == pushed[2:]  # both policies, the same events
+    assert all(len(e) == 1 and e[0]["name"] == "push" for e in pushed)
+    assert [json.loads(r["disturbances"]) for r in rows if not r["disturbance"]] == [[]] * 4
+    cell = next(s for s in report["results"] if s["disturbance"] == "push")
+    assert cell["disturbance_events"] == pushed[:2]

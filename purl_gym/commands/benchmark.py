@@ -12,6 +12,10 @@ report per cell: success rate with a 95 % Wilson interval, success once and at t
 final error, steps to success, platform path length, the paper's joint displacement cost,
 an energy proxy and the compute time per action.
 
+With --disturbance NAME[,NAME...] every cell also runs with each named disturbance that
+applies to its env (the same events for every policy on a seed); each episode's events (step
+and size) are in episodes.csv (a JSON list) and benchmark.json (disturbance_events).
+
 Writes under --out: benchmark.json, episodes.csv (one row per episode), benchmark.md (the
 table) and PNG plots (success rates; distributions of path length and joint displacement).
 --out holds one run: a directory that is not empty is refused (--overwrite replaces an
@@ -19,7 +23,8 @@ earlier benchmark there, one with a benchmark.json). Ids, policy specs and --out
 before any episode runs. In benchmark.json and --json, steps_to_success is null for a cell
 with no success.
 
-Policies: planner, random, and trained models as sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH,
+Policies: planner, feedback-planner (the planner closed on the observation, Reach and
+Navigate), random, and trained models as sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH,
 tqc:PATH (sb3-contrib's TQC), bc:PATH (a planner clone of train --algo bc), residual:PATH (a
 correction learned on the planner, train --algo residual), model:PATH (a model written by
 purl-gym train), or pretrained:ID[/WORLD] (a model shipped with purl-gym, trained in WORLD,
@@ -44,6 +49,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="policy specs, comma-separated (see above)")
     parser.add_argument("--episodes", type=bounded_int(1), default=20, help="episodes per cell (default 20)")
     parser.add_argument("--seed", type=seed, default=0, help="seed of the first episode")
+    parser.add_argument("--disturbance", type=_csv, default=[], metavar="NAME[,NAME...]",
+                        help="a disturbance axis: every cell also runs with each named "
+                             "disturbance that applies to its env (push, goal-move, "
+                             "cube-shift); default none")
     parser.add_argument("--base-models", type=_csv, default=["kinematic", "wheels"],
                         metavar="B,B", help="kinematic and/or wheels (default both)")
     parser.add_argument("--out", required=True, metavar="DIR",
@@ -68,12 +77,14 @@ def run(args: argparse.Namespace) -> dict:
     for env_id in args.envs:
         purl_env_id(env_id, "benchmark")
     check_benchmark_arguments(args.envs, args.policies, args.episodes, args.base_models,
-                              args.workers, args.backend, args.address)
+                              args.workers, args.backend, args.address, args.disturbance)
     run_directory(args.out, "benchmark.json", args.overwrite)
     results = run_benchmark(args.envs, args.policies, args.episodes, args.seed,
-                            args.base_models, args.workers, args.backend, args.address)
+                            args.base_models, args.workers, args.backend, args.address,
+                            disturbances=args.disturbance)
     meta = {"envs": args.envs, "policies": args.policies, "episodes": args.episodes,
-            "seed": args.seed, "base_models": args.base_models, "backend": args.backend}
+            "seed": args.seed, "base_models": args.base_models, "backend": args.backend,
+            "disturbances": args.disturbance}
     report = write_outputs(results, args.out, meta)
     print(open(report["files"][2]).read(), end="")
     print("wrote " + ", ".join(report["files"]))

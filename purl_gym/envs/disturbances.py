@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["APPLIES_TO", "DISTURBANCES", "Disturbances"]
+__all__ = ["APPLIES_TO", "DISTURBANCES", "Disturbances", "apply_event", "valid_names"]
 
 APPLIES_TO: dict[str, tuple[str, ...]] = {
     "push": ("reach", "navigate", "carry", "pick_and_place"),
@@ -45,7 +45,7 @@ PUSH_DURATION = 0.25
 """Duration of the wheeled base's push impulse (s)."""
 
 
-def _valid(names: Any, task: str) -> tuple[str, ...]:
+def valid_names(names: Any, task: str) -> tuple[str, ...]:
     """The checked names, or ``ValueError`` naming the valid ones and their tasks."""
     if isinstance(names, str):
         names = (names,)
@@ -79,7 +79,7 @@ class Disturbances:
     """
 
     def __init__(self, names: Sequence[str], task: str) -> None:
-        self.names = _valid(names, task)
+        self.names = valid_names(names, task)
         self.rng = np.random.default_rng(_SALT)
         self.pending: list[dict[str, Any]] = []
         self.events: list[dict[str, Any]] = []
