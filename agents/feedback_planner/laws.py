@@ -15,13 +15,16 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+import numpy as np
+
 from purl_gym_agents.feedback_planner.closed_scheme import closed_scheme
 from purl_gym_agents.pipeline import SchemeConfig
+from purl_gym_agents.planner import PlanProblem, solve
 from purl_gym_agents.planner_policy import TUNING, Body, Command, Measured
 from purl_gym_agents.planner_policy.reach import robust_planner
 from purl_gym_agents.planner_policy.stages import Regulate
 
-__all__ = ["LAWS", "navigate_law", "reach_law"]
+__all__ = ["LAWS", "arm_reach", "navigate_law", "reach_law"]
 
 REACH = SchemeConfig(gains=TUNING.gains, solver="fast",
                      approach_deceleration=TUNING.deceleration, turn_limit=TUNING.turn_limit,
@@ -38,10 +41,41 @@ def navigate_law(body: Body, m: Measured, gripper_rate: float) -> Command:
 
 
 def reach_law(body: Body, m: Measured, gripper_rate: float) -> Command:
-    """The paper's scheme to the goal point from the measured state."""
+    """The paper's scheme to the goal point from the measured state; where the lift and the
+    arm alone reach the goal (the planner with the platform held, :func:`arm_reach`), the
+    platform stands and the arm closes on the goal (standing keeps the goal within reach:
+    the hysteresis of the hand-over)."""
+    posture = arm_reach(body, m)
+    if posture is not None:
+        lift, rates = body.reach(m, m.goal - m.ee, posture=posture)
+        return Command(0.0, 0.0, lift, rates, m.gripper)
     cmd, _ = closed_scheme(body, m.goal, m, REACH, robust_planner(m.goal, body.params),
                            m.gripper, near=0.1, near_heading=0.2)
     return cmd
+
+
+HELD_PLATFORM = 1e4
+"""Weight of the platform's x, y and heading in the arm-only plan of :func:`arm_reach`."""
+
+
+def arm_reach(body: Body, m: Measured) -> np.ndarray | None:
+    """Lift and arm ``(z, q1..q5)`` that put the tool on the goal with the platform where it
+    stands (the cost (29) with the platform held by :data:`HELD_PLATFORM`), or ``None`` where
+    the goal lies out of their reach (the plan moves the platform by more than 1 cm or
+    0.02 rad) or the goal is farther than the arm's reach."""
+    p = body.params
+    if math.dist(m.pose[:2], m.goal[:2]) > p.arm_reach + 0.1:
+        return None
+    try:
+        problem = PlanProblem(m.pose, np.clip(m.arm, *p.arm_limits), m.goal, p,
+                              weights=(HELD_PLATFORM, HELD_PLATFORM, 1.0, HELD_PLATFORM))
+    except ValueError:
+        return None
+    plan = solve(problem, "fast")
+    moved = plan.platform - m.pose
+    if not plan.converged or math.hypot(moved[0], moved[1]) > 0.01 or abs(moved[3]) > 0.02:
+        return None
+    return np.array([plan.platform[2], *plan.arm])
 
 
 Law = Callable[[Body, Measured, float], Command]
