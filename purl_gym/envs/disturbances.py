@@ -12,8 +12,9 @@ every event of the episode so far with its step and size.
     (with the wheeled base through the physics, as an impulse over 0.25 s; the size recorded
     is the one asked for). Steps 20-60.
 ``goal-move``
-    The goal jumps to another goal drawn as the task draws its goals (reachable by
-    construction). Steps 20-60.
+    The goal jumps to another goal drawn as the task draws its goals for the episode's start
+    (a drawn episode moved to start there: Reach's and Navigate's goals are reachable by
+    construction wherever the start is; the same goal for every policy). Steps 20-60.
 ``cube-shift``
     Before the grasp, the cube slides 3-8 cm across its table in a random direction (clipped
     so that it stays on the table, 3 cm from its edges; the recorded size is the slide made).
@@ -137,7 +138,9 @@ def apply_event(env: Any, event: dict[str, Any]) -> dict[str, Any]:
         record.update(size)
     elif name == "goal-move":
         rng = np.random.default_rng([int(draw[0] * 2**31), _SALT])
-        goal = np.asarray(env.task.sample_episode(rng).goal, float)
+        drawn = env.task.sample_episode(rng)
+        goal = np.asarray(drawn.goal, float)
+        goal[:2] += env._episode.platform_pose[:2] - drawn.platform_pose[:2]
         _move_goal(env, goal)
         record["goal"] = [float(v) for v in goal]
     else:
