@@ -120,3 +120,15 @@ def test_benchmark_disturbance_axis(tmp_path):
     assert [json.loads(r["disturbances"]) for r in rows if not r["disturbance"]] == [[]] * 4
     cell = next(s for s in report["results"] if s["disturbance"] == "push")
     assert cell["disturbance_events"] == pushed[:2]
+
+
+def test_push_in_the_wheels_world_is_an_impulse_of_about_its_size():
+    for seed in (0, 2, 5):
+        rows = _events("PurlNavigate-v0", ("push",), seed, [np.zeros(9, np.float32)] * 70,
+                       base_model="wheels")
+        event = rows[-1][1]["disturbances"][0]
+        k = event["step"]
+        moved = math.dist(rows[k][0]["observation"][:2], rows[-1][0]["observation"][:2])
+        assert moved == pytest.approx(event["distance"], abs=0.05)
+        assert math.dist(rows[k][0]["observation"][:2], rows[k + 1][0]["observation"][:2]) < \
+            0.5 * event["distance"]  # it slides there through the physics, not in one jump

@@ -9,8 +9,9 @@ every event of the episode so far with its step and size.
 
 ``push``
     The platform is displaced 0.1-0.3 m in a random direction and turned by up to 20 degrees
-    (with the wheeled base through the physics, as an impulse over 0.25 s; the size recorded
-    is the one asked for). Steps 20-60.
+    (with the wheeled base through the physics, as an impulse that friction brings to rest
+    about there, :meth:`~purl_gym.robots.purl2.Purl2Robot.push`; the size recorded is the
+    one asked for). Steps 20-60.
 ``goal-move``
     The goal jumps to another goal drawn as the task draws its goals for the episode's start
     (a drawn episode moved to start there: Reach's and Navigate's goals are reachable by
@@ -42,8 +43,6 @@ DISTURBANCES = tuple(APPLIES_TO)
 _STEPS = {"push": (20, 60), "goal-move": (20, 60), "cube-shift": (10, 40)}
 _SALT = 0x5D157
 """Mixed with the reset seed: the disturbance stream differs from ``np_random``'s."""
-PUSH_DURATION = 0.25
-"""Duration of the wheeled base's push impulse (s)."""
 
 
 def valid_names(names: Any, task: str) -> tuple[str, ...]:
@@ -134,7 +133,7 @@ def apply_event(env: Any, event: dict[str, Any]) -> dict[str, Any]:
         size = push_size(draw)
         dx = size["distance"] * math.cos(size["direction"])
         dy = size["distance"] * math.sin(size["direction"])
-        env.robot.push(dx, dy, size["turn"], PUSH_DURATION)
+        env.robot.push(dx, dy, size["turn"])
         record.update(size)
     elif name == "goal-move":
         rng = np.random.default_rng([int(draw[0] * 2**31), _SALT])

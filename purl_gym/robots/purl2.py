@@ -41,6 +41,10 @@ WHEEL_CONTROLS = ("pid", "motor")
 WHEEL_PID_GAINS = {"kp": 2.0, "ki": 20.0, "kd": 0.0}
 _PLANAR_FORCES = [1e5, 1e5, 1e5, 1.0, 1.0]
 """Force limits of the kinematic base's planar joints (stiff) and its show-only wheels."""
+PUSH_SLIDE = 4.0
+"""Deceleration of the wheeled chassis sliding sideways after a push (m/s^2)."""
+PUSH_SPIN = 20.0
+"""Yaw deceleration of the wheeled chassis spun by a push (rad/s^2)."""
 
 
 class Purl2Robot:
@@ -227,17 +231,23 @@ class Purl2Robot:
                 self.sim.set_velocity_motors(self.body, self._wheels, [p.wheel_effort_limit] * 2,
                                              self._wheel_target)
 
-    def push(self, dx: float, dy: float, dtheta: float, duration: float) -> None:
-        """Displace the platform by ``(dx, dy)`` (m) and turn it by ``dtheta`` (rad) over
-        ``duration`` (s): the kinematic base's reference unicycle jumps (its planar joints
-        catch up within the next step); the wheeled chassis gets the base velocity that covers
-        the displacement in ``duration`` (an impulse; contact and friction decide the rest)."""
+    def push(self, dx: float, dy: float, dtheta: float) -> None:
+        """Displace the platform by ``(dx, dy)`` (m) and turn it by ``dtheta`` (rad).
+
+        The kinematic base's reference unicycle jumps (its planar joints catch up within the
+        next step). The wheeled chassis gets an impulse, the base velocity that friction
+        brings to rest after that displacement and turn at :data:`PUSH_SLIDE` and
+        :data:`PUSH_SPIN` (decelerations measured on the floor with the wheels held); the
+        contact decides the rest, so the realised push only approximates the one asked for.
+        """
         if self.base_model == "kinematic":
             x, y, th = self._unicycle
             self._unicycle = (x + dx, y + dy, th + dtheta)
             return
-        self.sim.set_base_velocity(self.body, (dx / duration, dy / duration, 0.0),
-                                   (0.0, 0.0, dtheta / duration))
+        distance = math.hypot(dx, dy)
+        scale = math.sqrt(2 * PUSH_SLIDE * distance) / distance if distance > 0 else 0.0
+        spin = math.copysign(math.sqrt(2 * PUSH_SPIN * abs(dtheta)), dtheta)
+        self.sim.set_base_velocity(self.body, (dx * scale, dy * scale, 0.0), (0.0, 0.0, spin))
 
     def _drive_unicycle(self, nu: float, omega: float, qdot_r: float, qdot_l: float) -> None:
         """Advance the reference unicycle exactly (an arc) and steer the planar joints onto it."""
