@@ -29,6 +29,7 @@ import gymnasium as gym
 import numpy as np
 
 import purl_gym
+from purl_gym.envs.disturbances import APPLIES_TO
 from purl_gym.envs.spaces import FIELD_DESCRIPTIONS, OBSERVATION_FIELDS
 from purl_gym.robots.actions import ACTION_FIELDS, ActionMapping
 
@@ -234,7 +235,9 @@ def _purl_page(env_id: str) -> str:
     rows = [*_summary_rows(env_id, env),
             ("reward terms", ", ".join(f"`{n}` x {w:g}" for n, w in terms)),
             ("success radius", f"{task.distance_threshold:g} m"),
-            ("scenarios", ", ".join(scenarios) or "none")]
+            ("scenarios", ", ".join(scenarios) or "none"),
+            ("disturbances", ", ".join(f"`{n}`" for n, tasks in APPLIES_TO.items()
+                                       if task.name in tasks))]
     twins = [i for i in purl_gym.ENV_IDS if i != env_id and gym.spec(i).entry_point
              == gym.spec(env_id).entry_point]
     out = [f"# {env_id}", "", summary_of(cls.__doc__), "",
