@@ -132,3 +132,26 @@ def test_push_in_the_wheels_world_is_an_impulse_of_about_its_size():
         assert moved == pytest.approx(event["distance"], abs=0.05)
         assert math.dist(rows[k][0]["observation"][:2], rows[k + 1][0]["observation"][:2]) < \
             0.5 * event["distance"]  # it slides there through the physics, not in one jump
+
+
+# ---------------------------------------------------------------------- success rates (slow)
+UNDISTURBED = {"PurlReach-v0": 1.0, "PurlNavigate-v0": 1.0}
+"""The staged planner's success over the same 100 episodes, in both worlds (docs/planner.md)."""
+DISTURBED = {"kinematic": 0.95, "wheels": 0.80}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("base_model", ["kinematic", "wheels"])
+@pytest.mark.parametrize("disturbance", ["", "push", "goal-move"])
+@pytest.mark.parametrize("env_id", list(UNDISTURBED))
+def test_feedback_success_over_100_seeded_episodes(env_id, disturbance, base_model):
+    from purl_gym_agents.rollout import run_episodes, summarize
+
+    kwargs = {"base_model": base_model, "disturbances": (disturbance,) if disturbance else ()}
+    env = gym.make(env_id)
+    policy = load_policy("feedback-planner", env)
+    env.close()
+    summary = summarize(run_episodes(policy, env_id, 100, 0, kwargs, progress=False))
+    target = DISTURBED[base_model] if disturbance else UNDISTURBED[env_id]
+    assert summary["success_rate"] >= target, summary
+    assert summary["physics_failures"] == 0
