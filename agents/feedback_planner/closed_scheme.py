@@ -2,7 +2,8 @@
 
 :func:`closed_scheme` builds the scheme (:class:`~purl_gym_agents.pipeline.TwoPhaseScheme`)
 at the measured state and takes its first command: farther than the hand-over distance it is
-phase 1 (the posture law towards the goal point, the lift and the arm standing); inside it the
+phase 1 (the posture law towards the goal point, the arm standing, the lift standing or
+already bringing the tool to the goal's height); inside it the
 planner fixes the final configuration from the measured state, the posture law drives the
 platform to the planned pose and the lift and the arm track the plan; within ``near`` of the
 planned pose the arm closes the loop on the observed tool point. Planning at every step from
@@ -24,8 +25,8 @@ __all__ = ["closed_scheme"]
 
 def closed_scheme(body: Body, goal: np.ndarray, m: Measured, config: SchemeConfig,
                   planner: Planner, opening: float | None, elevation: float | None = None,
-                  roll: float | None = None, near: float = 0.1, near_heading: float = 0.2
-                  ) -> tuple[Command, PlanResult | None]:
+                  roll: float | None = None, near: float = 0.1, near_heading: float = 0.2,
+                  lift_ahead: bool = False) -> tuple[Command, PlanResult | None]:
     """The scheme's command for the measured state, and the plan it made (``None`` in phase 1).
 
     Parameters
@@ -48,6 +49,9 @@ def closed_scheme(body: Body, goal: np.ndarray, m: Measured, config: SchemeConfi
     near, near_heading
         Within this distance (m) and heading error (rad) of the planned pose the arm closes the
         loop on the observed tool point.
+    lift_ahead
+        In phase 1 the lift already brings the tool to the goal's height (the arm standing),
+        instead of standing too: the lift is the slowest joint (0.25 m/s on ``purl2``).
     """
     arm = np.clip(m.arm, body.lower[1:], body.upper[1:])
     scheme = TwoPhaseScheme(goal, body.params, config, planner)
@@ -56,8 +60,10 @@ def closed_scheme(body: Body, goal: np.ndarray, m: Measured, config: SchemeConfi
     plan = scheme.plan_result
     if cmd.phase == "failed":
         return Command(opening=opening), plan
-    if cmd.phase == "approach":  # the lift and the arm stand
-        return Command(cmd.nu, cmd.omega, opening=opening), plan
+    if cmd.phase == "approach":  # the arm stands; the lift brings the tool to the goal height
+        lift = m.pose[2] + float(goal[2] - m.ee[2]) if lift_ahead else m.pose[2]
+        lift_rate, rates = body.track(m, lift, m.arm)
+        return Command(cmd.nu, cmd.omega, lift_rate, rates, opening), plan
     heading_error = abs(float(wrap_angle(scheme.posture_goal[2] - m.pose[3])))
     posture = np.array([plan.platform[2], *plan.arm])
     if cmd.phase == "done" or (cmd.e < near and heading_error < near_heading):

@@ -50,7 +50,7 @@ def reach_law(body: Body, m: Measured, gripper_rate: float) -> Command:
         lift, rates = body.reach(m, m.goal - m.ee, posture=posture)
         return Command(0.0, 0.0, lift, rates, m.gripper)
     cmd, _ = closed_scheme(body, m.goal, m, REACH, robust_planner(m.goal, body.params),
-                           m.gripper, near=0.1, near_heading=0.2)
+                           m.gripper, near=0.1, near_heading=0.2, lift_ahead=True)
     return cmd
 
 
