@@ -155,3 +155,22 @@ def test_feedback_success_over_100_seeded_episodes(env_id, disturbance, base_mod
     target = DISTURBED[base_model] if disturbance else UNDISTURBED[env_id]
     assert summary["success_rate"] >= target, summary
     assert summary["physics_failures"] == 0
+
+
+def test_a_copy_mid_episode_meets_the_same_events():
+    import copy
+
+    env = gym.make("PurlNavigate-v0", disturbances=("push", "goal-move")).unwrapped
+    env.reset(seed=7)
+    still = np.zeros(9, np.float32)
+    for _ in range(25):
+        env.step(still)
+    twin = copy.deepcopy(env)
+    for _ in range(45):
+        obs, *_, info = env.step(still)
+        twin_obs, *_, twin_info = twin.step(still)
+    np.testing.assert_array_equal(obs["observation"], twin_obs["observation"])
+    np.testing.assert_array_equal(obs["desired_goal"], twin_obs["desired_goal"])
+    assert info["disturbances"] == twin_info["disturbances"] and len(info["disturbances"]) == 2
+    env.close()
+    twin.close()

@@ -24,6 +24,7 @@ every event of the episode so far with its step and size.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -92,11 +93,23 @@ class Disturbances:
         for a reset without a seed)."""
         if seed is not None:
             self.rng = np.random.default_rng([seed, _SALT])
-        self.events, self.pending = [], []
+        drawn = []
         for name in self.names:
             lo, hi = _STEPS[name]
-            self.pending.append({"name": name, "step": int(self.rng.integers(lo, hi + 1)),
-                                 "draw": self.rng.uniform(size=3)})
+            drawn.append({"name": name, "step": int(self.rng.integers(lo, hi + 1)),
+                          "draw": self.rng.uniform(size=3)})
+        self.restore({"drawn": drawn, "rng": self.rng.bit_generator.state})
+
+    def snapshot(self) -> dict[str, Any]:
+        """The episode's schedule as drawn and the stream's state (for a copy of the env)."""
+        return copy.deepcopy({"drawn": getattr(self, "drawn", []),
+                              "rng": self.rng.bit_generator.state})
+
+    def restore(self, state: dict[str, Any]) -> None:
+        """Start the episode's schedule of :meth:`snapshot` again, no event having happened."""
+        self.drawn = copy.deepcopy(state["drawn"])
+        self.rng.bit_generator.state = copy.deepcopy(state["rng"])
+        self.pending, self.events = copy.deepcopy(self.drawn), []
 
     def due(self, step: int) -> list[dict[str, Any]]:
         """The events scheduled for ``step`` (removed from the schedule)."""

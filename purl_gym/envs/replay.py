@@ -1,8 +1,9 @@
 """Pickling and deep copies of an environment whose PyBullet world cannot be copied.
 
 A copy is made anew from the constructor's keyword arguments and replays the episode so far:
-its start (episode and randomisation draws, with the RNG as it was after the draws) and every
-action since. The simulation is deterministic, so the copy is in the same state, bit for bit.
+its start (episode and randomisation draws, with the RNG as it was after the draws, and the
+episode's disturbance schedule) and every action since. The simulation is deterministic, so
+the copy is in the same state, bit for bit.
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ def snapshot(env: Any) -> dict[str, Any]:
     return {"kwargs": env._init_kwargs,
             "rng_state": None if rng is None else rng.bit_generator.state,
             "rng_seed": env._np_random_seed, "episode": env._episode, "draws": env._draws,
-            "rng_after_draws": env._rng_after_draws, "actions": list(env._actions)}
+            "rng_after_draws": env._rng_after_draws, "actions": list(env._actions),
+            "disturbances": env.disturbances.snapshot()}
 
 
 def restore(env: Any, state: dict[str, Any], init: Callable[..., None]) -> None:
@@ -38,6 +40,7 @@ def restore(env: Any, state: dict[str, Any], init: Callable[..., None]) -> None:
         env._np_random = _generator(state["rng_after_draws"])
         env._rng_after_draws = copy.deepcopy(state["rng_after_draws"])
         env._start(state["episode"], state["draws"])
+        env.disturbances.restore(state["disturbances"])  # the replay meets the same events
         env._first_observation()
         for action in state["actions"]:
             env.step(action)
