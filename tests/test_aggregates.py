@@ -131,10 +131,11 @@ def test_benchmark_json_holds_each_cell_and_every_summary_field(benchmark):
         ("PurlReach-v0", "kinematic", "planner")
     assert (second["env"], second["base_model"], second["policy"]) == \
         ("PurlNavigate-v0", "wheels", "random")
-    _assert_summary({k: v for k, v in first.items() if k not in ("env", "base_model", "policy")},
-                    SUMMARY)
-    _assert_summary({k: v for k, v in second.items() if k not in ("env", "base_model", "policy")},
-                    OTHER_SUMMARY)
+    cell_keys = ("env", "base_model", "policy", "disturbance", "disturbance_events")
+    for row, records in ((first, RECORDS), (second, OTHER)):  # undisturbed cells
+        assert row["disturbance"] == "" and row["disturbance_events"] == [[]] * len(records)
+    _assert_summary({k: v for k, v in first.items() if k not in cell_keys}, SUMMARY)
+    _assert_summary({k: v for k, v in second.items() if k not in cell_keys}, OTHER_SUMMARY)
 
 
 def test_benchmark_csv_has_one_row_per_episode_as_recorded(benchmark):
@@ -155,9 +156,9 @@ def test_benchmark_markdown_rows_print_the_summaries(benchmark):
     out, _ = benchmark
     lines = (out / "benchmark.md").read_text().splitlines()
     # one rounding rule (rollout.format_metric): rates 3 decimals, other metrics 4 digits
-    assert lines[2] == ("| PurlReach-v0 | kinematic | planner | 0.400 (0.118-0.769) | 0.600 | "
+    assert lines[2] == ("| PurlReach-v0 | kinematic | planner | - | 0.400 (0.118-0.769) | 0.600 | "
                         "0.8000 | 29.00 | 1.500 | 0.4000 | 2.100 | 3.000 |")
-    assert lines[3] == ("| PurlNavigate-v0 | wheels | random | 0.000 (0.000-0.658) | 0.000 | "
+    assert lines[3] == ("| PurlNavigate-v0 | wheels | random | - | 0.000 (0.000-0.658) | 0.000 | "
                         "0.8000 | - | 3.000 | 2.000 | 4.000 | 20.00 |")
 
 

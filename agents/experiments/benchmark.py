@@ -10,6 +10,7 @@ environment and policy from the spec strings, so nothing unpicklable crosses pro
 from __future__ import annotations
 
 import csv
+import json
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +21,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 import purl_gym
+from purl_gym.envs.disturbances import APPLIES_TO, DISTURBANCES, valid_names
 from purl_gym_agents.common.executors import EXECUTORS, RAY_CONNECT_TIMEOUT_S, check_executor, run_jobs
 from purl_gym_agents.common.rollout import (
     METRICS,
@@ -51,11 +53,14 @@ REPORT_FILE = "benchmark.json"
 
 @dataclass(frozen=True)
 class Cell:
-    """One (environment, base model, policy) combination of the benchmark."""
+    """One (environment, base model, policy, disturbance) combination of the benchmark;
+    ``disturbance`` is a name of :data:`purl_gym.envs.disturbances.DISTURBANCES`, or ``""``
+    for none."""
 
     env_id: str
     base_model: str
     policy: str
+    disturbance: str = ""
 
 
 def _run_chunk(cell: Cell, seeds: Sequence[int], first_episode: int) -> list[dict[str, Any]]:
@@ -66,7 +71,9 @@ def _run_chunk(cell: Cell, seeds: Sequence[int], first_episode: int) -> list[dic
     import torch
 
     torch.set_num_threads(1)
-    env = gym.make(cell.env_id, **{**policy_env_kwargs(cell.policy), "base_model": cell.base_model})
+    disturbed = {"disturbances": (cell.disturbance,)} if cell.disturbance else {}
+    env = gym.make(cell.env_id, **{**policy_env_kwargs(cell.policy), "base_model": cell.base_model,
+                                   **disturbed})
     try:
         policy = load_policy(cell.policy, env, seed=seeds[0] if seeds else 0)
         return [run_episode(policy, env, seed, first_episode + k).as_dict()
@@ -77,13 +84,15 @@ def _run_chunk(cell: Cell, seeds: Sequence[int], first_episode: int) -> list[dic
 
 def check_benchmark_arguments(env_ids: Sequence[str], policies: Sequence[str], episodes: int,
                               base_models: Sequence[str] = BASE_MODELS, workers: int = 1,
-                              executor: str = "process", address: str | None = None) -> None:
+                              executor: str = "process", address: str | None = None,
+                              disturbances: Sequence[str] = ()) -> None:
     """Check a benchmark's arguments before any episode runs.
 
     Raises
     ------
     ValueError
-        On unknown ids, executors, base models or policy kinds, or a non-positive count.
+        On unknown ids, executors, base models, policy kinds or disturbance names, or a
+        non-positive count.
     FileNotFoundError
         If a policy's model file does not exist.
     ConnectionError
@@ -99,7 +108,20 @@ def check_benchmark_arguments(env_ids: Sequence[str], policies: Sequence[str], e
         raise ValueError(f"episodes must be positive, got {episodes}")
     for spec in policies:  # fail fast on malformed specs, before any worker starts
         parse_policy_spec(spec)
+    for name in disturbances:
+        if name not in DISTURBANCES:
+            valid_names((name,), "reach")  # the one-line error naming the valid ones
     check_executor(executor, workers, address)
+
+
+def _applying(env_id: str, disturbances: Sequence[str]) -> list[str]:
+    """The names of ``disturbances`` that apply to ``env_id``'s task."""
+    if not disturbances:
+        return []
+    env = gym.make(env_id)
+    task = getattr(env.unwrapped, "task_name", None)
+    env.close()
+    return [d for d in disturbances if task in APPLIES_TO[d]]
 
 
 def _chunks(episodes: int, seed: int, workers: int) -> list[tuple[list[int], int]]:
@@ -118,24 +140,32 @@ def run_benchmark(
     executor: str = "process",
     address: str | None = None,
     progress: bool = True,
+    disturbances: Sequence[str] = (),
 ) -> dict[Cell, list[EpisodeRecord]]:
     """Run every cell on the same seeded episodes and return the per-episode records.
+
+    Each (environment, base model, policy) runs undisturbed and with each of
+    ``disturbances`` that applies to the environment's task
+    (:data:`purl_gym.envs.disturbances.APPLIES_TO`), on the same seeds: every policy meets
+    the same events.
 
     Raises
     ------
     ValueError, FileNotFoundError, ConnectionError
         As :func:`check_benchmark_arguments`.
     """
-    check_benchmark_arguments(env_ids, policies, episodes, base_models, workers, executor, address)
+    check_benchmark_arguments(env_ids, policies, episodes, base_models, workers, executor, address,
+                              disturbances)
     return _run_cells(env_ids, policies, episodes, seed, base_models, workers, executor, address,
-                      progress)
+                      progress, disturbances)
 
 
 def _run_cells(env_ids: Sequence[str], policies: Sequence[str], episodes: int, seed: int,
                base_models: Sequence[str], workers: int, executor: str, address: str | None,
-               progress: bool) -> dict[Cell, list[EpisodeRecord]]:
+               progress: bool, disturbances: Sequence[str]) -> dict[Cell, list[EpisodeRecord]]:
     """:func:`run_benchmark` on checked arguments."""
-    cells = [Cell(e, b, p) for e in env_ids for b in base_models for p in policies]
+    cells = [Cell(e, b, p, d) for e in env_ids for d in ("", *_applying(e, disturbances))
+             for b in base_models for p in policies]
     jobs = [(cell, seeds, first) for cell in cells for seeds, first in
             _chunks(episodes, seed, workers)]
     bar = tqdm(total=len(cells) * episodes, desc="benchmark episodes",
@@ -150,15 +180,16 @@ def _run_cells(env_ids: Sequence[str], policies: Sequence[str], episodes: int, s
 
 
 def _markdown(summaries: list[dict[str, Any]]) -> str:
-    head = ("| env | base | policy | success (95% CI) | success once | final error (m) | "
-            "steps to success | path (m) | joint disp. | energy | ms/action |\n"
-            "|---|---|---|---|---|---|---|---|---|---|---|\n")
+    head = ("| env | base | policy | disturbance | success (95% CI) | success once | "
+            "final error (m) | steps to success | path (m) | joint disp. | energy | ms/action |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|\n")
     rows = []
     for s in summaries:
         lo, hi = (format_metric("success_ci95", bound) for bound in s["success_ci95"])
         cells = [f"{format_metric('success_rate', s['success_rate'])} ({lo}-{hi})",
                  *(format_metric(key, s[key]) for key in METRICS)]
-        rows.append(f"| {s['env']} | {s['base_model']} | {s['policy']} | " + " | ".join(cells) + " |")
+        rows.append(f"| {s['env']} | {s['base_model']} | {s['policy']} | {s['disturbance'] or '-'} | "
+                    + " | ".join(cells) + " |")
     return head + "\n".join(rows) + "\n"
 
 
@@ -176,7 +207,8 @@ def cell_label(cell: Cell, width: int = LABEL_WIDTH) -> str:
         keep = width - 1
         return text[: keep // 2] + "…" + text[len(text) - (keep - keep // 2):]
 
-    return f"{fit(f'{cell.env_id} ({cell.base_model})')}\n{fit(cell.policy)}"
+    policy = f"{cell.policy} + {cell.disturbance}" if cell.disturbance else cell.policy
+    return f"{fit(f'{cell.env_id} ({cell.base_model})')}\n{fit(policy)}"
 
 
 def _cell_axes(count: int):
@@ -237,15 +269,19 @@ def write_outputs(results: dict[Cell, list[EpisodeRecord]], out_dir: str | Path,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summaries = [{"env": c.env_id, "base_model": c.base_model, "policy": c.policy,
-                  **summarize(records)} for c, records in results.items()]
+                  "disturbance": c.disturbance, **summarize(records),
+                  "disturbance_events": [r.disturbances for r in records]}
+                 for c, records in results.items()]
     with open(out / "episodes.csv", "w", newline="") as f:
-        fields = ["env", "base_model", "policy", *EpisodeRecord.__dataclass_fields__]
+        fields = ["env", "base_model", "policy", "disturbance",
+                  *EpisodeRecord.__dataclass_fields__]
         writer = csv.DictWriter(f, fieldnames=fields)
         writer.writeheader()
         for c, records in results.items():
-            for r in records:
+            for r in records:  # the events as one strict JSON list per episode
                 writer.writerow({"env": c.env_id, "base_model": c.base_model, "policy": c.policy,
-                                 **r.as_dict()})
+                                 "disturbance": c.disturbance, **r.as_dict(),
+                                 "disturbances": json.dumps(r.disturbances)})
     (out / "benchmark.md").write_text(_markdown(summaries))
     plots = _plots(results, summaries, out)
     report = {**meta, "results": summaries,
@@ -258,14 +294,17 @@ def write_outputs(results: dict[Cell, list[EpisodeRecord]], out_dir: str | Path,
 def benchmark(env_ids: Sequence[str], policies: Sequence[str], episodes: int,
               claim_out: Callable[[str], Path], seed: int = 0,
               base_models: Sequence[str] = BASE_MODELS, workers: int = 1,
-              executor: str = "process", address: str | None = None) -> dict[str, Any]:
+              executor: str = "process", address: str | None = None,
+              disturbances: Sequence[str] = ()) -> dict[str, Any]:
     """``purl-gym benchmark``: check the arguments, claim the output directory (``claim_out``,
     given the file that marks an earlier benchmark, returns it empty), run every cell and write
     the outputs; returns :func:`write_outputs`' report."""
-    check_benchmark_arguments(env_ids, policies, episodes, base_models, workers, executor, address)
+    check_benchmark_arguments(env_ids, policies, episodes, base_models, workers, executor, address,
+                              disturbances)
     out = claim_out(REPORT_FILE)
     results = _run_cells(env_ids, policies, episodes, seed, base_models, workers, executor,
-                         address, progress=True)
+                         address, True, disturbances)
     meta = {"envs": list(env_ids), "policies": list(policies), "episodes": episodes,
-            "seed": seed, "base_models": list(base_models), "backend": executor}
+            "seed": seed, "base_models": list(base_models), "backend": executor,
+            "disturbances": list(disturbances)}
     return write_outputs(results, out, meta)

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -33,13 +34,16 @@ def model_spec(model: str) -> str:
 
 def evaluate_policy(spec: str, env_id: str, episodes: int, seed: int,
                     base_model: str | None = None,
-                    control_type: str | None = None) -> dict[str, Any]:
+                    control_type: str | None = None,
+                    disturbances: Sequence[str] = ()) -> dict[str, Any]:
     """Run the policy of ``spec`` for ``episodes`` episodes (episode ``i`` reset with
     ``seed + i``) in the env a trained model was trained in, or the given world and control
-    type; the summary of :func:`~purl_gym_agents.common.rollout.summarize` with the episodes."""
+    type, with the seeded ``disturbances`` (the env keyword); the summary of
+    :func:`~purl_gym_agents.common.rollout.summarize` with the episodes."""
     env_kwargs = {**policy_env_kwargs(spec),
                   **{k: v for k, v in (("base_model", base_model),
-                                       ("control_type", control_type)) if v}}
+                                       ("control_type", control_type),
+                                       ("disturbances", tuple(disturbances))) if v}}
     env = gym.make(env_id, **env_kwargs)
     try:
         policy = load_policy(spec, env, seed=seed)

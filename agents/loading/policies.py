@@ -5,6 +5,9 @@
     uniform random actions (seeded);
 ``planner``
     the PURL-II paper's two-phase scheme (:mod:`purl_gym_agents.policies.planner`);
+``feedback-planner``
+    the same planner and posture law closed on the observation, memoryless
+    (:mod:`purl_gym_agents.policies.feedback`);
 ``ALGO:PATH``, ALGO ``sac``, ``td3``, ``ddpg``, ``ppo`` or ``tqc``
     a saved model of that algorithm (:data:`~purl_gym_agents.learning.registry.ALGORITHMS`;
     ``tqc``: sb3-contrib's TQC); ``model:PATH`` reads the algorithm from the ``config.yml``
@@ -29,13 +32,14 @@ import gymnasium as gym
 from purl_gym_agents.common.policy import Policy
 from purl_gym_agents.learning.registry import ALGORITHMS, training_config
 from purl_gym_agents.loading.pretrained import pretrained_model
+from purl_gym_agents.policies.feedback import FeedbackPlannerPolicy
 from purl_gym_agents.policies.planner import PlannerPolicy
 from purl_gym_agents.policies.random import RandomPolicy
 
 __all__ = ["BUILT_IN", "POLICY_KINDS", "TRAINED_WITH", "load_policy", "parse_policy_spec",
            "policy_env_kwargs"]
 
-BUILT_IN = ("random", "planner")
+BUILT_IN = ("random", "planner", "feedback-planner")
 """The policies that need no model."""
 POLICY_KINDS = (*BUILT_IN, *ALGORITHMS, "model", "pretrained")
 """What a spec may start with: a built-in policy, an algorithm of saved models, ``model``
@@ -121,6 +125,8 @@ def load_policy(spec: str, env: gym.Env | str, seed: int | None = None) -> Polic
             return _model_policy(kind, path, target)
         if kind == "random":
             return RandomPolicy(target.action_space, seed)
+        if kind == "feedback-planner":
+            return FeedbackPlannerPolicy(target.unwrapped)
         return PlannerPolicy(target.unwrapped)
     finally:
         if made is not None:

@@ -6,6 +6,7 @@ import argparse
 
 from purl_gym.commands.arguments import bounded_int, purl_env_id, seed
 from purl_gym_agents.experiments.evaluation import evaluate_policy, evaluation_lines, model_spec
+from purl_gym_agents.loading.policies import BUILT_IN
 
 DESCRIPTION = """Run a policy for N seeded episodes (episode i is reset with seed S + i, the same
 starts and goals for every policy) and print its success rate with a 95 % Wilson interval
@@ -21,8 +22,9 @@ Examples:
 
 def configure(parser: argparse.ArgumentParser) -> None:
     who = parser.add_mutually_exclusive_group(required=True)
-    who.add_argument("--policy", choices=("planner", "random"),
-                     help="a built-in policy: the paper's planner scheme, or random actions "
+    who.add_argument("--policy", choices=BUILT_IN,
+                     help="a built-in policy: the paper's planner scheme, the same closed on "
+                          "the observation (memoryless), or random actions "
                           "(no default: give --policy or --model)")
     who.add_argument("--model", metavar="PATH",
                      help="a model saved by purl-gym train (its config.yml names the algorithm), "
@@ -36,6 +38,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--base-model", choices=("wheels", "kinematic"),
                         help="override the world (default: a model's training base_model, "
                              "else the env's, kinematic)")
+    parser.add_argument("--disturbance", type=lambda v: tuple(v.split(",")), default=(),
+                        metavar="NAME[,NAME...]",
+                        help="seeded disturbances of every episode (push, goal-move, "
+                             "cube-shift; the env keyword disturbances); default none")
     parser.add_argument("--control-type", choices=("joints", "twist"),
                         help="override the env's control_type (default: a model's training "
                              "control_type, else the env's)")
@@ -45,6 +51,6 @@ def run(args: argparse.Namespace) -> dict:
     purl_env_id(args.env, "evaluate")
     spec = args.policy or model_spec(args.model)
     report = evaluate_policy(spec, args.env, args.episodes, args.seed, args.base_model,
-                             args.control_type)
+                             args.control_type, args.disturbance)
     print("\n".join(evaluation_lines(report, args.episodes)))
     return report

@@ -19,6 +19,7 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 
+from purl_gym.envs.disturbances import Disturbances, apply_event
 from purl_gym.envs.meter import EpisodeMeter
 from purl_gym.envs.randomisation import DynamicsRandomisation, ObservationNoise
 from purl_gym.envs.rendering import CameraRig, RealTimePacer
@@ -143,6 +144,7 @@ class PurlEnv(gym.Env):
         render_height: int = 360,
         camera: str | Mapping[str, Any] = "fixed",
         robot: Robot | None = None,
+        disturbances: Sequence[str] = (),
     ) -> None:
         self._init_kwargs = {k: copy.deepcopy(v) for k, v in locals().items()
                              if k not in ("self", "__class__")}
@@ -158,6 +160,7 @@ class PurlEnv(gym.Env):
         self.base_model, self.wheel_control = base_model, wheel_control
         self.control_type = control_type
         self.task = task_class(self.params)
+        self.disturbances = Disturbances(disturbances, task_class.name)
         self.randomisation = DynamicsRandomisation(friction_range, mass_scale_range,
                                                    wheel_radius_error)
         self.noise = ObservationNoise(observation_noise,
@@ -232,6 +235,8 @@ class PurlEnv(gym.Env):
         draws = self.randomisation.draw(self.np_random)
         self._rng_after_draws = copy.deepcopy(self.np_random.bit_generator.state)
         self._start(episode, draws)
+        if self.disturbances:
+            self.disturbances.schedule(seed)
         return self._first_observation()
 
     def _start(self, episode: Episode, draws: dict[str, Any]) -> None:
@@ -293,6 +298,9 @@ class PurlEnv(gym.Env):
             obs, info, reward = self._last_failure
             return copy.deepcopy(obs), reward, True, False, copy.deepcopy(info)
         self._actions.append(np.array(action, dtype=float))
+        if self.disturbances:  # the events due at this step, before its action
+            for event in self.disturbances.due(len(self._actions) - 1):
+                self.disturbances.events.append(apply_event(self, event))
         self.robot.set_action(a)  # the robot's action mapping sets its motors
         self.robot.step()  # the physics sub-steps
         state = self.robot.state()
@@ -354,6 +362,8 @@ class PurlEnv(gym.Env):
             "physics_failure_reason": "",
             "scenario": self._episode.scenario,
         }
+        if self.disturbances:
+            info["disturbances"] = [dict(e) for e in self.disturbances.events]
         info.update(self.task.measure(state, contacts))
         for term in self.reward.terms:
             measured = term.measure(state, info)

@@ -53,6 +53,10 @@ _START_ARM = np.radians([0.0, 60.0, 120.0, 30.0, 0.0])
 """The arm of :meth:`Purl2Robot.rest` (clipped to the geometry's limits)."""
 TIPPED = math.cos(math.radians(45.0))
 """Chassis up-axis z below this: tipped over (:meth:`Purl2Robot.failure`)."""
+PUSH_SLIDE = 4.0
+"""Deceleration of the wheeled chassis sliding sideways after a push (m/s^2)."""
+PUSH_SPIN = 20.0
+"""Yaw deceleration of the wheeled chassis spun by a push (rad/s^2)."""
 
 
 class Purl2Robot:
@@ -297,6 +301,24 @@ class Purl2Robot:
     def hold(self) -> None:
         """Command standing still with the gripper closing, for the next control step."""
         self.apply_command(0.0, 0.0, 0.0, np.zeros(5), 0.0)
+
+    def push(self, dx: float, dy: float, dtheta: float) -> None:
+        """Displace the platform by ``(dx, dy)`` (m) and turn it by ``dtheta`` (rad).
+
+        The kinematic base's reference unicycle jumps (its planar joints catch up within the
+        next step). The wheeled chassis gets an impulse, the base velocity that friction
+        brings to rest after that displacement and turn at :data:`PUSH_SLIDE` and
+        :data:`PUSH_SPIN` (decelerations measured on the floor with the wheels held); the
+        contact decides the rest, so the realised push only approximates the one asked for.
+        """
+        if self.base_model == "kinematic":
+            x, y, th = self._unicycle
+            self._unicycle = (x + dx, y + dy, th + dtheta)
+            return
+        distance = math.hypot(dx, dy)
+        scale = math.sqrt(2 * PUSH_SLIDE * distance) / distance if distance > 0 else 0.0
+        spin = math.copysign(math.sqrt(2 * PUSH_SPIN * abs(dtheta)), dtheta)
+        self.sim.set_base_velocity(self.body, (dx * scale, dy * scale, 0.0), (0.0, 0.0, spin))
 
     def _drive_unicycle(self, nu: float, omega: float, qdot_r: float, qdot_l: float) -> None:
         """Advance the reference unicycle exactly (an arc) and steer the planar joints onto it."""
