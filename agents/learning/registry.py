@@ -21,6 +21,7 @@ import gymnasium as gym
 from purl_gym_agents.common import run_directory
 from purl_gym_agents.common.policy import Policy
 from purl_gym_agents.learning.residual import ResidualPlannerEnv, ResidualPolicy
+from purl_gym_agents.learning.saved_paths import load_saved
 
 __all__ = ["ALGORITHMS", "IMITATION", "LEARNERS", "OFF_POLICY", "TRAINED", "Algorithm",
            "algorithm", "training_config"]
@@ -99,7 +100,8 @@ class Algorithm:
         if not zipfile.is_zipfile(path):
             raise ValueError(f"{path} is not a saved SB3 model (not a zip archive)")
         try:
-            return self.model_class().load(str(path), env=env, device="cpu")
+            # a model saved by purl-gym 0.1.0 names the old module paths (saved_paths)
+            return load_saved(lambda: self.model_class().load(str(path), env=env, device="cpu"))
         except (zipfile.BadZipFile, KeyError, EOFError, RuntimeError, TypeError) as exc:
             raise ValueError(f"{path} is not a readable {self.name.upper()} model "
                              f"({type(exc).__name__}: {' '.join(str(exc).split())})") from None
