@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+import purl_gym
+from purl_gym.envs.catalogue import describe
+
 DESCRIPTION = """\
 List the environments registered by purl_gym (purl_gym.ENV_IDS), one line each: id, task,
 reward type, episode length, and the sizes of the observation, goal and action vectors (the
@@ -18,9 +21,6 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    import purl_gym
-    from purl_gym.envs.catalogue import describe
-
     ids = list(args.ids or purl_gym.ENV_IDS)
     unknown = [i for i in ids if i not in purl_gym.ENV_IDS]
     if unknown:

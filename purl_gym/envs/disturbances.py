@@ -31,6 +31,9 @@ from typing import Any
 
 import numpy as np
 
+from purl_gym.sim import quaternion_from_euler
+from purl_gym.tasks.base import CUBE_SIZE, TABLE_SIZE
+
 __all__ = ["APPLIES_TO", "DISTURBANCES", "Disturbances", "apply_event", "valid_names"]
 
 APPLIES_TO: dict[str, tuple[str, ...]] = {
@@ -162,8 +165,6 @@ def apply_event(env: Any, event: dict[str, Any]) -> dict[str, Any]:
 
 def _move_goal(env: Any, goal: np.ndarray) -> None:
     """Give the task the goal ``goal`` and move its marker there."""
-    from purl_gym.sim import quaternion_from_euler
-
     task = env.task
     task.goal = goal.copy()
     env._desired = np.clip(goal, env._goal_low, env._goal_high).astype(np.float32)
@@ -176,8 +177,6 @@ def _move_goal(env: Any, goal: np.ndarray) -> None:
 
 def _shift_cube(env: Any, draw: np.ndarray) -> dict[str, Any]:
     """Slide the resting cube across its table, unless the robot touches it."""
-    from purl_gym.tasks.base import CUBE_SIZE, TABLE_SIZE
-
     task = env.task
     if env._last[1].get("object_released", 1.0) < 0.5:
         return {"skipped": True, "distance": 0.0}

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from purl_gym.envs import PurlEnv, split_observation
 from purl_gym.parameters import RobotParameters
 from purl_gym_agents.policies.feedback.laws import LAWS
 from purl_gym_agents.policies.planner import Body, Command, measure
@@ -33,8 +34,6 @@ class FeedbackPlannerPolicy:
     """
 
     def __init__(self, env: Any) -> None:
-        from purl_gym.envs import PurlEnv
-
         if not isinstance(env, PurlEnv):
             raise ValueError(f"the feedback planner drives the PURL-II task environments "
                              f"(PurlEnv), got {type(env).__name__}")
@@ -62,8 +61,6 @@ class FeedbackPlannerPolicy:
 
     def _act(self, one: Mapping[str, np.ndarray]) -> np.ndarray:
         """The action for one unbatched observation."""
-        from purl_gym.envs import split_observation
-
         m = measure(one, self.task)
         rate = float(split_observation(one["observation"], self.task)["gripper_velocity"][0])
         return self._to_action(self._law(self.body, m, rate))
