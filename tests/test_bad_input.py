@@ -205,7 +205,7 @@ NAMED: dict[str, tuple[str, ...]] = {
     "dagger rounds with sac": ("--dagger-rounds", "--algo bc"),
     "benchmark out is a file": (f"--out {FILE}", "is a file, not a directory"),
     "benchmark unknown id": ("'Nope-v0'", TASK_IDS),
-    "benchmark bad policy": ("'human'", "random, planner, sac:PATH"),
+    "benchmark bad policy": ("'human'", "random, planner, feedback-planner, sac:PATH"),
     "benchmark bad base model": ("['legs']", "'kinematic' and/or 'wheels'"),
     "benchmark zero workers": ("argument --workers:", "[1, 256]", "got 0"),
     "benchmark ray address silent": ("127.0.0.1:9", "within 10 s"),
