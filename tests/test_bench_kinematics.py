@@ -1,5 +1,6 @@
-"""``purl-gym bench kinematics``: its per-configuration arithmetic on a clock that ticks once per
-reading, and a real small run's report, table and JSON agreeing with each other.
+"""``purl-gym bench kinematics`` (purl_gym.benchmarks.kinematics): its per-configuration
+arithmetic on a clock that ticks once per reading, and a real small run's report, table and
+JSON agreeing with each other.
 
 No bound is put on a timing (the CPU is shared): the fake clock makes every timed loop last
 exactly one second, so the reported microseconds follow from the loop counts alone.
@@ -12,8 +13,8 @@ import types
 
 import pytest
 
+from purl_gym.benchmarks import kinematics as bench_kinematics
 from purl_gym.cli import main
-from purl_gym.commands import bench_kinematics
 
 
 def _run(capsys, *argv: str) -> tuple[dict, list[str]]:

@@ -463,7 +463,7 @@ def test_bench_env_command(capsys):
 def test_bench_env_repeats_cover_different_episodes(monkeypatch):
     """Each repeat replays its own actions from its own episode seeds, the plain and the timed
     rollout of a repeat the same ones."""
-    from purl_gym.commands import bench_env
+    from purl_gym.benchmarks import env as bench_env
 
     seen = []
     real = bench_env._rollout
@@ -488,7 +488,7 @@ def test_bench_timing_steps_a_bullet_clients_own_world():
     timed stepSimulation must still step that client's world, not the default client's."""
     from pybullet_utils.bullet_client import BulletClient
 
-    from purl_gym.commands.bench_env import _timed_step_simulation
+    from purl_gym.benchmarks.env import _timed_step_simulation
 
     other = pb.connect(pb.DIRECT)  # takes the lowest free id, so the BulletClient's is not it
     client = BulletClient(pb.DIRECT)
