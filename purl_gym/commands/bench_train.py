@@ -3,13 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import platform
-import statistics
-import time
-from collections.abc import Callable
-from typing import Any
 
 from purl_gym.commands.arguments import purl_env_id
+from purl_gym_agents.experiments.bench_train import PARTS, bench_train
 from purl_gym_agents.learning.registry import ALGORITHMS
 
 DESCRIPTION = """\
@@ -32,8 +28,6 @@ Target: ratio >= 5 with --her on PurlReach-v0 and PurlPickAndPlace-v0.
 Example:
   purl-gym bench train --env PurlReach-v0 --algo sac --her"""
 
-PARTS = ("env", "sample", "update", "rest")
-
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", required=True, metavar="ID", help="environment id")
@@ -54,129 +48,21 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0)
 
 
-class _PartClock:
-    """Wall seconds spent in the wrapped calls of one model, by part."""
-
-    def __init__(self) -> None:
-        self.wall = dict.fromkeys(PARTS, 0.0)
-
-    def wrap(self, part: str, call: Callable[..., Any]) -> Callable[..., Any]:
-        """``call``, adding its wall time to ``part``."""
-        def timed(*args: Any, **kwargs: Any) -> Any:
-            start = time.perf_counter()
-            out = call(*args, **kwargs)
-            self.wall[part] += time.perf_counter() - start
-            return out
-
-        return timed
-
-
-def _instrument(model: Any) -> _PartClock:
-    """Wrap ``model``'s env step, replay sampling and update so their wall time is counted.
-
-    The update's time includes its sampling; :func:`_round` takes it off.
-    """
-    clock = _PartClock()
-    model.env.step = clock.wrap("env", model.env.step)
-    model.replay_buffer.sample = clock.wrap("sample", model.replay_buffer.sample)
-    model.train = clock.wrap("update", model.train)
-    return clock
-
-
-def _settle(model: Any) -> None:
-    """Wait for the updates still running beside collection (the fast pipeline's), so that a
-    round's time includes them and the next pipeline's round starts on an idle machine."""
-    state = getattr(model.policy, "actor_state", None)
-    if state is not None:
-        import jax
-
-        jax.block_until_ready(state.params)
-
-
-def _round(model: Any, clock: _PartClock, steps: int) -> dict[str, float]:
-    """Train ``steps`` more steps; the CPU and wall time and the per-part wall time of each step."""
-    before = dict(clock.wall)
-    cpu, wall = time.process_time(), time.perf_counter()
-    model.learn(steps, reset_num_timesteps=False)
-    _settle(model)
-    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
-    spent = {part: clock.wall[part] - before[part] for part in PARTS}
-    spent["update"] -= spent["sample"]
-    spent["rest"] = wall - spent["env"] - spent["sample"] - spent["update"]
-    return {"cpu_s": cpu, "wall_s": wall, **{f"{p}_ms_per_step": 1e3 * spent[p] / steps for p in PARTS}}
-
-
-def _build(env_id: str, algo: str, learner: str, her: bool | None, seed: int) -> tuple[Any, Any]:
-    """A model of ``learner`` with the file's hyperparameters for ``env_id``, and its env."""
-    from stable_baselines3.common.env_util import make_vec_env
-
-    from purl_gym_agents.learning.hyperparams import load_hyperparams, set_replay_buffer
-    from purl_gym_agents.learning.learners import make_learner
-
-    params = load_hyperparams(env_id, algo)
-    kwargs = params.pop("env_kwargs", {})
-    for key in ("n_timesteps", "n_envs", "normalize"):
-        params.pop(key, None)
-    set_replay_buffer(params, her)
-    env = make_vec_env(env_id, n_envs=1, seed=seed, env_kwargs=kwargs)
-    return make_learner(algo, learner, env, seed, params), env
-
-
-def _summary(rounds: list[dict[str, float]], steps: int) -> dict[str, Any]:
-    median = {key: statistics.median(r[key] for r in rounds) for key in rounds[0]}
-    rates = [steps / r["wall_s"] for r in rounds]
-    return {"steps_per_second": statistics.median(rates), "steps_per_second_range": [min(rates), max(rates)],
-            "cpu_steps_per_second": statistics.median(steps / r["cpu_s"] for r in rounds),
-            "ms_per_step": {p: median[f"{p}_ms_per_step"] for p in PARTS}, "rounds": rounds}
-
-
-def measure(env_id: str, algo: str, her: bool | None, steps: int, rounds: int, warmup: int,
-            seed: int) -> dict[str, Any]:
-    """Steps per second and per-part split of the project's pipeline and of stock SB3."""
-    import torch
-
-    from purl_gym_agents.learning.hyperparams import load_hyperparams
-    from purl_gym_agents.learning.learners import resolve_learner
-
-    torch.set_num_threads(1)
-    subjects = {"ours": resolve_learner("jax", algo, load_hyperparams(env_id, algo)),
-                "stock": "torch"}
-    models, envs, clocks = {}, [], {}
-    try:
-        for name, learner in subjects.items():
-            model, env = _build(env_id, algo, learner, her, seed)
-            envs.append(env)
-            model.learn(model.learning_starts + warmup)
-            models[name], clocks[name] = model, _instrument(model)
-        samples: dict[str, list] = {name: [] for name in subjects}
-        for _ in range(rounds):
-            for name, model in models.items():
-                samples[name].append(_round(model, clocks[name], steps))
-    finally:
-        for env in envs:
-            env.close()
-    results = {name: {"backend": subjects[name], **_summary(samples[name], steps)} for name in subjects}
-    results["ratio"] = results["ours"]["steps_per_second"] / results["stock"]["steps_per_second"]
-    return results
-
-
 def run(args: argparse.Namespace) -> dict:
     purl_env_id(args.env, "bench train")
     for option, value, least in (("--steps", args.steps, 10), ("--rounds", args.rounds, 1),
                                  ("--warmup", args.warmup, 0)):
         if value < least:
             raise ValueError(f"{option} must be >= {least}, got {value}")
-    results = measure(args.env, args.algo, args.her, args.steps, args.rounds, args.warmup, args.seed)
+    result = bench_train(args.env, args.algo, args.her, args.steps, args.rounds, args.warmup,
+                         args.seed)
     print(f"{args.env} {args.algo}{' + HER' if args.her else ''}: {args.rounds} rounds of "
           f"{args.steps} steps (wall time; ms per step: env, replay sampling, update, rest)")
     print(f"{'pipeline':<22}{'steps/s':>9}{'env':>8}{'sample':>8}{'update':>8}{'rest':>8}")
     for name in ("ours", "stock"):
-        r = results[name]
+        r = result[name]
         ms = r["ms_per_step"]
         print(f"{name + ' (' + r['backend'] + ')':<22}{r['steps_per_second']:>9.0f}"
               + "".join(f"{ms[p]:>8.2f}" for p in PARTS))
-    print(f"ratio {results['ratio']:.2f} (target >= 5)")
-    return {"env": args.env, "algo": args.algo, "her": args.her, "steps": args.steps,
-            "rounds": args.rounds, "seed": args.seed, **results,
-            "machine": {"python": platform.python_version(),
-                        "processor": platform.processor() or platform.machine()}}
+    print(f"ratio {result['ratio']:.2f} (target >= 5)")
+    return result
