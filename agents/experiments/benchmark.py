@@ -91,13 +91,15 @@ def check_benchmark_arguments(env_ids: Sequence[str], policies: Sequence[str], e
     Raises
     ------
     ValueError
-        On unknown ids, executors, base models, policy kinds or disturbance names, or a
-        non-positive count.
+        On unknown ids, executors, base models, policy kinds or disturbance names, a name
+        given twice (its cell would run, and be counted, twice), or a non-positive count.
     FileNotFoundError
         If a policy's model file does not exist.
     ConnectionError
         If the Ray ``address`` does not answer within :data:`RAY_CONNECT_TIMEOUT_S`.
     """
+    _no_repeats({"--envs": env_ids, "--policies": policies, "--base-models": base_models,
+                 "--disturbance": disturbances})
     unknown = [e for e in env_ids if e not in purl_gym.ENV_IDS]
     if unknown:
         raise ValueError(f"unknown environment ids {unknown}; expected some of {purl_gym.ENV_IDS}")
@@ -112,6 +114,17 @@ def check_benchmark_arguments(env_ids: Sequence[str], policies: Sequence[str], e
         if name not in DISTURBANCES:
             valid_names((name,), "reach")  # the one-line error naming the valid ones
     check_executor(executor, workers, address)
+
+
+def _no_repeats(lists: dict[str, Sequence[str]]) -> None:
+    """Refuse a name that one of ``lists`` (by its command-line option) gives twice, naming
+    the option and the name."""
+    for what, names in lists.items():
+        twice = sorted({n for n in names if list(names).count(n) > 1})
+        if twice:
+            raise ValueError(f"{what} name {', '.join(map(repr, twice))} more than once; "
+                             f"give each once (a cell runs once per env, base model, policy "
+                             f"and disturbance)")
 
 
 def _applying(env_id: str, disturbances: Sequence[str]) -> list[str]:
