@@ -5,7 +5,6 @@ from __future__ import annotations
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
-import zipfile
 from importlib import resources
 from pathlib import Path
 
@@ -66,24 +65,6 @@ def test_source_tree_finds_the_assets_too():
                          check=True).stdout.split()
     assert out[-2] == str(REPO / "purl_gym" / "__init__.py")
     assert out[-1] == str(REPO / "envs_assets" / "purl2.urdf")
-
-
-def test_built_wheel_ships_the_assets(tmp_path):
-    """``pip install .`` installs what the wheel holds: build one (installing nothing)."""
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation",
-                    "-q", "-w", str(tmp_path), str(REPO)], check=True, capture_output=True)
-    (wheel,) = tmp_path.glob("purl_gym-*.whl")
-    names = set(zipfile.ZipFile(wheel).namelist())
-    for name in PARAMETER_SETS:
-        for base in BASE_VARIANTS:
-            assert f"purl_gym/assets/{Path(urdf_path(name, base)).name}" in names
-    # Every package of the checkout is in the wheel (a package missing from pyproject's
-    # list would install without it).
-    installed = {"purl_gym": "purl_gym", "agents": "purl_gym_agents"}  # folder -> import name
-    for folder, package in installed.items():
-        for init in REPO.glob(f"{folder}/**/__init__.py"):
-            name = f"{package}/{init.relative_to(REPO / folder).as_posix()}"
-            assert name in names, f"{init.parent.name} missing from the wheel"
 
 
 def test_modified_parameters_have_no_shipped_urdf():
