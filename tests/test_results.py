@@ -131,6 +131,45 @@ def test_the_cheapest_record_and_its_commands():
     assert jax_rerun[jax_rerun.index("--learner") + 1] == "jax" and "--timesteps" not in jax_rerun
 
 
+def test_reproduce_learners_reruns_the_cheapest_pinned_record_into_out(tmp_path, capsys):
+    """The pinned record is rerun (not the cheaper unpinned one, whose command would fail),
+    with --budget in place of its steps, evaluated by its own evaluate command on the new model;
+    a second rerun into the same --out is refused without --overwrite."""
+    train = ("purl-gym train --env PurlReach-v0 --algo sac --no-her --timesteps 60 "
+             "--eval-freq 1000 --eval-episodes 1 --seed 3 --out old")
+    pinned = {**_record(seed=3, wall=900.0, steps=60), "learner": "torch",
+              "numerics": {"MKL_CBWR": "AVX2"}, "train_command": train,
+              "evaluate_command": "purl-gym evaluate --model old/model.zip --env PurlReach-v0 "
+                                  "--episodes 2 --seed 7"}
+    unpinned = {**_record(seed=9, wall=1.0), "train_command": "purl-gym train --env NoSuch-v0"}
+    file = tmp_path / "learners.json"
+    file.write_text(json.dumps({"records": [unpinned, pinned]}))
+    out = tmp_path / "new"
+    argv = ["reproduce", "learners", "--env", "PurlReach-v0", "--budget", "40", "--out", str(out),
+            "--file", str(file)]
+    assert main([*argv, "--json"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    report = json.loads(lines[-1])
+    assert report["record"]["seed"] == 3 and report["like_for_like"] is False
+    assert "PurlReach-v0, seed 3 (another budget: not a like-for-like comparison)" in lines
+    tokens = shlex.split(report["train_command"])
+    for option, value in (("--timesteps", "40"), ("--out", str(out)), ("--learner", "torch"),
+                          ("--seed", "3")):
+        assert tokens[tokens.index(option) + 1] == value
+    assert report["ours"]["timesteps"] == 40 and (out / "model.zip").is_file()
+    assert [line.split() for line in lines if line.split()[:1] == ["steps"]] == [["steps", "60", "40"]]
+    # What it reports as ours is the record's evaluation of the new model, seed 7, 2 episodes.
+    assert main(["evaluate", "--model", str(out / "model.zip"), "--env", "PurlReach-v0",
+                 "--episodes", "2", "--seed", "7", "--json"]) == 0
+    evaluated = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert report["ours"]["success_rate"] == evaluated["success_rate"]
+    assert report["ours"]["success_ci95"] == evaluated["success_ci95"]
+    model = (out / "model.zip").read_bytes()
+    assert main(argv) == 2
+    assert "--overwrite" in capsys.readouterr().err
+    assert (out / "model.zip").read_bytes() == model
+
+
 def test_table_check_fails_on_a_stale_page(tmp_path, capsys):
     file = tmp_path / "learners.json"
     file.write_text(json.dumps({"records": [_record()]}))
