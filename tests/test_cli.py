@@ -44,6 +44,26 @@ def test_info_reports_versions_and_the_parameters(capsys):
     assert result["versions"]["pybullet"] and result["parameters"]["a2"] == 0.22
 
 
+def test_info_says_which_packages_are_not_installed(monkeypatch, capsys):
+    """A plain install has no torch: info reports it as missing instead of failing."""
+    from importlib import metadata
+
+    version = metadata.version
+
+    def without_torch(name):
+        if name == "torch":
+            raise metadata.PackageNotFoundError(name)
+        return version(name)
+
+    monkeypatch.setattr(metadata, "version", without_torch)
+    assert main(["info", "--json"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    versions = json.loads(lines[-1])["versions"]
+    assert versions["torch"] is None and versions["numpy"] == version("numpy")
+    assert [line.split(maxsplit=1) for line in lines if line.startswith("torch ")] == \
+        [["torch", "not installed"]]
+
+
 def test_no_command_prints_help_and_fails(capsys):
     assert main([]) == 2
     assert "COMMAND" in capsys.readouterr().out

@@ -182,6 +182,16 @@ def test_table_check_fails_on_a_stale_page(tmp_path, capsys):
     assert main([*argv, "--write"]) == 0 and main([*argv, "--check"]) == 0
 
 
+def test_table_without_a_page_prints_the_file_s_table(tmp_path, capsys):
+    records = [_record(seed=s, rate=r) for s, r in ((0, 0.5), (1, 0.7))]
+    file = tmp_path / "learners.json"
+    file.write_text(json.dumps({"records": records}))
+    assert main(["results", "table", "--file", str(file), "--json"]) == 0
+    *table, last = capsys.readouterr().out.strip().splitlines()
+    assert json.loads(last) == {"records": 2}
+    assert "\n".join(table) == learner_table(records).strip()
+
+
 def test_record_appends_an_evaluated_run(tmp_path, monkeypatch, capsys):
     params = load_hyperparams("PurlReach-v0", "sac")
     params = {**params, "buffer_size": 2000, "batch_size": 32, "learning_starts": 260,
