@@ -8,14 +8,16 @@ message (``purl-gym: error: ...``) and a non-zero exit, before any episode or tr
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import shutil
 import tempfile
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-__all__ = ["MAX_COUNT", "SEED_LIMIT", "bounded_int", "existing_file", "output_files", "purl_env_id",
-           "run_directory", "seed", "seed_list", "unit_interval", "writable_directory"]
+__all__ = ["MAX_COUNT", "SEED_LIMIT", "bounded_int", "existing_file", "output_files",
+           "positive_number", "purl_env_id", "run_directory", "seed", "seed_list", "unit_interval",
+           "writable_directory"]
 
 MAX_COUNT = 10_000_000
 """Largest count (episodes, steps, workers ...) a command accepts: beyond it a run would not
@@ -49,6 +51,20 @@ def unit_interval(text: str) -> float:
 
 
 unit_interval.__name__ = "number"  # argparse names the type in its messages
+
+
+def positive_number(text: str) -> float:
+    """An argparse ``type``: a finite number above 0 (a horizon, a duration)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not 0.0 < value < math.inf:  # NaN fails this too
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
+
+
+positive_number.__name__ = "number"
 
 
 SEED_LIMIT = 2**31 - 1

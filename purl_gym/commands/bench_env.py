@@ -25,7 +25,7 @@ Targets: ratio <= 1.2; steps per second >= panda-gym's on the same machine.
 """
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--steps", type=bounded_int(1), default=500,
+    parser.add_argument("--steps", type=bounded_int(10), default=500,
                         help="env steps per repeat (default 500)")
     parser.add_argument("--repeats", type=bounded_int(1), default=3,
                         help="repeats; medians reported (default 3)")
@@ -40,8 +40,6 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    if args.steps < 10 or args.repeats < 1:
-        raise ValueError("--steps must be >= 10 and --repeats >= 1")
     result = bench_env(args.ids, args.base_model, args.steps, args.repeats, args.seed,
                        panda=not args.no_panda)
     results, panda = result["results"], result["panda_gym"]

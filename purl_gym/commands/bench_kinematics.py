@@ -21,8 +21,6 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    if args.repeats < 1 or args.batch < 1:
-        raise ValueError("--repeats and --batch must be positive")
     result = bench_kinematics(args.repeats, args.batch)
     print(f"{'case':<12}{'analytic us':>14}{'pybullet us':>14}{'speed-up':>10}")
     for case, row in result.items():

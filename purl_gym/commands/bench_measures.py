@@ -6,7 +6,7 @@ import argparse
 from typing import Any
 
 from purl_gym.benchmarks.measures import bench_measures
-from purl_gym.commands.arguments import bounded_int, seed
+from purl_gym.commands.arguments import bounded_int, positive_number, seed
 
 DESCRIPTION = """\
 Costs of the endogenous measures, each beside a reference measured in the same run (medians
@@ -27,7 +27,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--repeats", type=bounded_int(1), default=7, help="timing repeats (default 7)")
     parser.add_argument("--batch", type=bounded_int(1), default=256,
                         help="configurations of the batched MK evaluation (default 256)")
-    parser.add_argument("--mk-horizon", type=float, default=7.0,
+    parser.add_argument("--mk-horizon", type=positive_number, default=7.0,
                         help="T of the MK evaluation (default 7)")
     parser.add_argument("--seed", type=seed, default=0, help="seed of the batch's configurations")
 
@@ -53,8 +53,6 @@ def _print_report(result: dict[str, Any]) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    if args.repeats < 1 or args.batch < 1 or not args.mk_horizon > 0:
-        raise ValueError("--repeats and --batch must be >= 1 and --mk-horizon > 0")
     result = bench_measures(args.repeats, args.batch, args.mk_horizon, args.seed)
     _print_report(result)
     return result

@@ -30,8 +30,6 @@ def configure(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> dict:
-    if args.repeat < 1:
-        raise ValueError(f"--repeat must be at least 1, got {args.repeat}")
     result = bench_planner(args.repeat)
     print(f"{'problem':<7} {'solver':<18} {'median ms':>10} {'iter':>6} {'evals':>6} "
           f"{'cost':>12} {'|grad|':>9} {'dz deg':>9} {'x fast':>7}")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from purl_gym.commands.arguments import bounded_int, seed
+from purl_gym.commands.arguments import bounded_int, positive_number, seed
 
 DESCRIPTION = """\
 The measures paper's motivating example (eq. 5): a unicycle with a vertical jack,
@@ -27,7 +27,7 @@ CONFIGURATIONS = (
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--horizon", type=float, default=2.0, help="T in seconds (default 2)")
+    parser.add_argument("--horizon", type=positive_number, default=2.0, help="T in seconds (default 2)")
     parser.add_argument("--states", type=bounded_int(1), default=10000,
                         help="random states at which J J^T is checked (default 10000)")
     parser.add_argument("--u1", type=float, default=0.5,
@@ -45,8 +45,6 @@ def run(args: argparse.Namespace) -> dict:
     from purl_gym.metrics.manipulability import manipulability
     from purl_gym.metrics.systems import WheeledJack
 
-    if args.states < 1:
-        raise ValueError(f"--states must be >= 1, got {args.states}")
     jack = WheeledJack()
     horizon = args.horizon
     states = np.random.default_rng(args.seed).uniform(-10, 10, size=(args.states, 4))
