@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import json
+from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +22,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 import purl_gym
-from purl_gym.envs.disturbances import APPLIES_TO, DISTURBANCES, valid_names
+from purl_gym.envs.disturbances import APPLIES_TO, known_names
 from purl_gym_agents.common.executors import EXECUTORS, RAY_CONNECT_TIMEOUT_S, check_executor, run_jobs
 from purl_gym_agents.common.rollout import (
     METRICS,
@@ -110,9 +111,7 @@ def check_benchmark_arguments(env_ids: Sequence[str], policies: Sequence[str], e
         raise ValueError(f"episodes must be positive, got {episodes}")
     for spec in policies:  # fail fast on malformed specs, before any worker starts
         parse_policy_spec(spec)
-    for name in disturbances:
-        if name not in DISTURBANCES:
-            valid_names((name,), "reach")  # the one-line error naming the valid ones
+    known_names(disturbances)
     check_executor(executor, workers, address)
 
 
@@ -120,7 +119,7 @@ def _no_repeats(lists: dict[str, Sequence[str]]) -> None:
     """Refuse a name that one of ``lists`` (by its command-line option) gives twice, naming
     the option and the name."""
     for what, names in lists.items():
-        twice = sorted({n for n in names if list(names).count(n) > 1})
+        twice = sorted(n for n, count in Counter(names).items() if count > 1)
         if twice:
             raise ValueError(f"{what} name {', '.join(map(repr, twice))} more than once; "
                              f"give each once (a cell runs once per env, base model, policy "

@@ -34,7 +34,7 @@ import numpy as np
 from purl_gym.sim import quaternion_from_euler
 from purl_gym.tasks.base import CUBE_SIZE, TABLE_SIZE
 
-__all__ = ["APPLIES_TO", "DISTURBANCES", "Disturbances", "apply_event", "valid_names"]
+__all__ = ["APPLIES_TO", "DISTURBANCES", "Disturbances", "apply_event", "known_names", "valid_names"]
 
 APPLIES_TO: dict[str, tuple[str, ...]] = {
     "push": ("reach", "navigate", "carry", "pick_and_place"),
@@ -49,15 +49,27 @@ _SALT = 0x5D157
 """Mixed with the reset seed: the disturbance stream differs from ``np_random``'s."""
 
 
+def _valid() -> str:
+    """The disturbance names with the tasks each applies to, for error messages."""
+    return "; ".join(f"{n} ({', '.join(t)})" for n, t in APPLIES_TO.items())
+
+
+def known_names(names: Sequence[str]) -> None:
+    """``ValueError`` naming the valid ones (and their tasks) for a name that is no
+    disturbance of any task."""
+    for name in names:
+        if name not in APPLIES_TO:
+            raise ValueError(f"disturbances: unknown name {name!r}; valid (tasks): {_valid()}")
+
+
 def valid_names(names: Any, task: str) -> tuple[str, ...]:
     """The checked names, or ``ValueError`` naming the valid ones and their tasks."""
     if isinstance(names, str):
         names = (names,)
     names = tuple(names)
-    valid = "; ".join(f"{n} ({', '.join(t)})" for n, t in APPLIES_TO.items())
+    known_names(names)
+    valid = _valid()
     for name in names:
-        if name not in APPLIES_TO:
-            raise ValueError(f"disturbances: unknown name {name!r}; valid (tasks): {valid}")
         if task not in APPLIES_TO[name]:
             raise ValueError(f"disturbances: {name!r} does not apply to the {task!r} task; "
                              f"valid (tasks): {valid}")
