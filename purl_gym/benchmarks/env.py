@@ -28,6 +28,22 @@ RATIO_MAX = 1.2
 """Largest ratio of the env's time per step to the physics floor's."""
 
 
+def _timed(call, totals: list[float]):
+    """``call`` wrapped to add its CPU time to ``totals[0]`` and count its calls in
+    ``totals[1]``: the wrapper :func:`_timed_step_simulation` installs and
+    :func:`_instrument_cost` measures."""
+    clock = time.thread_time
+
+    def timed(*args, **kwargs):
+        t = clock()
+        out = call(*args, **kwargs)
+        totals[0] += clock() - t
+        totals[1] += 1
+        return out
+
+    return timed
+
+
 @contextmanager
 def _timed_step_simulation(totals: list[float], bullet_clients: Sequence = ()):
     """Replace ``pybullet.stepSimulation`` by a version that adds its CPU time to ``totals[0]``
@@ -38,15 +54,7 @@ def _timed_step_simulation(totals: list[float], bullet_clients: Sequence = ()):
     own; each client in ``bullet_clients`` gets the timed call with its id bound.
     """
     real = pybullet.stepSimulation
-    clock = time.thread_time
-
-    def timed(*args, **kwargs):
-        t = clock()
-        out = real(*args, **kwargs)
-        totals[0] += clock() - t
-        totals[1] += 1
-        return out
-
+    timed = _timed(real, totals)
     pybullet.stepSimulation = timed
     for client in bullet_clients:
         client.stepSimulation = functools.partial(timed, physicsClientId=client._client)
@@ -76,13 +84,7 @@ def _instrument_cost(samples: int = 20000) -> float:
     def noop(*args, **kwargs):
         return None
 
-    def timed(*args, **kwargs):
-        t = clock()
-        out = noop(*args, **kwargs)
-        totals[0] += clock() - t
-        totals[1] += 1
-        return out
-
+    timed = _timed(noop, totals)
     t = clock()
     for _ in range(samples):
         noop(physicsClientId=0)
