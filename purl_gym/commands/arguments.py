@@ -15,9 +15,9 @@ import tempfile
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-__all__ = ["MAX_COUNT", "SEED_LIMIT", "bounded_int", "existing_file", "output_files",
-           "positive_number", "purl_env_id", "run_directory", "seed", "seed_list", "unit_interval",
-           "writable_directory"]
+__all__ = ["MAX_COUNT", "SEED_LIMIT", "bounded_int", "existing_file", "name_list",
+           "output_files", "positive_number", "purl_env_id", "run_directory", "seed",
+           "seed_list", "unit_interval", "writable_directory"]
 
 MAX_COUNT = 10_000_000
 """Largest count (episodes, steps, workers ...) a command accepts: beyond it a run would not
@@ -51,6 +51,15 @@ def unit_interval(text: str) -> float:
 
 
 unit_interval.__name__ = "number"  # argparse names the type in its messages
+
+
+def name_list(text: str) -> list[str]:
+    """An argparse ``type``: comma-separated names (ids, policy specs, disturbances), each
+    stripped of spaces; an empty list is refused."""
+    items = [t.strip() for t in text.split(",") if t.strip()]
+    if not items:
+        raise argparse.ArgumentTypeError("expected a comma-separated list")
+    return items
 
 
 def positive_number(text: str) -> float:

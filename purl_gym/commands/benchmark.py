@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from purl_gym.commands.arguments import bounded_int, purl_env_id, run_directory, seed
+from purl_gym.commands.arguments import bounded_int, name_list, purl_env_id, run_directory, seed
 from purl_gym_agents.experiments.benchmark import EXECUTORS, RAY_CONNECT_TIMEOUT_S, benchmark
 
 DESCRIPTION = """Run each policy on the same seeded episodes (episode i is reset with seed S + i:
@@ -36,25 +36,18 @@ Example:
       --episodes 20 --seed 0 --out runs/bench --workers 2"""
 
 
-def _csv(text: str) -> list[str]:
-    items = [t.strip() for t in text.split(",") if t.strip()]
-    if not items:
-        raise argparse.ArgumentTypeError("expected a comma-separated list")
-    return items
-
-
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--envs", type=_csv, required=True, metavar="ID,ID",
+    parser.add_argument("--envs", type=name_list, required=True, metavar="ID,ID",
                         help="environment ids, comma-separated")
-    parser.add_argument("--policies", type=_csv, required=True, metavar="SPEC,SPEC",
+    parser.add_argument("--policies", type=name_list, required=True, metavar="SPEC,SPEC",
                         help="policy specs, comma-separated (see above)")
     parser.add_argument("--episodes", type=bounded_int(1), default=20, help="episodes per cell (default 20)")
     parser.add_argument("--seed", type=seed, default=0, help="seed of the first episode")
-    parser.add_argument("--disturbance", type=_csv, default=[], metavar="NAME[,NAME...]",
+    parser.add_argument("--disturbance", type=name_list, default=[], metavar="NAME[,NAME...]",
                         help="a disturbance axis: every cell also runs with each named "
                              "disturbance that applies to its env (push, goal-move, "
                              "cube-shift); default none")
-    parser.add_argument("--base-models", type=_csv, default=["kinematic", "wheels"],
+    parser.add_argument("--base-models", type=name_list, default=["kinematic", "wheels"],
                         metavar="B,B", help="kinematic and/or wheels (default both)")
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="output directory of this one run (created; must be empty)")

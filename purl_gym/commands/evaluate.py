@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from purl_gym.commands.arguments import bounded_int, purl_env_id, seed
+from purl_gym.commands.arguments import bounded_int, name_list, purl_env_id, seed
 from purl_gym_agents.experiments.evaluation import evaluate_policy, evaluation_lines, model_spec
 from purl_gym_agents.loading.policies import BUILT_IN
 
@@ -38,7 +38,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--base-model", choices=("wheels", "kinematic"),
                         help="override the world (default: a model's training base_model, "
                              "else the env's, kinematic)")
-    parser.add_argument("--disturbance", type=lambda v: tuple(v.split(",")), default=(),
+    parser.add_argument("--disturbance", type=name_list, default=(),
                         metavar="NAME[,NAME...]",
                         help="seeded disturbances of every episode (push, goal-move, "
                              "cube-shift; the env keyword disturbances); default none")
