@@ -34,6 +34,7 @@ import numpy as np
 
 import purl_gym
 from purl_gym.envs import PurlEnv
+from purl_gym.files import atomic_path, write_text
 
 __all__ = ["BEST_MODEL_FILE", "CHECKPOINTS_DIR", "CONFIG_FILE", "DEMONSTRATION_SEED",
            "EVALUATIONS_FILE", "EVALUATION_SEED", "EVAL_DIR", "FINAL_EVALUATION_SEED",
@@ -79,7 +80,7 @@ class TrainResult:
 
     def save(self, out: Path) -> None:
         """Write the run's ``result.json``."""
-        (out / RESULT_FILE).write_text(json.dumps(asdict(self), indent=2))
+        write_text(out / RESULT_FILE, json.dumps(asdict(self), indent=2))
 
 
 def empty_run_directory(out_dir: str | Path) -> Path:
@@ -114,7 +115,7 @@ def write_config(out: Path, config: dict[str, Any]) -> None:
     """Write (or rewrite) the run's ``config.yml``, keys in the order given."""
     import yaml  # the train extra's; reading a policy spec does not need it
 
-    (out / CONFIG_FILE).write_text(yaml.safe_dump(config, sort_keys=False))
+    write_text(out / CONFIG_FILE, yaml.safe_dump(config, sort_keys=False))
 
 
 def read_config(path: Path) -> Any:
@@ -176,7 +177,8 @@ def write_evaluations(out: Path, steps: Sequence[int], successes: Sequence[Seque
     """``eval/evaluations.npz`` as SB3's ``EvalCallback`` writes it, and ``wall_time.csv``,
     for a run that evaluates without that callback."""
     (out / EVAL_DIR).mkdir(parents=True, exist_ok=True)
-    np.savez(out / EVALUATIONS_FILE, timesteps=np.array(steps), results=np.array(returns),
-             ep_lengths=np.array(lengths), successes=np.array(successes))
+    with atomic_path(out / EVALUATIONS_FILE) as tmp:
+        np.savez(tmp, timesteps=np.array(steps), results=np.array(returns),
+                 ep_lengths=np.array(lengths), successes=np.array(successes))
     rows = "".join(f"{s},{w:.3f}\n" for s, w in zip(steps, wall, strict=True))
-    (out / WALL_TIME_FILE).write_text(WALL_TIME_HEADER + rows)
+    write_text(out / WALL_TIME_FILE, WALL_TIME_HEADER + rows)

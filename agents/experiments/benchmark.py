@@ -23,6 +23,7 @@ from tqdm.auto import tqdm
 
 import purl_gym
 from purl_gym.envs.disturbances import APPLIES_TO, known_names
+from purl_gym.files import atomic_path, write_text
 from purl_gym_agents.common.executors import EXECUTORS, RAY_CONNECT_TIMEOUT_S, check_executor, run_jobs
 from purl_gym_agents.common.rollout import (
     METRICS,
@@ -234,7 +235,8 @@ def _save(fig: Any, path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     return path
 
@@ -284,7 +286,7 @@ def write_outputs(results: dict[Cell, list[EpisodeRecord]], out_dir: str | Path,
                   "disturbance": c.disturbance, **summarize(records),
                   "disturbance_events": [r.disturbances for r in records]}
                  for c, records in results.items()]
-    with open(out / "episodes.csv", "w", newline="") as f:
+    with atomic_path(out / "episodes.csv") as tmp, open(tmp, "w", newline="") as f:
         fields = ["env", "base_model", "policy", "disturbance",
                   *EpisodeRecord.__dataclass_fields__]
         writer = csv.DictWriter(f, fieldnames=fields)
@@ -294,12 +296,12 @@ def write_outputs(results: dict[Cell, list[EpisodeRecord]], out_dir: str | Path,
                 writer.writerow({"env": c.env_id, "base_model": c.base_model, "policy": c.policy,
                                  "disturbance": c.disturbance, **r.as_dict(),
                                  "disturbances": json.dumps(r.disturbances)})
-    (out / "benchmark.md").write_text(_markdown(summaries))
+    write_text(out / "benchmark.md", _markdown(summaries))
     plots = _plots(results, summaries, out)
     report = {**meta, "results": summaries,
               "files": [str(out / n) for n in (REPORT_FILE, "episodes.csv", "benchmark.md")]
               + [str(p) for p in plots]}
-    (out / "benchmark.json").write_text(strict_json(report, indent=2))
+    write_text(out / "benchmark.json", strict_json(report, indent=2))
     return report
 
 

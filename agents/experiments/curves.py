@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from purl_gym.files import atomic_path
 from purl_gym_agents.common.run_directory import (
     CONFIG_FILE,
     EVALUATIONS_FILE,
@@ -138,7 +139,8 @@ def plot_learning_curves(curves: Sequence[LearningCurve], out_dir: str | Path,
             ax.grid(alpha=0.3)
         fig.tight_layout()
         path = out / f"learning_curves_{env_id}.png"
-        fig.savefig(path, dpi=100)
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=100)
         plt.close(fig)
         written[env_id] = path
     return written

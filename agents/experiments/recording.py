@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from purl_gym.files import write_text
 from purl_gym_agents.common.run_directory import (
     BEST_MODEL_FILE,
     CONFIG_FILE,
@@ -106,5 +107,5 @@ def record_run(run: Path, train_command: str, file: Path, episodes: int = 100, s
     data = json.loads(file.read_text()) if file.exists() else {"records": []}
     data["records"].append(record)
     file.parent.mkdir(parents=True, exist_ok=True)
-    file.write_text(json.dumps(data, indent=1) + "\n")
+    write_text(file, json.dumps(data, indent=1) + "\n")
     return Recorded(record, summary, len(data["records"]))

@@ -25,6 +25,7 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
+from purl_gym.files import atomic_path
 from purl_gym_agents.common.numerics import numerics_record, pin_numerics
 from purl_gym_agents.common.rollout import EpisodeRecord, run_episodes
 from purl_gym_agents.common.run_directory import (
@@ -183,7 +184,8 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
     wall = time.perf_counter() - start
     saved["timesteps"] = steps
     write_config(out, saved)
-    model.save(out / MODEL_FILE)
+    with atomic_path(out / MODEL_FILE) as tmp:
+        model.save(tmp)
     success = evaluate_model(out / MODEL_FILE, env_id, eval_episodes,
                              seed + FINAL_EVALUATION_SEED, env_kwargs)
     result = TrainResult(env_id, IMITATION, seed, steps, wall, success, eval_episodes,

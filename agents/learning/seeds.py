@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from tqdm.auto import tqdm
 
+from purl_gym.files import write_text
 from purl_gym_agents.common.executors import check_executor, run_jobs
 from purl_gym_agents.common.run_directory import (
     SEEDS_FILE,
@@ -78,7 +79,7 @@ def train_seeds(plan: TrainingPlan, out_dir: str | Path, seeds: list[int],
     out = empty_run_directory(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     manifest = _manifest(plan, seeds, executor)
-    (out / SEEDS_FILE).write_text(json.dumps(manifest, indent=2, default=str))
+    write_text(out / SEEDS_FILE, json.dumps(manifest, indent=2, default=str))
     jobs = [(plan.for_seed(s), str(seed_directory(out, s))) for s in seeds]
     results: list[TrainResult | None] = [None] * len(seeds)
     with tqdm(total=len(seeds), desc="seeds", unit="run", disable=not progress) as bar:
@@ -90,7 +91,7 @@ def train_seeds(plan: TrainingPlan, out_dir: str | Path, seeds: list[int],
     manifest["runs"] = [asdict(r) for r in done]
     manifest["success"] = {"median": float(np.median(rates)), "min": min(rates),
                            "max": max(rates)}
-    (out / SEEDS_FILE).write_text(json.dumps(manifest, indent=2, default=str))
+    write_text(out / SEEDS_FILE, json.dumps(manifest, indent=2, default=str))
     return done
 
 

@@ -25,6 +25,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
 import purl_gym
+from purl_gym.files import atomic_path
 from purl_gym_agents.common.numerics import numerics_record, pin_numerics
 from purl_gym_agents.common.rollout import run_episodes
 from purl_gym_agents.common.run_directory import (
@@ -249,7 +250,8 @@ def run_training(plan: TrainingPlan, out_dir: str | Path) -> TrainResult:
         model.learn(total_timesteps=plan.timesteps, callback=_callbacks(plan, eval_env, out),
                     tb_log_name=f"{plan.algo}_{plan.seed}")
         wall = time.perf_counter() - start
-        model.save(out / MODEL_FILE)
+        with atomic_path(out / MODEL_FILE) as tmp:
+            model.save(tmp)
     finally:
         env.close()
         eval_env.close()

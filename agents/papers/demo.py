@@ -21,6 +21,7 @@ import imageio.v3 as iio
 import numpy as np
 
 import purl_gym  # noqa: F401  (registers the ids)
+from purl_gym.files import write_text
 from purl_gym_agents.papers.reproduction import wheel_distances
 from purl_gym_agents.policies.planner import PlannerPolicy, measure
 
@@ -234,7 +235,7 @@ def write_images(result: DemoResult, out: str | Path) -> tuple[Path, Path]:
     iio.imwrite(strip, strip_image(result.frames, labels))
     record = {"written_by": "purl-gym demo", "scenario": result.scenario,
               "sha256": {p.name: _digest(p) for p in (gif, strip)}}
-    (out / record_name(result.scenario)).write_text(json.dumps(record, indent=1) + "\n")
+    write_text(out / record_name(result.scenario), json.dumps(record, indent=1) + "\n")
     return gif, strip
 
 

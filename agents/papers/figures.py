@@ -17,6 +17,7 @@ import pathlib
 
 import numpy as np
 
+from purl_gym.files import atomic_path
 from purl_gym.kinematics import ee_position
 from purl_gym.parameters import RobotParameters, get_parameters
 from purl_gym.scenarios import get_scenario
@@ -187,7 +188,8 @@ def _save(fig: object, path: pathlib.Path) -> pathlib.Path:
     import matplotlib.pyplot as plt
 
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     return path
 

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from purl_gym.files import atomic_path
 from purl_gym.metrics.band_limited import BandLimitedControl
 from purl_gym.metrics.endogenous import endogenous_measures
 from purl_gym.metrics.mk import MKRobot, mk_measures, mk_steps
@@ -85,7 +86,8 @@ def _motion_pattern_figure(number: int, out_dir: Path) -> Path:
                  f"our model: cf. Fig. {number}")
     fig.tight_layout()
     out = out_dir / f"mk_fig{number}_{kind}_{space.replace('^', '')}.png"
-    fig.savefig(out, dpi=110)
+    with atomic_path(out) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     return out
 
@@ -129,7 +131,8 @@ def _landscape_figure(out_dir: Path, params: str = "paper-sim") -> Path:
                  f"start {np.round(base, 2).tolist()}", fontsize=10)
     fig.tight_layout()
     out = out_dir / "purl2_agility_landscape.png"
-    fig.savefig(out, dpi=110)
+    with atomic_path(out) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
     return out
 

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from purl_gym.commands.arguments import existing_file
+from purl_gym.files import write_text
 from purl_gym_agents.experiments.results import RESULTS_FILE, learner_table, load_records, render_tables
 
 PAGE = Path("docs/learners.md")
@@ -42,7 +43,7 @@ def run(args: argparse.Namespace) -> dict:
         raise ValueError(f"{args.page}'s learner table differs from {args.file}: run purl-gym "
                          f"results table --write")
     if args.write and wanted != page:
-        args.page.write_text(wanted)
+        write_text(args.page, wanted)
         print(f"{args.page}: learner table rewritten from {len(records)} records")
     else:
         print(f"{args.page}: learner table matches {args.file} ({len(records)} records)")

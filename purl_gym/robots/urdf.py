@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from purl_gym.files import write_text
 from purl_gym.parameters import PARAMETER_SETS, RobotParameters, get_parameters
 
 __all__ = ["BASE_VARIANTS", "ROBOT_LINKS", "assets_dir", "build_urdf", "urdf_path", "write_urdfs"]
@@ -329,7 +330,7 @@ def write_urdfs(directory: Path | str) -> list[Path]:
     for name in PARAMETER_SETS:
         for base in BASE_VARIANTS:
             path = directory / _file_name(name, base)
-            path.write_text(build_urdf(name, base))
+            write_text(path, build_urdf(name, base))
             paths.append(path)
     return paths
 
