@@ -44,6 +44,8 @@ __all__ = [
     "is_single_pair",
     "placement_reachable",
     "sample_platform",
+    "sample_target",
+    "support_under",
 ]
 
 CUBE_SIZE = 0.04
@@ -234,6 +236,12 @@ class Task(ABC):
         self.place_tables(episode.supports or [None] * self.table_count)
         self.sim.set_pose(self.marker, self.goal[:3].tolist())
 
+    def move_goal(self, goal: np.ndarray) -> None:
+        """Give the episode the new goal ``goal`` mid-episode (the ``goal-move`` disturbance,
+        :mod:`purl_gym.envs.goal_move`) and move its marker there."""
+        self.goal = np.asarray(goal, dtype=float).copy()
+        self.sim.set_pose(self.marker, self.goal[:3].tolist())
+
     def settle_steps(self, episode: Episode) -> int:
         """Control steps the robot holds still, gripper closed, before ``episode`` starts."""
         return 0
@@ -308,6 +316,10 @@ class ObjectTask(Task):
     has_object = True
     rest_speed = 0.05
     """Largest cube speed that counts as at rest (m/s)."""
+    target_distance: ClassVar[tuple[float, float]]
+    """Range of the target's distance from the platform's start (m); each task sets it."""
+    stand_heights: ClassVar[tuple[float, float]] = (0.4, 0.95)
+    """Range of the height of the target stand's top (m)."""
     dense_terms = (("goal_distance", 1.0), ("success", 1.0))
 
     def __init__(self, params: RobotParameters) -> None:
@@ -330,6 +342,20 @@ class ObjectTask(Task):
 
     def settle_steps(self, episode: Episode) -> int:
         return SETTLE_STEPS if episode.object_in_gripper else 0
+
+    def draw_target(self, rng: np.random.Generator, start: np.ndarray,
+                    avoid: Sequence[np.ndarray] = ()) -> np.ndarray:
+        """A target as random episodes draw it: a reachable cube centre on a stand,
+        :attr:`target_distance` from the platform position ``start`` and 0.8 m from each
+        point of ``avoid`` (:func:`sample_target`)."""
+        return sample_target(rng, self.params, start, self.target_distance, self.stand_heights,
+                             avoid=list(avoid))
+
+    def move_goal(self, goal: np.ndarray) -> None:
+        """The new target, its marker and its stand (the last table) moved there."""
+        super().move_goal(goal)
+        x, y, top = support_under(self.goal)
+        self.sim.set_pose(self.tables[-1], (x, y, top - TABLE_DEPTH / 2))
 
     def grasp_pose(self) -> tuple[np.ndarray, tuple[float, ...]]:
         """Pose of a cube held between the fingers: its far face flush with the fingertips."""
@@ -455,3 +481,23 @@ def placement_reachable(point: Sequence[float], support: tuple[float, float, flo
                 if ok.any():
                     return True
     return False
+
+
+def support_under(point: np.ndarray) -> tuple[float, float, float]:
+    """The stand whose top carries a cube centred at ``point``."""
+    return (float(point[0]), float(point[1]), float(point[2]) - CUBE_SIZE / 2)
+
+
+def sample_target(rng: np.random.Generator, params: RobotParameters, origin: np.ndarray,
+                  distance: tuple[float, float], height: tuple[float, float],
+                  avoid: list[np.ndarray] = (), min_gap: float = 0.8) -> np.ndarray:
+    """A reachable cube position on a stand, ``distance`` from ``origin`` (rejection sampling)."""
+    for _ in range(1000):
+        d, phi = rng.uniform(*distance), rng.uniform(-math.pi, math.pi)
+        target = np.array([origin[0] + d * math.cos(phi), origin[1] + d * math.sin(phi),
+                           rng.uniform(*height) + CUBE_SIZE / 2])
+        if any(math.hypot(*(target[:2] - a[:2])) < min_gap for a in avoid):
+            continue
+        if placement_reachable(target, support_under(target), params):
+            return target
+    raise RuntimeError("no reachable target found in 1000 draws; check the geometry's ranges")

@@ -3,39 +3,16 @@ at a target point on a stand."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from purl_gym.parameters import RobotParameters
 from purl_gym.scenarios import Scenario
-from purl_gym.tasks.base import CUBE_SIZE, Episode, ObjectTask, placement_reachable, sample_platform
+from purl_gym.tasks.base import CUBE_SIZE, Episode, ObjectTask, sample_platform, support_under
 
 __all__ = ["CARRY_ARM_RANGES", "CarryTask"]
 
 CARRY_ARM_RANGES = (np.radians([-30.0, 40.0, 70.0, -20.0, 0.0]),
                     np.radians([30.0, 70.0, 110.0, 20.0, 0.0]))
 """Arm joint ranges of random Carry starts: around the experiments' (18, 60, 90, 0, 0) deg."""
-
-
-def support_under(point: np.ndarray) -> tuple[float, float, float]:
-    """The stand whose top carries a cube centred at ``point``."""
-    return (float(point[0]), float(point[1]), float(point[2]) - CUBE_SIZE / 2)
-
-
-def sample_target(rng: np.random.Generator, params: RobotParameters, origin: np.ndarray,
-                  distance: tuple[float, float], height: tuple[float, float],
-                  avoid: list[np.ndarray] = (), min_gap: float = 0.8) -> np.ndarray:
-    """A reachable cube position on a stand, ``distance`` from ``origin`` (rejection sampling)."""
-    for _ in range(1000):
-        d, phi = rng.uniform(*distance), rng.uniform(-math.pi, math.pi)
-        target = np.array([origin[0] + d * math.cos(phi), origin[1] + d * math.sin(phi),
-                           rng.uniform(*height) + CUBE_SIZE / 2])
-        if any(math.hypot(*(target[:2] - a[:2])) < min_gap for a in avoid):
-            continue
-        if placement_reachable(target, support_under(target), params):
-            return target
-    raise RuntimeError("no reachable target found in 1000 draws; check the geometry's ranges")
 
 
 class CarryTask(ObjectTask):
@@ -50,13 +27,14 @@ class CarryTask(ObjectTask):
     name = "carry"
     table_count = 1
     scenario_task = "carry"
+    target_distance = (1.0, 3.0)
 
     def sample_episode(self, rng: np.random.Generator) -> Episode:
         p = self.params
         lo, hi = (np.clip(v, *p.arm_limits) for v in CARRY_ARM_RANGES)
         start = sample_platform(rng, p)
         arm = rng.uniform(lo, hi)
-        target = sample_target(rng, p, start, (1.0, 3.0), (0.4, 0.95))
+        target = self.draw_target(rng, start)
         return Episode(platform_pose=start, arm_position=arm, gripper_opening=CUBE_SIZE,
                        goal=target, object_in_gripper=True, supports=[support_under(target)])
 

@@ -63,7 +63,11 @@ class NavigateTask(Task):
         return np.clip(STOW_ARM, lo, hi)
 
     def start(self, episode: Episode) -> None:
-        self.goal = np.asarray(episode.goal, dtype=float).copy()
+        self.move_goal(episode.goal)
+
+    def move_goal(self, goal: np.ndarray) -> None:
+        """The new goal pose and its arrow."""
+        self.goal = np.asarray(goal, dtype=float).copy()
         theta = math.atan2(self.goal[3], self.goal[2])
         self.sim.set_pose(self.marker, (self.goal[0], self.goal[1], 0.006),
                           quaternion_from_euler((0, 0, theta)))

@@ -19,8 +19,8 @@ from purl_gym.tasks.base import (
     ObjectTask,
     placement_reachable,
     sample_platform,
+    support_under,
 )
-from purl_gym.tasks.carry import sample_target, support_under
 from purl_gym.tasks.reach import sample_arm
 
 __all__ = ["PickAndPlaceTask", "floor_reachable"]
@@ -49,6 +49,7 @@ class PickAndPlaceTask(ObjectTask):
     name = "pick_and_place"
     table_count = 2
     dense_terms = (("goal_distance", 1.0), ("object_reach", 0.5), ("success", 1.0))
+    target_distance = (1.0, 2.5)
 
     def sample_episode(self, rng: np.random.Generator) -> Episode:
         p = self.params
@@ -71,7 +72,7 @@ class PickAndPlaceTask(ObjectTask):
         else:
             raise RuntimeError("no reachable object position found in 1000 draws")
         yaw = rng.uniform(-math.pi, math.pi)
-        target = sample_target(rng, p, start, (1.0, 2.5), (0.4, 0.95), avoid=[obj])
+        target = self.draw_target(rng, start, avoid=[obj])
         orn = np.array(quaternion_from_euler((0.0, 0.0, yaw)))
         # 0.5 mm above the top: the cube drops onto it instead of starting in contact.
         pos = obj + np.array([0.0, 0.0, 0.0005])
