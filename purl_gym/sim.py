@@ -115,6 +115,7 @@ class Simulation:
             )
         self.render_mode = render_mode
         self.timestep, self.substeps = timestep, substeps
+        self._query_boxes: dict[tuple[float, ...], int] = {}
         self.client = pb.connect(pb.GUI if render_mode == "human" else pb.DIRECT)
         if self.client < 0:
             raise RuntimeError("could not connect to a PyBullet physics server")
@@ -224,6 +225,21 @@ class Simulation:
                                    visualFramePosition=frame_offset, rgbaColor=color,
                                    physicsClientId=self.client)
         return pb.createMultiBody(0.0, -1, vis, position, physicsClientId=self.client)
+
+    def box_clearance(self, size: Sequence[float], position: Sequence[float], body: int,
+                      orientation: Sequence[float] = (0, 0, 0, 1), within: float = 0.1) -> float:
+        """Distance (m) from a box of ``size`` at ``position`` to the nearest link of ``body``,
+        or ``within`` when no link is nearer (negative: they overlap). A query: no body is
+        created or moved (the box is a collision shape of its own, made once per size)."""
+        key = tuple(float(v) for v in size)
+        if key not in self._query_boxes:
+            self._query_boxes[key] = pb.createCollisionShape(
+                pb.GEOM_BOX, halfExtents=[v / 2 for v in key], physicsClientId=self.client)
+        points = pb.getClosestPoints(-1, body, within, collisionShapeA=self._query_boxes[key],
+                                     collisionShapePositionA=tuple(position),
+                                     collisionShapeOrientationA=tuple(orientation),
+                                     physicsClientId=self.client)
+        return min((point[8] for point in points), default=within)
 
     def body_state(self, body: int) -> tuple[tuple[float, ...], ...]:
         """Position, quaternion (x, y, z, w), linear and angular velocity of a body's base
