@@ -46,7 +46,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--disturbance", type=name_list, default=[], metavar="NAME[,NAME...]",
                         help="a disturbance axis: every cell also runs with each named "
                              "disturbance that applies to its env (push, goal-move, "
-                             "cube-shift); default none")
+                             "cube-shift, cube-drop); default none")
     parser.add_argument("--base-models", type=name_list, default=["kinematic", "wheels"],
                         metavar="B,B", help="kinematic and/or wheels (default both)")
     parser.add_argument("--out", required=True, metavar="DIR",

@@ -41,7 +41,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--disturbance", type=name_list, default=(),
                         metavar="NAME[,NAME...]",
                         help="seeded disturbances of every episode (push, goal-move, "
-                             "cube-shift; the env keyword disturbances); default none")
+                             "cube-shift, cube-drop; the env keyword disturbances); default none")
     parser.add_argument("--control-type", choices=("joints", "twist"),
                         help="override the env's control_type (default: a model's training "
                              "control_type, else the env's)")

@@ -19,7 +19,7 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 
-from purl_gym.envs.disturbances import Disturbances, apply_event
+from purl_gym.envs.disturbances import Disturbances
 from purl_gym.envs.meter import EpisodeMeter
 from purl_gym.envs.randomisation import DynamicsRandomisation, ObservationNoise
 from purl_gym.envs.rendering import CameraRig, RealTimePacer
@@ -214,6 +214,8 @@ class PurlEnv(gym.Env):
         self.sim = Simulation(render_mode=self.render_mode)
         self.robot.build(self.sim, wheel_radius_factor)
         self.task.build(self.sim, self.robot.tool_pose)
+        if self.disturbances:
+            self.disturbances.build(self.sim)
         self.robot.rest()
         obj = self._object = self.task.object if self.task.has_object else None
         bodies = [self.robot.body] if obj is None else [self.robot.body, obj]
@@ -299,8 +301,7 @@ class PurlEnv(gym.Env):
             return copy.deepcopy(obs), reward, True, False, copy.deepcopy(info)
         self._actions.append(np.array(action, dtype=float))
         if self.disturbances:  # the events due at this step, before its action
-            for event in self.disturbances.due(len(self._actions) - 1):
-                self.disturbances.events.append(apply_event(self, event))
+            self.disturbances.happen(self, len(self._actions) - 1)
         self.robot.set_action(a)  # the robot's action mapping sets its motors
         self.robot.step()  # the physics sub-steps
         state = self.robot.state()

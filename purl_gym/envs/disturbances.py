@@ -13,13 +13,24 @@ every event of the episode so far with its step and size.
     about there, :meth:`~purl_gym.robots.purl2.Purl2Robot.push`; the size recorded is the
     one asked for). Steps 20-60.
 ``goal-move``
-    The goal jumps to another goal drawn as the task draws its goals for the episode's start
-    (a drawn episode moved to start there: Reach's and Navigate's goals are reachable by
-    construction wherever the start is; the same goal for every policy). Steps 20-60.
+    The goal moves to another reachable goal the task's own sampler draws (the same for every
+    policy; :mod:`purl_gym.envs.goal_move`): Reach and Navigate a goal drawn for the episode's
+    start, Carry and PickAndPlace another placement of the target, its stand and marker with
+    it (``skipped`` where the cube already rests on the target). Steps 20-60; PickAndPlace
+    60-160.
 ``cube-shift``
     Before the grasp, the cube slides 3-8 cm across its table in a random direction (clipped
     so that it stays on the table, 3 cm from its edges; the recorded size is the slide made).
     Steps 10-40; nothing happens if the robot already touches the cube then.
+``cube-drop``
+    During transport the cube leaves the gripper and lands where it can be picked again: in
+    PickAndPlace on the pick table, in Carry on a stand placed under where it left the hand
+    (:mod:`purl_gym.envs.cube_drop`, which defines "in transport"). The seeded step (Carry
+    10-60, PickAndPlace 100-180) is the first at which it may happen; it happens at the first
+    step from there at which the cube is in transport (``step``, with the seeded one as
+    ``scheduled``), or, where that never comes by step 200 (PickAndPlace 320), is recorded
+    at that step as ``skipped``. Its size: ``from`` (where it left the hand), ``to`` (where
+    it landed), ``fall`` and Carry's ``stand`` (``x, y, top``).
 """
 
 from __future__ import annotations
@@ -31,20 +42,28 @@ from typing import Any
 
 import numpy as np
 
-from purl_gym.sim import quaternion_from_euler
+from purl_gym.envs.cube_drop import build_stand, drop_cube
+from purl_gym.envs.goal_move import move_goal
 from purl_gym.tasks.base import CUBE_SIZE, TABLE_SIZE
 
 __all__ = ["APPLIES_TO", "DISTURBANCES", "Disturbances", "apply_event", "known_names", "valid_names"]
 
 APPLIES_TO: dict[str, tuple[str, ...]] = {
     "push": ("reach", "navigate", "carry", "pick_and_place"),
-    "goal-move": ("reach", "navigate"),
+    "goal-move": ("reach", "navigate", "carry", "pick_and_place"),
     "cube-shift": ("pick_and_place",),
+    "cube-drop": ("carry", "pick_and_place"),
 }
 """The tasks each disturbance applies to."""
 DISTURBANCES = tuple(APPLIES_TO)
 """The disturbance names."""
-_STEPS = {"push": (20, 60), "goal-move": (20, 60), "cube-shift": (10, 40)}
+_STEPS = {"push": (20, 60), "goal-move": (20, 60), "cube-shift": (10, 40), "cube-drop": (10, 60)}
+"""The range of each disturbance's seeded step (both ends included)."""
+_TASK_STEPS = {("goal-move", "pick_and_place"): (60, 160), ("cube-drop", "pick_and_place"): (100, 180)}
+"""The ranges of a task that differ from :data:`_STEPS`."""
+_LAST_STEP = {("cube-drop", "carry"): 200, ("cube-drop", "pick_and_place"): 320}
+"""The last step at which an event that waits for its state may happen (the others happen at
+their seeded step)."""
 _SALT = 0x5D157
 """Mixed with the reset seed: the disturbance stream differs from ``np_random``'s."""
 
@@ -96,9 +115,18 @@ class Disturbances:
 
     def __init__(self, names: Sequence[str], task: str) -> None:
         self.names = valid_names(names, task)
+        self.task = task
         self.rng = np.random.default_rng(_SALT)
         self.pending: list[dict[str, Any]] = []
         self.events: list[dict[str, Any]] = []
+        self.stand: int | None = None
+        """Carry's stand of a dropped cube (a body only with ``cube-drop``)."""
+
+    def build(self, sim: Any) -> None:
+        """Create the bodies the disturbances need in a fresh simulation (Carry's stand of a
+        dropped cube; none for the others: a world without them is the undisturbed one)."""
+        self.stand = build_stand(sim) if "cube-drop" in self.names and self.task == "carry" \
+            else None
 
     def __bool__(self) -> bool:
         return bool(self.names)
@@ -110,9 +138,10 @@ class Disturbances:
             self.rng = np.random.default_rng([seed, _SALT])
         drawn = []
         for name in self.names:
-            lo, hi = _STEPS[name]
-            drawn.append({"name": name, "step": int(self.rng.integers(lo, hi + 1)),
-                          "draw": self.rng.uniform(size=3)})
+            lo, hi = _TASK_STEPS.get((name, self.task), _STEPS[name])
+            step = int(self.rng.integers(lo, hi + 1))
+            drawn.append({"name": name, "step": step, "draw": self.rng.uniform(size=3),
+                          "until": _LAST_STEP.get((name, self.task), step)})
         self.restore({"drawn": drawn, "rng": self.rng.bit_generator.state})
 
     def snapshot(self) -> dict[str, Any]:
@@ -126,11 +155,17 @@ class Disturbances:
         self.rng.bit_generator.state = copy.deepcopy(state["rng"])
         self.pending, self.events = copy.deepcopy(self.drawn), []
 
-    def due(self, step: int) -> list[dict[str, Any]]:
-        """The events scheduled for ``step`` (removed from the schedule)."""
-        now = [e for e in self.pending if e["step"] == step]
-        self.pending = [e for e in self.pending if e["step"] != step]
-        return now
+    def happen(self, env: Any, step: int) -> None:
+        """Make the events due at ``step`` happen in ``env`` (before the step's action) and
+        record them in :attr:`events`; an event that waits for its state and has not happened
+        by its last step is recorded there as ``skipped``."""
+        for event in [e for e in self.pending if e["step"] <= step]:
+            record = apply_event(env, event, step)
+            if record is None and step < event["until"]:
+                continue
+            self.pending = [e for e in self.pending if e is not event]
+            self.events.append(record or {"name": event["name"], "step": step,
+                                          "scheduled": event["step"], "skipped": True})
 
 
 def push_size(draw: np.ndarray) -> dict[str, float]:
@@ -152,39 +187,28 @@ def shift_of(draw: np.ndarray, cube: np.ndarray, table: Sequence[float], half: f
     return new
 
 
-def apply_event(env: Any, event: dict[str, Any]) -> dict[str, Any]:
+def apply_event(env: Any, event: dict[str, Any], step: int) -> dict[str, Any] | None:
     """Make one scheduled event happen in ``env`` (a :class:`~purl_gym.envs.PurlEnv` between
-    steps); returns its record for ``info``: ``name``, ``step`` and its size."""
+    steps) at ``step``; returns its record for ``info`` (``name``, ``step``, a waiting event's
+    ``scheduled`` step, and its size), or None for an event that waits (``cube-drop``)."""
     name, draw = event["name"], event["draw"]
-    record: dict[str, Any] = {"name": name, "step": event["step"]}
     if name == "push":
         size = push_size(draw)
         dx = size["distance"] * math.cos(size["direction"])
         dy = size["distance"] * math.sin(size["direction"])
         env.robot.push(dx, dy, size["turn"])
-        record.update(size)
     elif name == "goal-move":
-        rng = np.random.default_rng([int(draw[0] * 2**31), _SALT])
-        drawn = env.task.sample_episode(rng)
-        goal = np.asarray(drawn.goal, float)
-        goal[:2] += env._episode.platform_pose[:2] - drawn.platform_pose[:2]
-        _move_goal(env, goal)
-        record["goal"] = [float(v) for v in goal]
+        size = move_goal(env, np.random.default_rng([int(draw[0] * 2**31), _SALT]))
+    elif name == "cube-shift":
+        size = _shift_cube(env, draw)
     else:
-        record.update(_shift_cube(env, draw))
-    return record
-
-
-def _move_goal(env: Any, goal: np.ndarray) -> None:
-    """Give the task the goal ``goal`` and move its marker there."""
-    task = env.task
-    task.goal = goal.copy()
-    env._desired = np.clip(goal, env._goal_low, env._goal_high).astype(np.float32)
-    if task.name == "navigate":
-        task.sim.set_pose(task.marker, (goal[0], goal[1], 0.006),
-                          quaternion_from_euler((0, 0, math.atan2(goal[3], goal[2]))))
-    else:
-        task.sim.set_pose(task.marker, goal[:3].tolist())
+        size = drop_cube(env, draw, env.disturbances.stand)
+        if size is None:
+            return None
+    record: dict[str, Any] = {"name": name, "step": step}
+    if event["until"] != event["step"]:
+        record["scheduled"] = event["step"]
+    return {**record, **size}
 
 
 def _shift_cube(env: Any, draw: np.ndarray) -> dict[str, Any]:
@@ -193,8 +217,8 @@ def _shift_cube(env: Any, draw: np.ndarray) -> dict[str, Any]:
     if env._last[1].get("object_released", 1.0) < 0.5:
         return {"skipped": True, "distance": 0.0}
     pos, orn = task._object_state[:2]
-    new = shift_of(draw, np.asarray(pos), env._episode.supports[0],
-                   TABLE_SIZE / 2 - CUBE_SIZE / 2 - 0.03)
+    table = env._episode.supports[0] or env._episode.object_pose[0]  # a cube on the floor
+    new = shift_of(draw, np.asarray(pos), table, TABLE_SIZE / 2 - CUBE_SIZE / 2 - 0.03)
     task.sim.set_pose(task.object, tuple(new), tuple(orn))
     task.update()
     return {"skipped": False, "distance": float(math.dist(new[:2], pos[:2])),

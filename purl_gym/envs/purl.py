@@ -113,11 +113,13 @@ _COMMON_DOC = """
     ``disturbances``
         Names of seeded events mid-episode (:mod:`purl_gym.envs.disturbances`): ``"push"``
         (the platform displaced 0.1-0.3 m and turned up to 20 deg; every task),
-        ``"goal-move"`` (a new goal; Reach, Navigate), ``"cube-shift"`` (the cube slides 3-8
-        cm on its table before the grasp; PickAndPlace). They draw from a stream of their own
-        seeded by ``reset(seed=...)`` (the same events for every policy), and
-        ``info["disturbances"]`` lists each event's step and size. ``()``: none, the env
-        unchanged.
+        ``"goal-move"`` (the goal moves to another reachable one, a target with its stand;
+        every task), ``"cube-shift"`` (the cube slides 3-8 cm on its table before the grasp;
+        PickAndPlace), ``"cube-drop"`` (during transport the cube leaves the gripper and
+        lands on the pick table, in Carry on a stand placed under the hand; Carry,
+        PickAndPlace). They draw from a stream of their own seeded by ``reset(seed=...)``
+        (the same events for every policy), and ``info["disturbances"]`` lists each event's
+        step and size. ``()``: none, the env unchanged.
 
     All random draws (starts, goals, domain randomisation, noise) come from the env's
     ``np_random``, seeded by ``reset(seed=...)``; ``reset(seed=...)`` is bitwise
