@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import csv
 import json
+import shlex
+import time
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -32,6 +34,7 @@ from purl_gym_agents.common.rollout import (
     strict_json,
     summarize,
 )
+from purl_gym_agents.experiments.recording import head_commit
 from purl_gym_agents.loading.policies import load_policy, parse_policy_spec, policy_env_kwargs
 
 __all__ = [
@@ -41,6 +44,7 @@ __all__ = [
     "REPORT_FILE",
     "Cell",
     "benchmark",
+    "benchmark_command",
     "cell_label",
     "check_benchmark_arguments",
     "run_benchmark",
@@ -303,6 +307,26 @@ def write_outputs(results: dict[Cell, list[EpisodeRecord]], out_dir: str | Path,
     return report
 
 
+def benchmark_command(env_ids: Sequence[str], policies: Sequence[str], episodes: int, seed: int,
+                      base_models: Sequence[str], disturbances: Sequence[str], out: str | Path
+                      ) -> str:
+    """The ``purl-gym benchmark`` command line that runs these cells on these episodes (the
+    options that decide the results; workers and backend do not)."""
+    words = ["purl-gym", "benchmark", "--envs", ",".join(env_ids), "--policies", ",".join(policies),
+             "--episodes", str(episodes), "--seed", str(seed), "--base-models", ",".join(base_models)]
+    if disturbances:
+        words += ["--disturbance", ",".join(disturbances)]
+    return shlex.join([*words, "--out", str(out)])
+
+
+def _commit() -> str | None:
+    """The checkout's commit, or None outside a git checkout."""
+    try:
+        return head_commit()
+    except ValueError:
+        return None
+
+
 def benchmark(env_ids: Sequence[str], policies: Sequence[str], episodes: int,
               claim_out: Callable[[str], Path], seed: int = 0,
               base_models: Sequence[str] = BASE_MODELS, workers: int = 1,
@@ -310,13 +334,19 @@ def benchmark(env_ids: Sequence[str], policies: Sequence[str], episodes: int,
               disturbances: Sequence[str] = ()) -> dict[str, Any]:
     """``purl-gym benchmark``: check the arguments, claim the output directory (``claim_out``,
     given the file that marks an earlier benchmark, returns it empty), run every cell and write
-    the outputs; returns :func:`write_outputs`' report."""
+    the outputs; returns :func:`write_outputs`' report, whose ``command`` (the command line,
+    :func:`benchmark_command`), ``commit`` (None outside a git checkout) and ``wall_time_s``
+    say how it was made."""
     check_benchmark_arguments(env_ids, policies, episodes, base_models, workers, executor, address,
                               disturbances)
     out = claim_out(REPORT_FILE)
+    start = time.perf_counter()
     results = _run_cells(env_ids, policies, episodes, seed, base_models, workers, executor,
                          address, True, disturbances)
     meta = {"envs": list(env_ids), "policies": list(policies), "episodes": episodes,
             "seed": seed, "base_models": list(base_models), "backend": executor,
-            "disturbances": list(disturbances)}
+            "disturbances": list(disturbances),
+            "command": benchmark_command(env_ids, policies, episodes, seed, base_models,
+                                         disturbances, out),
+            "commit": _commit(), "wall_time_s": time.perf_counter() - start}
     return write_outputs(results, out, meta)
