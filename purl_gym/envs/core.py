@@ -219,7 +219,8 @@ class PurlEnv(gym.Env):
         self.robot.rest()
         obj = self._object = self.task.object if self.task.has_object else None
         bodies = [self.robot.body] if obj is None else [self.robot.body, obj]
-        self.randomisation.record_nominal(self.sim, bodies, [self.sim.plane, *self.task.tables], obj)
+        surfaces = [self.sim.plane, *self.task.tables, *self.disturbances.surfaces]
+        self.randomisation.record_nominal(self.sim, bodies, surfaces, obj)
         self._initial_state = self.sim.save_state()
         self._failed = False
 

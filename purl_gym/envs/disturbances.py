@@ -128,6 +128,12 @@ class Disturbances:
         self.stand = build_stand(sim) if "cube-drop" in self.names and self.task == "carry" \
             else None
 
+    @property
+    def surfaces(self) -> list[int]:
+        """The static bodies the disturbances made (friction randomisation treats them as
+        the tables)."""
+        return [] if self.stand is None else [self.stand]
+
     def __bool__(self) -> bool:
         return bool(self.names)
 
