@@ -119,6 +119,19 @@ def test_every_registered_id_has_a_page_with_the_spaces_of_gym_make(site):
             env.close()
 
 
+def test_every_task_page_lists_the_disturbances_that_apply(site):
+    from purl_gym.envs.disturbances import APPLIES_TO
+
+    for env_id in (i for i in purl_gym.ENV_IDS if i.startswith("Purl")):
+        env = gym.make(env_id)
+        task = env.unwrapped.task_name
+        env.close()
+        row = re.search(r"<td>disturbances</td>\s*<td>(.*?)</td>", _page(site, env_id))
+        assert row, f"{env_id}: no disturbances row"
+        listed = re.findall(r"<code>([\w-]+)</code>", row.group(1))
+        assert listed == [name for name, tasks in APPLIES_TO.items() if task in tasks], env_id
+
+
 def test_the_check_catches_a_wrong_bound_and_a_missing_page(site, tmp_path):
     page = _page(site, "PurlReach-v0")
     env = gym.make("PurlReach-v0")
