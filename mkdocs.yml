@@ -67,6 +67,7 @@ nav:
   - Planner and controllers: planner.md
   - Performance measures: measures.md
   - Learners and the benchmark: learners.md
+  - Robustness: robustness.md
   - Performance: performance.md
   - Command line: cli.md
   - The papers:

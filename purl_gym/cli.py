@@ -70,6 +70,8 @@ COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
                      "planners against learners on identical seeded episodes"),
     ("results", "table"): ("purl_gym.commands.results_table",
                            "the learner table, generated from results/learners.json"),
+    ("results", "robustness"): ("purl_gym.commands.results_robustness",
+                                "the disturbance table, generated from benchmark runs"),
     ("results", "record"): ("purl_gym.commands.results_record",
                             "evaluate a training run and append its record to the results file"),
     ("reproduce", "learners"): ("purl_gym.commands.reproduce_learners",
@@ -83,7 +85,7 @@ GROUP_HELP = {
     "bench": "performance benchmarks, each reported against a reference measured in the same run",
     "reproduce": "re-run the papers' numerical results and the recorded learner runs, and print "
                  "ours beside theirs",
-    "results": "the learner results file and the tables generated from it",
+    "results": "the results files (learners, disturbances) and the tables generated from them",
 }
 
 

@@ -25,7 +25,8 @@ from typing import Any
 import numpy as np
 
 __all__ = ["LONG_RUN_S", "RECORD_KEYS", "RESULTS_FILE", "TABLE_MARKERS", "check_record", "enough_seeds",
-           "kernels", "learner_table", "load_records", "render_tables", "success_difference"]
+           "kernels", "learner_table", "load_records", "render_tables", "replace_block",
+           "success_difference"]
 
 RESULTS_FILE = Path("results/learners.json")
 """The results file, from the repository root."""
@@ -158,14 +159,25 @@ def learner_table(records: Iterable[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def render_tables(page: str, records: Sequence[dict[str, Any]]) -> str:
-    """``page`` with the text between :data:`TABLE_MARKERS` replaced by the generated table."""
-    begin, end = TABLE_MARKERS
+def replace_block(page: str, markers: tuple[str, str], text: str) -> str:
+    """``page`` with the text between the ``markers`` (begin, end) replaced by ``text``.
+
+    Raises
+    ------
+    ValueError
+        If the page has not exactly one block.
+    """
+    begin, end = markers
     if page.count(begin) != 1 or page.count(end) != 1:
         raise ValueError(f"the page needs exactly one {begin!r} ... {end!r} block")
     head, rest = page.split(begin)
     _, tail = rest.split(end)
-    return f"{head}{begin}\n{learner_table(records)}\n{end}{tail}"
+    return f"{head}{begin}\n{text}\n{end}{tail}"
+
+
+def render_tables(page: str, records: Sequence[dict[str, Any]]) -> str:
+    """``page`` with the text between :data:`TABLE_MARKERS` replaced by the generated table."""
+    return replace_block(page, TABLE_MARKERS, learner_table(records))
 
 
 def success_difference(a: Sequence[float], b: Sequence[float], samples: int = 10_000,
