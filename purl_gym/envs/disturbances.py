@@ -27,9 +27,9 @@ every event of the episode so far with its step and size.
     PickAndPlace on the pick table, in Carry on a stand placed under where it left the hand
     (:mod:`purl_gym.envs.cube_drop`, which defines "in transport"). The seeded step (Carry
     10-60, PickAndPlace 100-180) is the first at which it may happen; it happens at the first
-    step from there at which the cube is in transport (``step``, with the seeded one as
-    ``scheduled``), or, where that never comes by step 200 (PickAndPlace 320), is recorded
-    at that step as ``skipped``. Its size: ``from`` (where it left the hand), ``to`` (where
+    step from there at which the cube is in transport and a landing place clears the robot
+    (``step``, with the seeded one as ``scheduled``), or, where that never comes by step 200
+    (PickAndPlace 320), is recorded at that step as ``skipped``. Its size: ``from`` (where it left the hand), ``to`` (where
     it landed), ``fall`` and Carry's ``stand`` (``x, y, top``).
 """
 
