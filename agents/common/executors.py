@@ -3,22 +3,31 @@
 The benchmark (episodes of each cell) and multi-seed training (one run per seed) hand
 :func:`run_jobs` a top-level function and its argument tuples; each worker builds what it needs
 from those arguments, so nothing unpicklable crosses processes. Worker processes are spawned,
-not forked: a forked PyBullet client would be shared with the parent.
+not forked: a forked PyBullet client would be shared with the parent. A worker that dies
+(killed, out of memory) does not fail the run: its jobs run again, up to
+:data:`WORKER_RETRIES` times.
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import os
+import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-__all__ = ["EXECUTORS", "RAY_CONNECT_TIMEOUT_S", "check_executor", "run_jobs"]
+__all__ = ["EXECUTORS", "RAY_CONNECT_TIMEOUT_S", "WORKER_RETRIES", "check_executor", "run_jobs"]
 
 EXECUTORS = ("process", "ray")
 """Where jobs run: here or in worker processes (``process``), or as Ray tasks (``ray``)."""
 RAY_CONNECT_TIMEOUT_S = 10.0
 """Seconds a Ray ``address`` has to accept a connection before a command gives up."""
+WORKER_RETRIES = 3
+"""Times the jobs of a worker that died (a process killed, out of memory, a lost Ray node) are
+run again before the run fails; an exception raised by a job itself is not retried."""
 
 
 def _ray_address_answers(address: str, timeout: float = RAY_CONNECT_TIMEOUT_S) -> None:
@@ -69,24 +78,66 @@ def run_jobs(function: Callable[..., Any], jobs: Sequence[tuple], executor: str 
 
     ``executor="process"`` with one worker runs the jobs here, in order; with more, in
     ``workers`` spawned processes. ``executor="ray"`` submits them as Ray tasks of one CPU each
-    (on the cluster at ``address``, else a local Ray).
+    (on the cluster at ``address``, else a local Ray). The jobs of a worker that dies run
+    again (:data:`WORKER_RETRIES`), so a job's result must depend on its arguments alone.
     """
     if executor == "ray":
-        import ray
-
-        ray.init(address=address, ignore_reinit_error=True, log_to_driver=False,
-                 include_dashboard=False)
-        remote = ray.remote(num_cpus=1)(function)
-        pending = {remote.remote(*job): i for i, job in enumerate(jobs)}
-        while pending:
-            done, _ = ray.wait(list(pending), num_returns=1)
-            yield pending.pop(done[0]), ray.get(done[0])
+        yield from _on_ray(function, jobs, address)
     elif workers == 1:
         for i, job in enumerate(jobs):
             yield i, function(*job)
     else:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = {pool.submit(function, *job): i for i, job in enumerate(jobs)}
+        yield from _in_processes(function, jobs, workers)
+
+
+def _on_ray(function: Callable[..., Any], jobs: Sequence[tuple],
+            address: str | None) -> Iterator[tuple[int, Any]]:
+    """:func:`run_jobs` as Ray tasks; Ray itself runs a task again whose worker died."""
+    import ray
+
+    ray.init(address=address, ignore_reinit_error=True, log_to_driver=False,
+             include_dashboard=False)
+    remote = ray.remote(num_cpus=1, max_retries=WORKER_RETRIES)(function)
+    pending = {remote.remote(*job): i for i, job in enumerate(jobs)}
+    while pending:
+        done, _ = ray.wait(list(pending), num_returns=1)
+        yield pending.pop(done[0]), ray.get(done[0])
+
+
+def _exit_with(parent: int) -> None:
+    """Worker initializer: end this worker once process ``parent`` is gone (a pool's workers
+    outlive a parent that was killed, waiting on its queue for ever)."""
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(1.0)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True, name="exit-with-parent").start()
+
+
+def _in_processes(function: Callable[..., Any], jobs: Sequence[tuple],
+                  workers: int) -> Iterator[tuple[int, Any]]:
+    """:func:`run_jobs` in ``workers`` spawned processes. A worker that dies breaks the whole
+    pool: the jobs that had not finished then run again in a new one.
+
+    Raises
+    ------
+    RuntimeError
+        If workers died more than :data:`WORKER_RETRIES` times.
+    """
+    context = multiprocessing.get_context("spawn")
+    pending = dict(enumerate(jobs))
+    for _ in range(WORKER_RETRIES + 1):
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                 initializer=_exit_with, initargs=(os.getpid(),)) as pool:
+            futures = {pool.submit(function, *job): i for i, job in pending.items()}
             for future in as_completed(futures):
-                yield futures[future], future.result()
+                if isinstance(future.exception(), BrokenProcessPool):
+                    continue  # ran in (or was queued behind) the worker that died
+                i = futures[future]
+                del pending[i]
+                yield i, future.result()
+        if not pending:
+            return
+    raise RuntimeError(f"worker processes died {WORKER_RETRIES + 1} times (killed, or out of "
+                       f"memory); {len(pending)} of {len(jobs)} jobs did not finish")
