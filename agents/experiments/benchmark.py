@@ -13,7 +13,7 @@ import csv
 import json
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +33,7 @@ from purl_gym_agents.common.rollout import (
     strict_json,
     summarize,
 )
+from purl_gym_agents.experiments.journal import JOURNAL_DIR, Journal, pending_chunks
 from purl_gym_agents.loading.policies import load_policy, parse_policy_spec, policy_env_kwargs
 
 __all__ = [
@@ -175,16 +176,21 @@ def run_benchmark(
 
 def _run_cells(env_ids: Sequence[str], policies: Sequence[str], episodes: int, seed: int,
                base_models: Sequence[str], workers: int, executor: str, address: str | None,
-               progress: bool, disturbances: Sequence[str]) -> dict[Cell, list[EpisodeRecord]]:
-    """:func:`run_benchmark` on checked arguments."""
+               progress: bool, disturbances: Sequence[str],
+               journal: Journal | None = None) -> dict[Cell, list[EpisodeRecord]]:
+    """:func:`run_benchmark` on checked arguments; with a ``journal``, only the chunks it
+    lacks run, and each finished chunk is recorded in it."""
     cells = [Cell(e, b, p, d) for e in env_ids for d in ("", *_applying(e, disturbances))
              for b in base_models for p in policies]
-    jobs = [(cell, seeds, first) for cell in cells for seeds, first in
-            _chunks(episodes, seed, workers)]
-    bar = tqdm(total=len(cells) * episodes, desc="benchmark episodes",
-               unit="ep", disable=not progress)
-    results: dict[Cell, list[dict[str, Any]]] = {cell: [] for cell in cells}
+    done = journal.records() if journal else {}
+    jobs = pending_chunks([(cell, seeds, first) for cell in cells for seeds, first in
+                           _chunks(episodes, seed, workers)], done)
+    results = {cell: list(done.get(astuple(cell), {}).values()) for cell in cells}
+    bar = tqdm(total=len(cells) * episodes, initial=sum(map(len, results.values())),
+               desc="benchmark episodes", unit="ep", disable=not progress)
     for i, rows in run_jobs(_run_chunk, jobs, executor, workers, address):
+        if journal:
+            journal.record(jobs[i][0], rows)
         results[jobs[i][0]].extend(rows)
         bar.update(len(rows))
     bar.close()
@@ -306,18 +312,35 @@ def write_outputs(results: dict[Cell, list[EpisodeRecord]], out_dir: str | Path,
 
 
 def benchmark(env_ids: Sequence[str], policies: Sequence[str], episodes: int,
-              claim_out: Callable[[str], Path], seed: int = 0,
+              claim_out: Callable[[tuple[str, ...]], Path], seed: int = 0,
               base_models: Sequence[str] = BASE_MODELS, workers: int = 1,
               executor: str = "process", address: str | None = None,
-              disturbances: Sequence[str] = ()) -> dict[str, Any]:
+              disturbances: Sequence[str] = (), resume: bool = False) -> dict[str, Any]:
     """``purl-gym benchmark``: check the arguments, claim the output directory (``claim_out``,
-    given the file that marks an earlier benchmark, returns it empty), run every cell and write
-    the outputs; returns :func:`write_outputs`' report."""
+    given the names that mark an earlier benchmark, returns it empty; with ``resume``, returns
+    the directory of the run to continue), run every cell, recording the finished chunks in
+    the directory's :class:`~purl_gym_agents.experiments.journal.Journal`, and write the
+    outputs; returns :func:`write_outputs`' report. With ``resume``, only the chunks the
+    journal lacks run, and a finished run (its ``benchmark.json`` written) runs nothing and
+    returns its report as written.
+
+    Raises
+    ------
+    ValueError
+        As :func:`check_benchmark_arguments`; with ``resume``, if the directory holds no
+        journal or its run had other arguments.
+    """
     check_benchmark_arguments(env_ids, policies, episodes, base_models, workers, executor, address,
                               disturbances)
-    out = claim_out(REPORT_FILE)
+    out = claim_out((REPORT_FILE, JOURNAL_DIR))
+    journal = Journal(out, {"--envs": list(env_ids), "--policies": list(policies),
+                            "--episodes": episodes, "--seed": seed,
+                            "--base-models": list(base_models),
+                            "--disturbance": list(disturbances)}, resume)
+    if resume and (out / REPORT_FILE).is_file():
+        return json.loads((out / REPORT_FILE).read_text())
     results = _run_cells(env_ids, policies, episodes, seed, base_models, workers, executor,
-                         address, True, disturbances)
+                         address, True, disturbances, journal)
     meta = {"envs": list(env_ids), "policies": list(policies), "episodes": episodes,
             "seed": seed, "base_models": list(base_models), "backend": executor,
             "disturbances": list(disturbances)}

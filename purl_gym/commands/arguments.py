@@ -165,12 +165,13 @@ def _earlier_run(out: Path, names: list[str]) -> str:
     return f"--out {out} already holds an earlier run ({shown})"
 
 
-def run_directory(path: str | Path, marker: str, overwrite: bool = False) -> Path:
+def run_directory(path: str | Path, marker: str | tuple[str, ...],
+                  overwrite: bool = False) -> Path:
     """A writable, empty directory for a run that owns all of it (train, benchmark).
 
     A non-empty directory is refused; with ``overwrite`` it is emptied first, but only when
-    it holds an earlier run (its ``marker`` file, e.g. ``config.yml``): a directory of other
-    files is never emptied.
+    it holds an earlier run (its ``marker`` file, e.g. ``config.yml``, or one of several
+    names): a directory of other files is never emptied.
 
     Raises
     ------
@@ -185,8 +186,10 @@ def run_directory(path: str | Path, marker: str, overwrite: bool = False) -> Pat
     if not overwrite:
         raise ValueError(f"{_earlier_run(out, names)}; pass --overwrite to replace it, or "
                          "choose another directory")
-    if marker not in names:
-        raise ValueError(f"--out {out} is not empty and holds no earlier run (no {marker}); "
+    markers = (marker,) if isinstance(marker, str) else marker
+    if not set(markers) & set(names):
+        raise ValueError(f"--out {out} is not empty and holds no earlier run (no "
+                         f"{' or '.join(markers)}); "
                          "--overwrite empties only a run directory: choose another directory")
     _remove(out / n for n in names)
     return out
