@@ -17,7 +17,8 @@ import os
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["DiskFullError", "atomic_path", "write_bytes", "write_text"]
+__all__ = ["DiskFullError", "atomic_path", "sync_directory", "sync_tree", "write_bytes",
+           "write_text"]
 
 _FULL = {errno.ENOSPC, errno.EDQUOT}
 """``errno`` values of a full disk or an exhausted quota."""
@@ -34,13 +35,26 @@ def _temporary(path: Path) -> Path:
     return path.with_name(f".{path.stem}.tmp{path.suffix}")
 
 
-def _sync_directory(directory: Path) -> None:
+def sync_directory(directory: Path) -> None:
     """Flush ``directory``'s entries (the rename) to disk."""
     fd = os.open(directory, os.O_RDONLY)
     try:
         os.fsync(fd)
     finally:
         os.close(fd)
+
+
+def sync_tree(directory: str | os.PathLike[str]) -> None:
+    """Flush every file and directory under ``directory`` (itself included) to disk: a tree
+    that another library wrote, before it is renamed into place."""
+    for parent, _, files in os.walk(directory):
+        for name in files:
+            fd = os.open(os.path.join(parent, name), os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
+        sync_directory(Path(parent))
 
 
 @contextlib.contextmanager
@@ -78,7 +92,7 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         finally:
             os.close(fd)
         os.replace(tmp, target)
-        _sync_directory(target.parent)
+        sync_directory(target.parent)
     except OSError as exc:
         tmp.unlink(missing_ok=True)
         if exc.errno in _FULL:

@@ -7,7 +7,10 @@ The dataset records the env's full spec, keyword arguments included, so
 name the purl-gym release that recorded it; each episode carries the ``info`` entries of every
 step (``is_success``, ``distance``, the reward terms, the text ``physics_failure_reason``, ...)
 as Minari's own ``DataCollector(record_infos=True)`` keeps them: text as bytes, entries that
-are ``None`` (``scenario`` of a random start) left out.
+are ``None`` (``scenario`` of a random start) left out. The episodes are kept as they are
+recorded and the dataset is written in one step at the end
+(:class:`~purl_gym_agents.experiments.partial_dataset.PartialDataset`), so a stopped
+collection continues with ``resume``.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from tqdm.auto import tqdm
 
 import purl_gym
 from purl_gym_agents.common.rollout import run_episode
+from purl_gym_agents.experiments.partial_dataset import PartialDataset
 from purl_gym_agents.loading.policies import load_policy, parse_policy_spec
 
 __all__ = ["collect_dataset", "dataset_id", "recorded_infos"]
@@ -110,7 +114,7 @@ class _Trajectory:
 
 def collect_dataset(policy_spec: str, env_id: str, episodes: int, name: str, seed: int = 0,
                     env_kwargs: dict[str, Any] | None = None, data_path: str | Path | None = None,
-                    progress: bool = True, overwrite: bool = False):
+                    progress: bool = True, overwrite: bool = False, resume: bool = False):
     """Run ``episodes`` seeded episodes of a policy and store them as a Minari dataset.
 
     Parameters
@@ -118,8 +122,12 @@ def collect_dataset(policy_spec: str, env_id: str, episodes: int, name: str, see
     data_path
         Directory of the Minari datasets (``MINARI_DATASETS_PATH``); default Minari's own.
     overwrite
-        Replace a dataset of the same name; without it, an existing one is refused before
-        any episode runs.
+        Replace a dataset of the same name (it stays until the new one is whole) and a
+        stopped collection of it; without it, an existing one is refused before any episode
+        runs.
+    resume
+        Continue a stopped collection of the dataset: only the episodes it lacks run. With
+        the dataset complete already (recorded with these arguments), nothing runs.
 
     Returns
     -------
@@ -129,43 +137,63 @@ def collect_dataset(policy_spec: str, env_id: str, episodes: int, name: str, see
     Raises
     ------
     ValueError
-        On a non-positive episode count, a malformed name or policy spec, or an id that is
-        not a PURL-II task.
+        On a non-positive episode count, a malformed name or policy spec, an id that is
+        not a PURL-II task, ``resume`` with ``overwrite``, or ``resume`` of a collection
+        that had other arguments.
     FileExistsError
-        If the dataset exists and ``overwrite`` is false.
+        If the dataset, or a stopped collection of it, exists and neither ``overwrite`` nor
+        (for a stopped collection) ``resume`` is given.
     """
     import minari  # the offline extra
+    from minari.storage import get_dataset_path
 
     if episodes < 1:
         raise ValueError(f"episodes must be positive, got {episodes}")
     if env_id not in purl_gym.ENV_IDS or not env_id.startswith("Purl"):
         raise ValueError(f"collect records the PURL-II task ids, got {env_id!r}")
+    if resume and overwrite:
+        raise ValueError("--resume continues a stopped collection and --overwrite starts it "
+                         "again: give one of them")
     ds_id = dataset_id(name)
     parse_policy_spec(policy_spec)
     if data_path is not None:
         os.environ["MINARI_DATASETS_PATH"] = str(Path(data_path).resolve())
-    if ds_id in minari.list_local_datasets():
-        if not overwrite:
-            raise FileExistsError(f"dataset {ds_id} exists already (in "
-                                  f"{os.environ.get('MINARI_DATASETS_PATH', '~/.minari')}); "
-                                  "pass --overwrite to replace it, or choose another name")
-        minari.delete_dataset(ds_id)
+    description = (f"{episodes} episodes of policy {policy_spec!r} in {env_id} (env kwargs "
+                   f"{env_kwargs or {}}), episode i reset with seed {seed} + i.")
+    if ds_id in minari.list_local_datasets() and not overwrite:
+        if resume and minari.load_dataset(ds_id).spec.description == description:
+            return minari.load_dataset(ds_id)
+        raise FileExistsError(f"dataset {ds_id} exists already (in {get_dataset_path()}); "
+                              "pass --overwrite to replace it, or choose another name")
+    store = PartialDataset(get_dataset_path(), ds_id,
+                           {"--policy": policy_spec, "--env": env_id, "--episodes": episodes,
+                            "--seed": seed, "env kwargs": env_kwargs or {}}, resume, overwrite)
     env = _ResetInfo(gym.make(env_id, **(env_kwargs or {})))
     try:
-        policy = load_policy(policy_spec, env, seed=seed)
-        buffers = []
-        for i in tqdm(range(episodes), desc="collecting", disable=not progress):
-            trajectory = _Trajectory(env)
-            run_episode(policy, env, seed + i, i, recorder=trajectory)
-            buffers.append(trajectory.buffer(i, seed + i))
+        buffers = _record(store, load_policy(policy_spec, env, seed=seed), env, episodes, seed,
+                          progress)
         with warnings.catch_warnings():  # Minari's advice to add a contact e-mail
             warnings.filterwarnings("ignore", message=".*author_email.*")
-            return minari.create_dataset_from_buffers(
+            store.create(lambda: minari.create_dataset_from_buffers(
                 dataset_id=ds_id, buffer=buffers, env=env.env.spec, eval_env=env.env.spec,
                 algorithm_name=policy_spec, requirements=[f"purl-gym=={purl_gym.__version__}"],
                 code_permalink="agents/experiments/collect.py", author="purl-gym",
-                description=f"{episodes} episodes of policy {policy_spec!r} in {env_id} "
-                            f"(env kwargs {env_kwargs or {}}), episode i reset with seed "
-                            f"{seed} + i.")
+                description=description))
     finally:
         env.close()
+    return minari.load_dataset(ds_id)
+
+
+def _record(store: PartialDataset, policy: Any, env: _ResetInfo, episodes: int, seed: int,
+            progress: bool) -> list[Any]:
+    """The episode buffers of all ``episodes``: those in ``store`` and, recorded now and
+    added to it one by one, the others."""
+    buffers = store.episodes()
+    missing = [i for i in range(episodes) if i not in buffers]
+    for i in tqdm(missing, desc="collecting", initial=len(buffers), total=episodes,
+                  disable=not progress):
+        trajectory = _Trajectory(env)
+        run_episode(policy, env, seed + i, i, recorder=trajectory)
+        buffers[i] = trajectory.buffer(i, seed + i)
+        store.add(i, buffers[i])
+    return [buffers[i] for i in range(episodes)]

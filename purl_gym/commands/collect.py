@@ -17,7 +17,17 @@ makes the env it was recorded in), its requirements (the purl-gym release) and e
 info as Minari's DataCollector(record_infos=True) keeps it (is_success, distance, ..., the
 text physics_failure_reason as bytes; entries that are None left out).
 An existing dataset of the same name is refused before any episode runs (--overwrite
-replaces it).
+replaces it, once the new one is whole).
+
+Resuming. Each episode is kept as it is recorded, in DATA_PATH/.partial/purl_gym/NAME-v0/
+(with the collection's arguments), and the dataset is written only once every episode is
+there: into a temporary directory beside them, then renamed into place, so a collection that
+was stopped (Ctrl-C, a kill) never leaves a half dataset that Minari lists. Run the same
+command with --resume to continue it: only the missing episodes run, and the dataset equals
+that of a collection that was never stopped. Other --policy, --env, --episodes, --seed or
+--base-model values than the stopped collection's are refused, naming them; a stopped
+collection is refused without --resume (--overwrite starts it again). --resume of a complete
+dataset recorded with these arguments runs nothing.
 
 Example:
   purl-gym collect --policy planner --env PurlReach-v0 --episodes 50 --dataset reach-planner"""
@@ -34,7 +44,11 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dataset", required=True, metavar="NAME",
                         help="dataset name (lower-case); the id is purl_gym/NAME-v0")
     parser.add_argument("--overwrite", action="store_true",
-                        help="replace an existing dataset of that name")
+                        help="replace an existing dataset of that name (or start a stopped "
+                             "collection of it again)")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue a stopped collection of the dataset with the same "
+                             "arguments, recording only the missing episodes")
     parser.add_argument("--data-path", metavar="DIR",
                         help="Minari datasets directory (default: MINARI_DATASETS_PATH or ~/.minari)")
     parser.add_argument("--base-model", choices=("wheels", "kinematic"),
@@ -49,7 +63,8 @@ def run(args: argparse.Namespace) -> dict:
         writable_directory(args.data_path, "--data-path")
     env_kwargs = {"base_model": args.base_model} if args.base_model else {}
     dataset = collect_dataset(args.policy, env_id, args.episodes, args.dataset, args.seed,
-                              env_kwargs, args.data_path, overwrite=args.overwrite)
+                              env_kwargs, args.data_path, overwrite=args.overwrite,
+                              resume=args.resume)
     print(f"dataset {dataset.id}: {dataset.total_episodes} episodes, {dataset.total_steps} steps")
     return {"dataset_id": dataset.id, "episodes": dataset.total_episodes,
             "steps": dataset.total_steps}
