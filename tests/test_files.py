@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import sys
 import textwrap
-import uuid
 from pathlib import Path
 
 import pytest
@@ -65,18 +63,9 @@ def test_killed_writer_never_leaves_a_truncated_file(tmp_path: Path) -> None:
 
 
 @pytest.fixture
-def small_disk(tmp_path: Path):
+def small_disk(tmpfs) -> Path:
     """A 64 KiB tmpfs, where this machine lets the test mount one."""
-    mount = tmp_path / "disk"
-    mount.mkdir()
-    if os.geteuid() != 0:
-        pytest.skip("mounting a tmpfs needs root; the disk-full test cannot run here")
-    done = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", f"purl-{uuid.uuid4().hex[:6]}",
-                           str(mount)], capture_output=True, text=True)
-    if done.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here: {done.stderr.strip() or done.returncode}")
-    yield mount
-    subprocess.run(["umount", str(mount)], check=True)
+    return tmpfs("64k")
 
 
 def test_full_disk_is_a_clear_error_and_keeps_earlier_results(small_disk: Path) -> None:
