@@ -16,6 +16,7 @@ kills a pool worker in the default suite).
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import os
@@ -54,19 +55,27 @@ def _start(argv: list[str]) -> subprocess.Popen:
                             env={**os.environ, "OMP_NUM_THREADS": "1"}, start_new_session=True)
 
 
+RAY_AGENTS = ("ray::DashboardAgent", "ray::RuntimeEnvAgent")
+"""Ray's own node agents: after a driver is killed they wait out the dead GCS's timeouts
+(more than 30 s) before they end, so they are ended here and not counted as left over."""
+
+
 def _leftovers(child: subprocess.Popen, wait: float = 30.0) -> list[str]:
-    """The processes of ``child``'s session still there ``wait`` s after it ended (killed
-    then, so that none outlives the test)."""
+    """The processes of ``child``'s session (but Ray's :data:`RAY_AGENTS`) still there
+    ``wait`` s after it ended; all are killed then, so that none outlives the test."""
     deadline = time.monotonic() + wait
     while True:
         left = [p for p in psutil.process_iter(["pid", "cmdline"])
                 if _session(p.info["pid"]) == child.pid]
-        if not left or time.monotonic() > deadline:
+        titles = [" ".join(p.info["cmdline"] or []).strip()[:120] for p in left]
+        counted = [t for t in titles if not t.startswith(RAY_AGENTS)]
+        if not counted or time.monotonic() > deadline:
             break
         time.sleep(0.2)
     for p in left:
-        p.kill()
-    return [" ".join(p.info["cmdline"] or [])[:120] for p in left]
+        with contextlib.suppress(psutil.NoSuchProcess):
+            p.kill()
+    return counted
 
 
 def _session(pid: int) -> int | None:
