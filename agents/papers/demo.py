@@ -21,7 +21,7 @@ import imageio.v3 as iio
 import numpy as np
 
 import purl_gym  # noqa: F401  (registers the ids)
-from purl_gym.files import write_text
+from purl_gym.files import atomic_path, write_text
 from purl_gym_agents.papers.reproduction import wheel_distances
 from purl_gym_agents.policies.planner import PlannerPolicy, measure
 
@@ -230,9 +230,11 @@ def write_images(result: DemoResult, out: str | Path) -> tuple[Path, Path]:
     gif, strip = (out / name for name in image_names(result.scenario))
     steps, dt = result.frame_steps, result.control_dt
     period = (steps[1] - steps[0]) * dt if len(steps) > 1 else dt
-    iio.imwrite(gif, np.stack(result.frames), duration=1000 * period, loop=0)
+    with atomic_path(gif) as tmp:
+        iio.imwrite(tmp, np.stack(result.frames), duration=1000 * period, loop=0)
     labels = [f"step {n} ({n * dt:.1f} s)" for n in steps]
-    iio.imwrite(strip, strip_image(result.frames, labels))
+    with atomic_path(strip) as tmp:
+        iio.imwrite(tmp, strip_image(result.frames, labels))
     record = {"written_by": "purl-gym demo", "scenario": result.scenario,
               "sha256": {p.name: _digest(p) for p in (gif, strip)}}
     write_text(out / record_name(result.scenario), json.dumps(record, indent=1) + "\n")

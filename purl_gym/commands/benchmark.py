@@ -28,7 +28,7 @@ and size) are in episodes.csv (a JSON list) and benchmark.json (disturbance_even
 Writes under --out: benchmark.json, episodes.csv (one row per episode), benchmark.md (the
 table) and PNG plots (success rates; distributions of path length and joint displacement).
 --out holds one run: a directory that is not empty is refused (--overwrite replaces an
-earlier benchmark there, one with a benchmark.json). Ids, policy specs and --out are checked
+earlier benchmark there, one with a benchmark.json or a journal). Ids, policy specs and --out are checked
 before any episode runs. In benchmark.json and --json, steps_to_success is null for a cell
 with no success.
 
@@ -83,9 +83,11 @@ def configure(parser: argparse.ArgumentParser) -> None:
                        help="output directory of this one run (created; must be empty)")
     where.add_argument("--resume", metavar="DIR",
                        help="continue the stopped run in DIR (its --out), running only the "
-                            "episodes its journal lacks; see Resuming above")
+                            "episodes its journal lacks (a finished run: nothing); see "
+                            "Resuming above")
     parser.add_argument("--overwrite", action="store_true",
-                        help="empty --out first if it holds an earlier benchmark")
+                        help="empty --out first if it holds an earlier benchmark (refused "
+                             "with --resume)")
     parser.add_argument("--workers", type=bounded_int(1, 256), default=1,
                         help="parallel worker processes (or Ray tasks in flight)")
     parser.add_argument("--backend", choices=EXECUTORS, default="process",
