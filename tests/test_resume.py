@@ -337,9 +337,16 @@ def _collect_resumes(tmp_path: Path, index: int, collected: dict[str, bytes]) ->
     assert not (root / ".partial").exists()
 
 
-def test_collect_killed_at_a_seeded_point_resumes_to_the_same_dataset(tmp_path, collected):
+def test_collect_killed_at_a_seeded_point_resumes_to_the_same_dataset(tmp_path, collected,
+                                                                     monkeypatch):
     pytest.importorskip("minari")
     _collect_resumes(tmp_path, 0, collected)
+    # a complete dataset: nothing runs, nothing changes
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path))  # collect sets it
+    root = tmp_path / "data0"
+    before = {p: p.stat().st_mtime_ns for p in root.rglob("*")}
+    assert main([*COLLECT, "--data-path", str(root), "--resume"]) == 0
+    assert {p: p.stat().st_mtime_ns for p in root.rglob("*")} == before
 
 
 @pytest.mark.slow

@@ -160,8 +160,9 @@ def collect_dataset(policy_spec: str, env_id: str, episodes: int, name: str, see
         os.environ["MINARI_DATASETS_PATH"] = str(Path(data_path).resolve())
     description = (f"{episodes} episodes of policy {policy_spec!r} in {env_id} (env kwargs "
                    f"{env_kwargs or {}}), episode i reset with seed {seed} + i.")
-    if ds_id in minari.list_local_datasets() and not overwrite:
-        if resume and minari.load_dataset(ds_id).spec.description == description:
+    local = minari.list_local_datasets()
+    if ds_id in local and not overwrite:
+        if resume and local[ds_id].get("description") == description:
             return minari.load_dataset(ds_id)
         raise FileExistsError(f"dataset {ds_id} exists already (in {get_dataset_path()}); "
                               "pass --overwrite to replace it, or choose another name")
