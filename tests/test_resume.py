@@ -96,6 +96,8 @@ def _kill_at(argv: list[str], entries: Callable[[], int], k: int, delay: float) 
     child.send_signal(signal.SIGKILL)
     status = child.wait()
     assert status in (0, -signal.SIGKILL), child.stderr.read()
+    print(f"{argv[0]} killed at k={k} + {delay:.2f} s: {entries()} entries, "
+          + ("killed" if status else "it had ended"))  # shown by pytest -rP
     assert _leftovers(child) == []
     return status
 
