@@ -80,7 +80,10 @@ def run_jobs(function: Callable[..., Any], jobs: Sequence[tuple], executor: str 
     ``workers`` spawned processes. ``executor="ray"`` submits them as Ray tasks of one CPU each
     (on the cluster at ``address``, else a local Ray). The jobs of a worker that dies run
     again (:data:`WORKER_RETRIES`), so a job's result must depend on its arguments alone.
+    No jobs start nothing (a resumed benchmark with every chunk done starts no Ray).
     """
+    if not jobs:
+        return
     if executor == "ray":
         yield from _on_ray(function, jobs, address)
     elif workers == 1:
