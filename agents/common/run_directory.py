@@ -5,7 +5,8 @@ write, and the loaders, ``results record``, ``curves`` and ``reproduce learners`
 
     config.yml            the exact configuration (hyperparameters, seeds, versions, numerics)
     model.zip             the final model
-    checkpoints/          periodic checkpoints (SB3 runs)
+    checkpoints/          the latest checkpoint: checkpoint.pkl, everything a resumed run
+                          continues from, and model.zip, its model (loadable as any model)
     eval/evaluations.npz  the periodic evaluations (rewards, lengths, successes)
     eval/best_model.zip   the best of them (SB3 runs)
     eval/wall_time.csv    seconds since training started at each evaluation
@@ -36,7 +37,8 @@ import purl_gym
 from purl_gym.envs import PurlEnv
 from purl_gym.files import atomic_path, write_text
 
-__all__ = ["BEST_MODEL_FILE", "CHECKPOINTS_DIR", "CONFIG_FILE", "DEMONSTRATION_SEED",
+__all__ = ["BEST_MODEL_FILE", "CHECKPOINTS_DIR", "CHECKPOINT_FILE", "CHECKPOINT_MODEL_FILE",
+           "CONFIG_FILE", "DEMONSTRATION_SEED",
            "EVALUATIONS_FILE", "EVALUATION_SEED", "EVAL_DIR", "FINAL_EVALUATION_SEED",
            "MODEL_FILE", "RESULT_FILE", "SEEDS_FILE", "TENSORBOARD_DIR", "WALL_TIME_FILE",
            "WALL_TIME_HEADER", "TrainResult", "empty_run_directory", "library_versions",
@@ -47,6 +49,10 @@ CONFIG_FILE = "config.yml"
 MODEL_FILE = "model.zip"
 RESULT_FILE = "result.json"
 CHECKPOINTS_DIR = "checkpoints"
+CHECKPOINT_FILE = f"{CHECKPOINTS_DIR}/checkpoint.pkl"
+"""The latest checkpoint of a run (:mod:`purl_gym_agents.learning.checkpoint`)."""
+CHECKPOINT_MODEL_FILE = f"{CHECKPOINTS_DIR}/model.zip"
+"""The model of the latest checkpoint, as a loadable SB3 zip."""
 TENSORBOARD_DIR = "tb"
 EVAL_DIR = "eval"
 EVALUATIONS_FILE = f"{EVAL_DIR}/evaluations.npz"

@@ -16,7 +16,8 @@ The learner of the fast training pipeline (:mod:`purl_gym_agents.learning.learne
 * :meth:`EgocentricSAC.save` writes a stock stable-baselines3 (torch) ``SAC`` zip with the
   same weights, so a fast-path model, checkpoint or best model loads wherever any other
   does (``purl-gym evaluate --policy model:PATH``, ``stable_baselines3.SAC.load``). The
-  optimiser states are not carried over.
+  optimiser states are not carried over; a resumable checkpoint keeps them apart
+  (:meth:`EgocentricSAC.learner_state`).
 
 Needs the optional extra ``purl-gym[fast]`` (jax, flax, optax, sbx-rl).
 """
@@ -38,6 +39,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import torch
+from flax import serialization
 from gymnasium import spaces
 from sbx import SAC
 from sbx.common.policies import BaseJaxPolicy, SquashedGaussianActor, VectorCritic
@@ -223,6 +225,36 @@ class EgocentricSAC(SAC):
             for name, value in zip(("actor_loss", "critic_loss", "ent_coef_loss", "ent_coef"),
                                    self._pending_losses, strict=True):
                 self.logger.record(f"train/{name}", float(value))
+
+    def learner_state(self) -> dict[str, Any]:
+        """Everything the updates and the exploration continue from, as numpy values: the
+        actor, critic and entropy-coefficient train states (parameters, target parameters,
+        optimiser states), the JAX keys, the exploration noise generator and the actor it
+        acts with, and the losses not yet logged (waits for a call in flight)."""
+        policy = self.policy
+        return jax.device_get({
+            "actor": serialization.to_state_dict(policy.actor_state),
+            "qf": serialization.to_state_dict(policy.qf_state),
+            "ent_coef": serialization.to_state_dict(self.ent_coef_state),
+            "keys": (self.key, policy.key, policy.noise_key),
+            "noise": policy.noise.bit_generator.state, "acting_layers": policy.acting_layers,
+            "pending_losses": self._pending_losses})
+
+    def restore_learner_state(self, state: dict[str, Any]) -> None:
+        """Continue from :meth:`learner_state` (a model built with the same arguments)."""
+        policy = self.policy
+
+        def restored(target: Any, saved: Any) -> Any:
+            return jax.tree.map(jnp.asarray, serialization.from_state_dict(target, saved))
+
+        policy.actor_state = restored(policy.actor_state, state["actor"])
+        policy.qf_state = restored(policy.qf_state, state["qf"])
+        self.ent_coef_state = restored(self.ent_coef_state, state["ent_coef"])
+        self.key, policy.key, policy.noise_key = (jnp.asarray(k) for k in state["keys"])
+        policy.noise.bit_generator.state = state["noise"]
+        policy.acting_layers = state["acting_layers"]
+        losses = state["pending_losses"]
+        self._pending_losses = None if losses is None else tuple(map(jnp.asarray, losses))
 
     def save(self, path: str | Path, exclude: Any = None, include: Any = None) -> None:  # type: ignore[override]
         """Write the model as a stock stable-baselines3 ``SAC`` zip (:func:`to_sb3`)."""

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import time
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -20,7 +19,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import torch
-from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
@@ -29,19 +28,17 @@ from purl_gym.files import atomic_path
 from purl_gym_agents.common.numerics import numerics_record, pin_numerics
 from purl_gym_agents.common.rollout import run_episodes
 from purl_gym_agents.common.run_directory import (
-    CHECKPOINTS_DIR,
-    EVAL_DIR,
     EVALUATION_SEED,
     FINAL_EVALUATION_SEED,
     MODEL_FILE,
     TENSORBOARD_DIR,
-    WALL_TIME_FILE,
     TrainResult,
     empty_run_directory,
     library_versions,
     write_config,
 )
-from purl_gym_agents.learning.callbacks import ProgressBar, WallClock
+from purl_gym_agents.learning.callbacks import ProgressBar, RunEvaluation
+from purl_gym_agents.learning.checkpoint import ResumeCheckpoint, capture, read_checkpoint, restore
 from purl_gym_agents.learning.demonstrations import add_demonstrations
 from purl_gym_agents.learning.hyperparams import (
     DEMO_RATIO,
@@ -55,7 +52,8 @@ from purl_gym_agents.learning.learners import make_learner, resolve_learner
 from purl_gym_agents.learning.registry import algorithm, training_config
 from purl_gym_agents.learning.residual import ResidualPlannerEnv, zero_residual
 
-__all__ = ["VEC_ENVS", "TrainingPlan", "evaluate_model", "plan_training", "run_training", "train"]
+__all__ = ["VEC_ENVS", "TrainingPlan", "evaluate_model", "plan_training", "resume_training",
+           "run_training", "train"]
 
 VEC_ENVS = {"dummy": DummyVecEnv, "subproc": SubprocVecEnv}
 """The vectorised envs a run steps in: in-process, or one process per environment."""
@@ -101,7 +99,9 @@ class TrainingPlan:
                  "timesteps": self.timesteps, "n_envs": self.n_envs, "her": self.her,
                  "env_kwargs": self.env_kwargs, "torch_threads": self.torch_threads,
                  "demonstrations": self.demonstrations, "demo_ratio": self.demo_ratio,
-                 "backend": self.learner, "hyperparams": yaml_ready(params), "policy": policy,
+                 "backend": self.learner, "vec_env": self.vec_env, "eval_freq": self.eval_freq,
+                 "eval_episodes": self.eval_episodes, "checkpoint_freq": self.checkpoint_freq,
+                 "hyperparams": yaml_ready(params), "policy": policy,
                  "versions": library_versions(), "numerics": numerics_record()}
         if self.residual_scale is not None:
             saved["residual_scale"] = self.residual_scale
@@ -203,31 +203,74 @@ def _env_wrapper(plan: TrainingPlan) -> Any:
     return partial(ResidualPlannerEnv, scale=plan.residual_scale, penalty=plan.residual_penalty)
 
 
-def _callbacks(plan: TrainingPlan, eval_env: VecEnv, out: Path) -> CallbackList:
+def _callbacks(plan: TrainingPlan, model: Any, eval_env: VecEnv, out: Path,
+               recorded: TrainingPlan) -> tuple[CallbackList, RunEvaluation, ResumeCheckpoint]:
     """Periodic evaluation (with its wall clock), checkpoints, and the progress bar."""
-    callbacks = [
-        EvalCallback(eval_env, n_eval_episodes=plan.eval_episodes,
-                     eval_freq=max(plan.eval_freq // plan.n_envs, 1), log_path=str(out / EVAL_DIR),
-                     best_model_save_path=str(out / EVAL_DIR), deterministic=True, verbose=0,
-                     callback_after_eval=WallClock(out / WALL_TIME_FILE)),
-        CheckpointCallback(save_freq=max(plan.checkpoint_freq // plan.n_envs, 1),
-                           save_path=str(out / CHECKPOINTS_DIR), name_prefix=plan.algo),
-    ]
+    evaluation = RunEvaluation(eval_env, plan.eval_episodes, max(plan.eval_freq // plan.n_envs, 1),
+                               out)
+
+    def state() -> dict[str, Any]:
+        return capture(model, eval_env, {"evaluation": evaluation.state(),
+                                         "checkpoint": checkpoint.last}, {"plan": recorded})
+
+    # the full state needs the envs in this process; a subproc run checkpoints its model only
+    checkpoint = ResumeCheckpoint(plan.checkpoint_freq, out,
+                                  state if plan.vec_env == "dummy" else None)
+    callbacks: list[BaseCallback] = [evaluation, checkpoint]
     if plan.progress:
         callbacks.append(ProgressBar(plan.timesteps))
-    return CallbackList(callbacks)
+    return CallbackList(callbacks), evaluation, checkpoint
 
 
-def run_training(plan: TrainingPlan, out_dir: str | Path) -> TrainResult:
+def _checked_checkpoint(plan: TrainingPlan, out: Path) -> dict[str, Any]:
+    """The checkpoint of the run in ``out``, if it is one of ``plan`` (``ValueError`` naming
+    the first argument that differs, or if there is none)."""
+    state = read_checkpoint(out)
+    if state["kind"] != "rl":
+        raise ValueError(f"--resume {out}: the run there is not a reinforcement-learning run")
+    saved: TrainingPlan = state["plan"]
+    for name in (f.name for f in dataclasses.fields(TrainingPlan) if f.name != "progress"):
+        if getattr(plan, name) != getattr(saved, name):
+            raise ValueError(f"--resume {out}: {name} {getattr(plan, name)!r} contradicts the "
+                             f"run's {getattr(saved, name)!r} (its config.yml)")
+    return state
+
+
+def run_training(plan: TrainingPlan, out_dir: str | Path, resume: bool = False) -> TrainResult:
     """Train the planned run and save everything under ``out_dir`` (missing or empty).
+
+    With ``resume``, continue the run of ``plan`` in ``out_dir`` from its checkpoint
+    (:mod:`~purl_gym_agents.learning.checkpoint`): it ends with the weights, evaluations and
+    wall-time rows the run would have had uninterrupted, on the same machine and libraries.
 
     Notes
     -----
     The reproducible kernels (:func:`~purl_gym_agents.common.numerics.pin_numerics`) are put
     in force where unset; they only act if no torch computation ran in this process before.
+
+    Raises
+    ------
+    ValueError
+        With ``resume``, if ``out_dir`` holds no checkpoint or one of another run.
     """
+    out = Path(out_dir)
+    state = _checked_checkpoint(plan, out) if resume else None
+    return _run(plan, out, state)
+
+
+def resume_training(out_dir: str | Path) -> TrainResult:
+    """Continue the run in ``out_dir`` from its checkpoint, with the plan it started with."""
+    out = Path(out_dir)
+    state = read_checkpoint(out)
+    return _run(state["plan"], out, state)
+
+
+def _run(plan: TrainingPlan, out: Path, state: dict[str, Any] | None) -> TrainResult:
+    """A fresh run (``state`` None: ``out`` must be missing or empty) or a resumed one."""
     pin_numerics()
-    out = empty_run_directory(out_dir)
+    if state is None:
+        empty_run_directory(out)
+    recorded = copy.deepcopy(plan)  # as planned: SB3 writes into the policy_kwargs it is given
     torch.set_num_threads(plan.torch_threads)
     out.mkdir(parents=True, exist_ok=True)
     wrapper = _env_wrapper(plan)
@@ -236,20 +279,19 @@ def run_training(plan: TrainingPlan, out_dir: str | Path) -> TrainResult:
                        wrapper_class=wrapper)
     eval_env = make_vec_env(plan.env_id, n_envs=1, seed=plan.seed + EVALUATION_SEED,
                             env_kwargs=plan.env_kwargs, wrapper_class=wrapper)
-    model = make_learner(plan.algo, plan.learner, env, plan.seed, plan.params,
-                         str(out / TENSORBOARD_DIR))
-    saved = plan.config()
-    if plan.residual_scale is not None:
-        zero_residual(model)
-    if plan.demonstrations:
-        saved["demonstration_success"] = add_demonstrations(
-            model, plan.env_id, plan.demonstrations, plan.seed, plan.env_kwargs)
-    write_config(out, saved)
-    start = time.perf_counter()
     try:
-        model.learn(total_timesteps=plan.timesteps, callback=_callbacks(plan, eval_env, out),
-                    tb_log_name=f"{plan.algo}_{plan.seed}")
-        wall = time.perf_counter() - start
+        model = make_learner(plan.algo, plan.learner, env, plan.seed, plan.params,
+                             str(out / TENSORBOARD_DIR))
+        if state is None:
+            _start(plan, model, out)
+        callbacks, evaluation, checkpoint = _callbacks(plan, model, eval_env, out, recorded)
+        if state is not None:
+            evaluation.restore(state["callbacks"]["evaluation"])
+            checkpoint.last = state["callbacks"]["checkpoint"]
+            restore(model, eval_env, state)
+        model.learn(total_timesteps=plan.timesteps - model.num_timesteps, callback=callbacks,
+                    tb_log_name=f"{plan.algo}_{plan.seed}", reset_num_timesteps=state is None)
+        wall = evaluation.elapsed()
         with atomic_path(out / MODEL_FILE) as tmp:
             model.save(tmp)
     finally:
@@ -263,10 +305,25 @@ def run_training(plan: TrainingPlan, out_dir: str | Path) -> TrainResult:
     return result
 
 
-def train(env_id: str, algo: str, out_dir: str | Path, **arguments: Any) -> TrainResult:
+def _start(plan: TrainingPlan, model: Any, out: Path) -> None:
+    """A fresh run's start: the residual learner's zero correction, the demonstrations, and
+    ``config.yml``."""
+    saved = plan.config()
+    if plan.residual_scale is not None:
+        zero_residual(model)
+    if plan.demonstrations:
+        saved["demonstration_success"] = add_demonstrations(
+            model, plan.env_id, plan.demonstrations, plan.seed, plan.env_kwargs)
+    write_config(out, saved)
+
+
+def train(env_id: str, algo: str, out_dir: str | Path, resume: bool = False,
+          **arguments: Any) -> TrainResult:
     """Train one SB3 agent and save everything under ``out_dir`` (missing or empty: a run
-    directory holds one run); ``arguments`` are those of :func:`plan_training`."""
-    return run_training(plan_training(env_id, algo, **arguments), out_dir)
+    directory holds one run); ``arguments`` are those of :func:`plan_training`. With
+    ``resume``, continue the run in ``out_dir`` from its checkpoint instead
+    (:func:`run_training`); the arguments must be those it started with."""
+    return run_training(plan_training(env_id, algo, **arguments), out_dir, resume)
 
 
 def evaluate_model(model_path: str | Path, env_id: str, episodes: int, seed: int,
