@@ -39,13 +39,20 @@ from purl_gym_agents.common.run_directory import (
     write_config,
     write_evaluations,
 )
+from purl_gym_agents.learning.checkpoint import (
+    FORMAT,
+    random_states,
+    read_checkpoint,
+    set_random_states,
+    write_checkpoint,
+)
 from purl_gym_agents.learning.hyperparams import yaml_ready
 from purl_gym_agents.learning.imitation import Demonstrations, fit_actor, label_episodes
 from purl_gym_agents.learning.registry import IMITATION, algorithm
 from purl_gym_agents.learning.train import evaluate_model
 from purl_gym_agents.policies.planner import PlannerPolicy
 
-__all__ = ["IMITATION_KEYS", "check_imitation_arguments", "imitate"]
+__all__ = ["IMITATION_KEYS", "check_imitation_arguments", "imitate", "resume_imitation"]
 
 IMITATION_KEYS = {
     "policy_kwargs": "the SAC policy's kwargs (features extractor, net_arch)",
@@ -132,7 +139,8 @@ def _round_episodes(round_: int, model: Any, expert: PlannerPolicy,
 
 
 def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int = 0,
-            eval_episodes: int = 20, torch_threads: int = 1, progress: bool = True) -> TrainResult:
+            eval_episodes: int = 20, torch_threads: int = 1, progress: bool = True,
+            resume: bool = False) -> TrainResult:
     """Clone the planner on ``env_id``, then run DAgger rounds; save the run under ``out_dir``.
 
     Round 0 labels ``demonstrations`` planner episodes (reset from
@@ -144,51 +152,130 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
     :func:`~purl_gym_agents.learning.train.train` does (from ``seed + FINAL_EVALUATION_SEED``;
     the offsets of :mod:`~purl_gym_agents.common.run_directory`).
 
+    A checkpoint is written after every round (``checkpoints/checkpoint.pkl``: the learner and
+    its optimiser, the data set, the evaluations, every generator); with ``resume`` the run in
+    ``out_dir`` continues from its last one, redoing the round it was killed in, and ends as
+    it would have uninterrupted, bit for bit.
+
     Returns the run's :class:`~purl_gym_agents.common.run_directory.TrainResult`, whose
     ``timesteps`` counts the environment steps of all rounds.
+
+    Raises
+    ------
+    ValueError
+        With ``resume``, if ``out_dir`` holds no checkpoint or one of another run.
     """
     pin_numerics()
     params = copy.deepcopy(params)
     check_imitation_arguments(params)
-    out = empty_run_directory(out_dir)
+    run = {"env_id": env_id, "params": params, "seed": seed, "eval_episodes": eval_episodes,
+           "torch_threads": torch_threads}
+    out = Path(out_dir)
+    state = _checked_checkpoint(run, out) if resume else None
+    if state is None:
+        empty_run_directory(out)
     torch.set_num_threads(torch_threads)
     env_kwargs = params.get("env_kwargs", {})
     make_env = lambda: gym.make(env_id, **env_kwargs)  # noqa: E731
     model, expert = _learner(env_id, params, seed)
     out.mkdir(parents=True, exist_ok=True)
-    saved = {"env_id": env_id, "algo": IMITATION,
-             "method": f"{IMITATION}+dagger" if params["dagger_rounds"] else IMITATION,
-             "seed": seed, "env_kwargs": env_kwargs,
-             "torch_threads": torch_threads, "hyperparams": yaml_ready(params),
-             "versions": library_versions(), "numerics": numerics_record()}
-    write_config(out, saved)
-    actor = model.policy.actor
-    optimizer = torch.optim.Adam(actor.parameters(), lr=params["learning_rate"])
-    rng = np.random.default_rng(seed)
-    data, history, steps = Demonstrations(), _History(), 0
-    start = time.perf_counter()
-    rounds = range(params["dagger_rounds"] + 1)
-    for round_ in tqdm(rounds, desc="bc + dagger rounds", disable=not progress):
+    rounds = _Rounds(model, params, seed, out, run)
+    if state is None:
+        write_config(out, rounds.saved)
+    else:
+        rounds.restore(state)
+    start = time.perf_counter() - rounds.elapsed_before
+    for round_ in tqdm(range(rounds.first, params["dagger_rounds"] + 1), desc="bc + dagger rounds",
+                       disable=not progress, initial=rounds.first,
+                       total=params["dagger_rounds"] + 1):
         new, records = _round_episodes(round_, model, expert, make_env, params, seed)
-        if round_ == 0:
-            saved["demonstration_success"] = float(np.mean([r.success for r in records]))
-        data.merge(new)
-        if round_ == 0 and hasattr(actor.features_extractor, "standardise"):
-            actor.features_extractor.standardise(data.tensors())  # frozen from here on
-        steps += sum(r.steps for r in records)
-        fit_actor(actor, optimizer, data, params["epochs"], params["batch_size"], rng)
+        rounds.fit(round_, new, records)
         evaluation = run_episodes(model, make_env, eval_episodes, seed + EVALUATION_SEED,
                                   progress=False)
-        history.add(steps, evaluation, time.perf_counter() - start)
-        history.write(out)
+        rounds.history.add(rounds.steps, evaluation, time.perf_counter() - start)
+        rounds.history.write(out)
+        write_checkpoint(out, rounds.state(round_, time.perf_counter() - start))
     wall = time.perf_counter() - start
-    saved["timesteps"] = steps
+    saved = {**rounds.saved, "timesteps": rounds.steps}
     write_config(out, saved)
     with atomic_path(out / MODEL_FILE) as tmp:
         model.save(tmp)
     success = evaluate_model(out / MODEL_FILE, env_id, eval_episodes,
                              seed + FINAL_EVALUATION_SEED, env_kwargs)
-    result = TrainResult(env_id, IMITATION, seed, steps, wall, success, eval_episodes,
+    result = TrainResult(env_id, IMITATION, seed, rounds.steps, wall, success, eval_episodes,
                          str(out / MODEL_FILE))
     result.save(out)
     return result
+
+
+def resume_imitation(out_dir: str | Path, progress: bool = True) -> TrainResult:
+    """Continue the imitation run in ``out_dir`` from its checkpoint, with the arguments it
+    started with (:func:`imitate` with ``resume``)."""
+    state = read_checkpoint(Path(out_dir))
+    if state["kind"] != IMITATION:
+        raise ValueError(f"--resume {out_dir}: the run there is not a --algo {IMITATION} run")
+    return imitate(out_dir=out_dir, progress=progress, resume=True, **state["run"])
+
+
+def _checked_checkpoint(run: dict[str, Any], out: Path) -> dict[str, Any]:
+    """The checkpoint in ``out``, if it is one of an imitation run of ``run``'s arguments
+    (``ValueError`` naming the first that differs, or if there is none)."""
+    state = read_checkpoint(out)
+    if state["kind"] != IMITATION:
+        raise ValueError(f"--resume {out}: the run there is not a --algo {IMITATION} run")
+    for name, value in run.items():
+        if state["run"][name] != value:
+            raise ValueError(f"--resume {out}: {name} {value!r} contradicts the run's "
+                             f"{state['run'][name]!r} (its config.yml)")
+    return state
+
+
+class _Rounds:
+    """The rounds of one imitation run so far: the learner's fit, the aggregated data set,
+    the evaluations, and all that a resumed run continues from."""
+
+    def __init__(self, model: Any, params: dict[str, Any], seed: int, out: Path,
+                 run: dict[str, Any]) -> None:
+        self.model, self.params, self.run, self.out = model, params, run, out
+        self.actor = model.policy.actor
+        self.optimizer = torch.optim.Adam(self.actor.parameters(), lr=params["learning_rate"])
+        self.rng = np.random.default_rng(seed)
+        self.data, self.history, self.steps = Demonstrations(), _History(), 0
+        self.first, self.elapsed_before = 0, 0.0
+        self.saved = {"env_id": run["env_id"], "algo": IMITATION,
+                      "method": f"{IMITATION}+dagger" if params["dagger_rounds"] else IMITATION,
+                      "seed": seed, "env_kwargs": params.get("env_kwargs", {}),
+                      "torch_threads": run["torch_threads"],
+                      "eval_episodes": run["eval_episodes"], "hyperparams": yaml_ready(params),
+                      "versions": library_versions(), "numerics": numerics_record()}
+
+    def fit(self, round_: int, new: Demonstrations, records: list[EpisodeRecord]) -> None:
+        """Add a round's labelled steps and fit the learner on all the data."""
+        if round_ == 0:
+            self.saved["demonstration_success"] = float(np.mean([r.success for r in records]))
+        self.data.merge(new)
+        if round_ == 0 and hasattr(self.actor.features_extractor, "standardise"):
+            self.actor.features_extractor.standardise(self.data.tensors())  # frozen from here on
+        self.steps += sum(r.steps for r in records)
+        fit_actor(self.actor, self.optimizer, self.data, self.params["epochs"],
+                  self.params["batch_size"], self.rng)
+
+    def state(self, round_: int, elapsed: float) -> dict[str, Any]:
+        """The checkpoint after ``round_``."""
+        return {"format": FORMAT, "kind": IMITATION, "versions": library_versions(),
+                "run": self.run, "round": round_, "policy": self.model.policy.state_dict(),
+                "optimizer": self.optimizer.state_dict(), "rng": self.rng.bit_generator.state,
+                "data": self.data, "history": self.history, "steps": self.steps,
+                "saved": self.saved, "elapsed": elapsed, "random": random_states()}
+
+    def restore(self, state: dict[str, Any]) -> None:
+        """Continue after the round of ``state``; the evaluation files are rewritten from it,
+        so the records of a round redone now are not there twice."""
+        self.model.policy.load_state_dict(state["policy"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.rng.bit_generator.state = state["rng"]
+        self.data, self.history, self.steps = state["data"], state["history"], state["steps"]
+        self.saved, self.first = state["saved"], state["round"] + 1
+        self.elapsed_before = state["elapsed"]
+        self.history.write(self.out)
+        set_random_states(state["random"])
