@@ -32,6 +32,7 @@ class TrainRequest:
     torch_threads: int = 1
     eval_freq: int = 5000
     eval_episodes: int = 20
+    checkpoint_freq: int = 25_000
     demos: int | None = None
     demo_ratio: float | None = None
     dagger_rounds: int | None = None
@@ -43,6 +44,8 @@ class TrainRequest:
 
 _DEFAULTS = {f.name: f.default for f in fields(TrainRequest)}
 RL_ONLY = {name: _DEFAULTS[name] for name in ("her", "timesteps", "n_envs", "vec_env", "learner",
-                                              "eval_freq", "seeds", "demo_ratio")}
+                                              "eval_freq", "checkpoint_freq", "seeds",
+                                              "demo_ratio")}
 """The options of the reinforcement-learning algorithms, by name, with their defaults: the
-imitation algorithm refuses any of them set otherwise, its budget is its rounds."""
+imitation algorithm refuses any of them set otherwise, its budget is its rounds (and it
+checkpoints after every round)."""
