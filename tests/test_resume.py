@@ -4,7 +4,8 @@ uninterrupted run does, bit for bit, and no kill leaves a truncated file.
 Each command trains a tiny run uninterrupted once (the reference), then again in a child
 process killed at a seeded delay after its k-th checkpoint appears (k and the delay drawn from
 a seeded generator), and resumes it with ``purl-gym train --resume DIR``. The default suite
-kills each command once; ``-m slow`` kills it at 20 points.
+kills the torch SAC + HER run and the DAgger run once each (some 30 s of CPU each); ``-m slow``
+kills every command (the JAX learner and the demonstration buffer too) at 20 points.
 """
 
 from __future__ import annotations
@@ -161,7 +162,7 @@ def _kill_and_resume(name: str, point: int, references, tmp_path: Path) -> None:
     _same_run(references(name), out)
 
 
-@pytest.mark.parametrize("name", list(COMMANDS))
+@pytest.mark.parametrize("name", ["sac-her", "dagger"])
 def test_a_killed_run_resumes_to_the_uninterrupted_result(name, references, tmp_path):
     _kill_and_resume(name, 0, references, tmp_path)
 
