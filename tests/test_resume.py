@@ -212,7 +212,7 @@ def test_resume_refuses_a_directory_without_a_checkpoint(tmp_path, capsys):
     error = capsys.readouterr().err.strip()
     assert "no checkpoint" in error and len(error.splitlines()) == 1
     assert main(["train", "--algo", "sac"]) == 2
-    assert "--env, --out required (or --resume DIR)" in capsys.readouterr().err
+    assert "missing --env, --out (required unless --resume DIR)" in capsys.readouterr().err
 
 
 def test_resume_with_the_run_s_own_options_reaches_the_checkpoint(tmp_path, capsys):
@@ -222,3 +222,16 @@ def test_resume_with_the_run_s_own_options_reaches_the_checkpoint(tmp_path, caps
     assert main(["train", "--resume", str(out), "--timesteps", "500", "--her", "--seed", "1",
                  "--learner", "auto", "--env", "PurlReach-v0"]) == 2
     assert "not a checkpoint" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("config", "named"), [
+    ({"algo": "residual", "vec_env": "dummy"}, "runs of --algo residual"),
+    ({"algo": "sac", "vec_env": "subproc"}, "runs of --vec-env subproc"),
+])
+def test_resume_says_why_a_run_without_a_full_checkpoint_cannot_resume(tmp_path, capsys, config,
+                                                                        named):
+    from purl_gym.cli import main
+
+    (tmp_path / "config.yml").write_text(yaml.safe_dump({"env_id": "PurlReach-v0", **config}))
+    assert main(["train", "--resume", str(tmp_path)]) == 2
+    assert f"{named} checkpoint their model only" in capsys.readouterr().err

@@ -22,7 +22,7 @@ from purl_gym_agents.common.run_directory import (
 )
 from purl_gym_agents.learning.dagger import check_imitation_arguments, imitate, resume_imitation
 from purl_gym_agents.learning.hyperparams import DEMO_RATIO, load_hyperparams
-from purl_gym_agents.learning.registry import IMITATION, algorithm
+from purl_gym_agents.learning.registry import ALGORITHMS, IMITATION, algorithm
 from purl_gym_agents.learning.request import RL_ONLY, ClaimOut, TrainRequest
 from purl_gym_agents.learning.seeds import train_seeds
 from purl_gym_agents.learning.train import plan_training, resume_training, run_training
@@ -114,6 +114,16 @@ def _option(name: str, value: Any) -> str:
     return f"--{name.replace('_', '-')} {value}"
 
 
+def _model_only(config: Any) -> str | None:
+    """The option that makes a run checkpoint its model only, if it has one."""
+    if not isinstance(config, dict):
+        return None
+    algo = config.get("algo")
+    if algo in ALGORITHMS and algorithm(algo).residual:
+        return f"--algo {algo}"
+    return "--vec-env subproc" if config.get("vec_env") == "subproc" else None
+
+
 def resume(out: Path, given: dict[str, Any]) -> TrainResult:
     """Continue the run in ``out`` from its checkpoint; ``given`` are the options of the
     command line besides ``--resume`` (by name: ``--n-envs`` is ``n_envs``), each of which
@@ -126,7 +136,10 @@ def resume(out: Path, given: dict[str, Any]) -> TrainResult:
         that a resumed run does not take, naming it.
     """
     if not (out / CHECKPOINT_FILE).is_file():
-        raise ValueError(f"--resume {out}: no checkpoint ({CHECKPOINT_FILE}) to resume from")
+        model_only = (out / CONFIG_FILE).is_file() and _model_only(read_config(out / CONFIG_FILE))
+        raise ValueError(f"--resume {out}: no checkpoint ({CHECKPOINT_FILE}) to resume from"
+                         + (f"; runs of {model_only} checkpoint their model only"
+                            if model_only else ""))
     config = read_config(out / CONFIG_FILE)
     for name, value in given.items():
         if name not in RECORDED:

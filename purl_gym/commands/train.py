@@ -61,7 +61,8 @@ def _checkpoint_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--resume", metavar="DIR",
                         help="continue the run in DIR from its last checkpoint (the run's "
                              "options are read from DIR/config.yml; any given here must agree "
-                             "with it)")
+                             "with it; not runs of --algo residual or --vec-env subproc, whose "
+                             "checkpoints hold the model only)")
     parser.add_argument("--checkpoint-freq", type=bounded_int(1), metavar="N", action=_Given,
                         default=RL_ONLY["checkpoint_freq"],
                         help="env steps between two checkpoints, the last one kept "
@@ -170,7 +171,7 @@ def _train(args: argparse.Namespace) -> Any:
 
     missing = [f"--{name}" for name in ("env", "algo", "out") if getattr(args, name) is None]
     if missing:
-        raise ValueError(f"{', '.join(missing)} required (or --resume DIR)")
+        raise ValueError(f"missing {', '.join(missing)} (required unless --resume DIR)")
     request = TrainRequest(
         purl_env_id(args.env, "train"), args.algo, seed=args.seed, seeds=args.seeds,
         hyperparams=args.hyperparams, base_model=args.base_model, her=args.her,
