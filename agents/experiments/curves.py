@@ -2,7 +2,7 @@
 
 A run directory of :func:`purl_gym_agents.learning.train.train` holds its periodic evaluations
 (``eval/evaluations.npz``, stable-baselines3's ``EvalCallback``) and the wall time of each
-(``eval/wall_time.csv``, written by :class:`~purl_gym_agents.learning.callbacks.WallClock`; for
+(``eval/wall_time.csv``, written by :class:`~purl_gym_agents.learning.callbacks.RunEvaluation`; for
 runs without it, the wall times of the ``eval/success_rate`` TensorBoard scalars). Seeds of one
 env are drawn as a band (their minimum to maximum) around the median.
 """
