@@ -235,3 +235,21 @@ def test_resume_says_why_a_run_without_a_full_checkpoint_cannot_resume(tmp_path,
     (tmp_path / "config.yml").write_text(yaml.safe_dump({"env_id": "PurlReach-v0", **config}))
     assert main(["train", "--resume", str(tmp_path)]) == 2
     assert f"{named} checkpoint their model only" in capsys.readouterr().err
+
+
+def test_the_library_refuses_to_resume_a_run_with_other_arguments(references):
+    from purl_gym_agents.learning.dagger import imitate
+    from purl_gym_agents.learning.hyperparams import load_hyperparams
+    from purl_gym_agents.learning.train import train
+
+    run = references("sac-her")
+    params = load_hyperparams("PurlReach-v0", "sac", run.parent / "hyperparams.yml")
+    with pytest.raises(ValueError, match="timesteps 900 contradicts the run's 500"):
+        train("PurlReach-v0", "sac", run, resume=True, timesteps=900, seed=1, her=True,
+              hyperparams=params, learner="torch", eval_freq=200, eval_episodes=1,
+              checkpoint_freq=100, progress=False)
+    run = references("dagger")
+    params = load_hyperparams("PurlReach-v0", "bc", run.parent / "hyperparams.yml")
+    with pytest.raises(ValueError, match="seed 2 contradicts the run's 1"):
+        imitate("PurlReach-v0", run, params, seed=2, eval_episodes=1, progress=False,
+                resume=True)

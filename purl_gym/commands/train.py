@@ -71,13 +71,14 @@ def _checkpoint_options(parser: argparse.ArgumentParser) -> None:
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", metavar="ID", action=_Given,
-                        help="environment id, one of the Purl* ids of purl-gym list (required "
-                             "unless --resume)")
+                        help="environment id, one of the Purl* ids of purl-gym list (no default: "
+                             "required unless --resume)")
     parser.add_argument("--algo", choices=tuple(ALGORITHMS), action=_Given,
                         help="the SB3 algorithm, tqc (sb3-contrib's TQC), bc (behaviour "
                              "cloning + DAgger from the planner) or residual (SAC learning a "
                              "correction to the planner's action, without HER); its file "
-                             "agents/hyperparams/ALGO.yml is read (required unless --resume)")
+                             "agents/hyperparams/ALGO.yml is read (no default: required "
+                             "unless --resume)")
     her = parser.add_mutually_exclusive_group()
     her.add_argument("--her", dest="her", action="store_true", default=None,
                      help="use HerReplayBuffer (off-policy algorithms; default: as the file says)")
@@ -94,8 +95,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
                             "would, into --out/seed-S; --out/seeds.json and a table at the end "
                             "give every seed's result (default: one run, --seed)")
     parser.add_argument("--out", metavar="DIR", action=_Given,
-                        help="output directory of this one run (created; must be empty; "
-                             "required unless --resume)")
+                        help="output directory of this one run (created; must be empty; no "
+                             "default: required unless --resume)")
     parser.add_argument("--overwrite", action="store_true",
                         help="empty --out first if it holds an earlier training run")
     _checkpoint_options(parser)
