@@ -53,6 +53,8 @@ COMMANDS: dict[tuple[str, ...], tuple[str, str]] = {
                             "agility / mobility evaluation cost against solve_ivp and env steps"),
     ("bench", "planner"): ("purl_gym.commands.bench_planner",
                            "planner solvers against scipy.optimize.minimize"),
+    ("bench", "soak"): ("purl_gym.commands.bench_soak",
+                        "memory and PyBullet clients flat over a long run with resets"),
     ("bench", "train"): ("purl_gym.commands.bench_train",
                          "training steps per second, ours against stock stable-baselines3"),
     ("reproduce", "scenarios"): ("purl_gym.commands.reproduce_scenarios",

@@ -20,7 +20,18 @@ import pybullet as pb
 from purl_gym.parameters import COORDINATE_LIMIT
 from purl_gym.validation import real_array, real_number, whole_number
 
-__all__ = ["Camera", "Simulation", "quaternion_from_euler", "rotation_matrix"]
+__all__ = ["MAX_CLIENTS", "Camera", "Simulation", "live_clients", "quaternion_from_euler",
+           "rotation_matrix"]
+
+MAX_CLIENTS = 1024
+"""PyBullet's limit of physics clients connected at once in one process (its
+``MAX_PHYSICS_CLIENTS``): client ids are below it."""
+
+
+def live_clients() -> int:
+    """Number of PyBullet physics clients connected in this process, whoever connected them
+    (every id below :data:`MAX_CLIENTS` asked: a fraction of a millisecond)."""
+    return sum(pb.isConnected(physicsClientId=i) for i in range(MAX_CLIENTS))
 
 
 def quaternion_from_euler(euler: Sequence[float]) -> tuple[float, float, float, float]:
