@@ -95,6 +95,23 @@ def test_soak_of_a_purl_env_holds_one_client_and_reports_its_samples():
     assert cycles["connections_after"] == [before] * 3 and cycles["connections_flat"]
 
 
+def test_a_world_rebuilt_at_every_reset_keeps_one_client():
+    """A wheeled env with a randomised wheel radius rebuilds its world at each reset: the old
+    client must go as the new one comes."""
+    before = live_clients()
+    env = gym.make("PurlReach-v0", base_model="wheels", wheel_radius_error=0.2)
+    try:
+        worlds = []
+        for seed in range(4):
+            env.reset(seed=seed)
+            worlds.append(env.unwrapped.sim)
+            assert live_clients() == before + 1
+        assert len(set(map(id, worlds))) == 4  # a new Simulation each time
+    finally:
+        env.close()
+    assert live_clients() == before
+
+
 def test_soak_refuses_a_warm_up_that_leaves_nothing_to_measure():
     with pytest.raises(ValueError, match="warm_up=10"):
         soak(_Leaky, steps=10, sample_every=5, warm_up=10, seed=0)
