@@ -14,14 +14,14 @@ actions its seeded action space draws, reset whenever an episode ends, and every
 PyBullet clients are read. Then the env is made, reset, stepped {CYCLE_STEPS} times and closed
 --cycles times, the clients and memory read after each close.
 
-Targets: no sample after the warm-up (--warm-up steps, default a tenth of --steps) exceeds
-the RSS at the end of the warm-up by more than {100 * GROWTH_MAX:g} %; the client count is
-the same at every sample, and every close gives back every client the env connected.
-Rates are CPU time of this thread, resets and sampling included (wall-clock rates in the
---json output). Subjects of one call share the process: for figures free of each other's
-memory, soak one subject per call. A Purl id steps at roughly 500-1800 steps/s, so the
-default million steps takes 10-35 minutes per subject; MKMotionPattern-v0 solves an ODE per
-step (tens of steps/s).
+Targets: no sample after the warm-up (--warm-up steps, default a tenth of --steps)
+exceeds the RSS at the end of the warm-up by more than {100 * GROWTH_MAX:g} %;
+the client count is the same at every sample, and every close gives back every client the
+env connected. Rates are CPU time of this thread, resets and sampling included (wall-clock
+rates in the --json output). Subjects of one call share the process: for figures free of
+each other's memory, soak one subject per call. A Purl id steps at about 700-1800 steps/s
+of CPU time, so the default million steps costs 10-25 CPU minutes per subject;
+MKMotionPattern-v0 solves an ODE per step (tens of steps/s).
 """
 
 
