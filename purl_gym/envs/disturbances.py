@@ -29,8 +29,8 @@ every event of the episode so far with its step and size.
     10-60, PickAndPlace 100-180) is the first at which it may happen; it happens at the first
     step from there at which the cube is in transport and a landing place clears the robot
     (``step``, with the seeded one as ``scheduled``), or, where that never comes by step 200
-    (PickAndPlace 320), is recorded at that step as ``skipped``. Its size: ``from`` (where it left the hand), ``to`` (where
-    it landed), ``fall`` and Carry's ``stand`` (``x, y, top``).
+    (PickAndPlace 320), is recorded at that step as ``skipped``. Its size: ``from`` (where it
+    left the hand), ``to`` (where it landed), ``fall`` and Carry's ``stand`` (``x, y, top``).
 """
 
 from __future__ import annotations
