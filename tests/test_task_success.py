@@ -13,12 +13,15 @@ element by element and equal the reward written out by hand from the docs' formu
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
 import purl_gym  # noqa: F401  (registers the ids)
+from purl_gym.robots.state import ContactSummary
+from purl_gym.tasks.base import goal_distance
 
 # Margins around the thresholds: 0.05 m (position), 0.1 rad (heading), 0.05 m/s (cube speed).
 NEAR, FAR = 0.049, 0.051
@@ -173,3 +176,107 @@ def test_navigate_compute_reward_on_a_mixed_batch(envs, env_id):
     _check_batch(envs[env_id], [_posture(*r[2]) for r in NAVIGATE_ROWS],
                  [_posture(*r[1]) for r in NAVIGATE_ROWS], [{}] * len(NAVIGATE_ROWS), expected,
                  atol=1e-9)  # headings through cos / sin and back: rounding of 1e-16 rad
+
+
+# ---------------------------------------------------------------------- every task
+# A state exactly on a threshold is not a success: the documented rules are strict (distance
+# < 0.05 m, heading error < 0.1 rad, cube speed < 0.05 m/s). The offsets are exact in binary
+# floating point from the origin, so the computed error is the threshold itself.
+SIN_AT_THRESHOLD = float(np.nextafter(math.sin(0.1), 1.0))
+"""With ``cos 0.1``, the heading whose computed error from heading 0 is exactly 0.1 rad."""
+AT_THRESHOLD = [
+    # (env id, achieved, desired, info, the quantity on its threshold, the threshold)
+    ("PurlReach-v0", np.array([0.05, 0.0, 0.0]), np.zeros(3), {}, "distance", 0.05),
+    ("PurlCarry-v0", np.array([0.05, 0.0, 0.0]), np.zeros(3), _cube_info(1.0, 0.0, 0.0, 0.0),
+     "distance", 0.05),
+    ("PurlCarry-v0", np.zeros(3), np.zeros(3), _cube_info(1.0, 0.05, 0.0, 0.0), "object_speed", 0.05),
+    ("PurlPickAndPlace-v0", np.zeros(3), np.zeros(3), _cube_info(1.0, 0.05, 0.0, 0.0),
+     "object_speed", 0.05),
+    ("PurlNavigate-v0", np.array([0.05, 0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0, 0.0]), {},
+     "distance", 0.05),
+    ("PurlNavigate-v0", np.array([0.0, 0.0, math.cos(0.1), SIN_AT_THRESHOLD]),
+     np.array([0.0, 0.0, 1.0, 0.0]), {}, "heading_error", 0.1),
+]
+
+
+@pytest.mark.parametrize(("env_id", "achieved", "desired", "info", "key", "threshold"), AT_THRESHOLD)
+def test_a_state_on_a_threshold_is_not_a_success(envs, env_id, achieved, desired, info, key,
+                                                 threshold):
+    task = envs[env_id].task
+    for a, d, i in ((achieved, desired, info), (achieved[None], desired[None], [info])):  # pair, batch
+        result = task.evaluate(a, d, i)
+        assert np.all((result[key] if key in result else info[key]) == threshold)
+        assert not np.any(result["success"]), env_id
+
+
+def _batch_rows(env_id):
+    """(achieved, desired, infos) of the task's table above."""
+    if env_id.startswith("PurlReach"):
+        return [GOAL + o for _, o, _ in REACH_ROWS], [GOAL] * len(REACH_ROWS), [{}] * len(REACH_ROWS)
+    if env_id.startswith("PurlNavigate"):
+        return ([_posture(*r[2]) for r in NAVIGATE_ROWS], [_posture(*r[1]) for r in NAVIGATE_ROWS],
+                [{}] * len(NAVIGATE_ROWS))
+    return ([TARGET + o for _, o, *_ in CUBE_ROWS], [TARGET] * len(CUBE_ROWS),
+            [_cube_info(r, s, 0.0, 0.0) for _, _, r, s, _ in CUBE_ROWS])
+
+
+EVALUATED = ["PurlReach-v0", "PurlCarry-v0", "PurlPickAndPlace-v0", "PurlNavigate-v0"]
+
+
+@pytest.mark.parametrize("env_id", EVALUATED)
+def test_a_float32_batch_is_evaluated_in_double_precision(envs, env_id):
+    # Replay buffers (SB3's HER among them) hold goals in float32: a relabelled batch must get
+    # the distances its rows get one by one, which are computed in double precision.
+    task = envs[env_id].task
+    achieved, desired, infos = _batch_rows(env_id)
+    achieved, desired = np.array(achieved, np.float32), np.array(desired, np.float32)
+    batch = task.evaluate(achieved, desired, infos)
+    for key in ("distance", "heading_error") if env_id.startswith("PurlNavigate") else ("distance",):
+        assert batch[key].dtype == np.float64
+        singles = [task.evaluate(a, d, i)[key] for a, d, i in zip(achieved, desired, infos, strict=True)]
+        np.testing.assert_array_equal(batch[key], singles)
+
+
+@pytest.mark.parametrize("env_id", EVALUATED)
+def test_one_desired_goal_broadcasts_over_a_batch_of_achieved_goals(envs, env_id):
+    task = envs[env_id].task
+    achieved, desired, infos = _batch_rows(env_id)
+    one = desired[0]
+    rows = [task.evaluate(a, one, i) for a, i in zip(achieved, infos, strict=True)]
+    for batch in (task.evaluate(np.array(achieved), one, infos),   # many achieved, one desired
+                  task.evaluate(one, np.array(achieved), infos)):  # and the other way round
+        np.testing.assert_array_equal(batch["success"], [r["success"] for r in rows])
+        np.testing.assert_allclose(batch["distance"], [r["distance"] for r in rows], rtol=0, atol=1e-15)
+
+
+def test_goal_distance_reads_the_first_three_components():
+    achieved, desired = np.array([0.3, 0.4, 1.2, 9.0]), np.array([0.0, 0.0, 0.0, -9.0])
+    assert goal_distance(achieved, desired) == pytest.approx(1.3, abs=1e-15)
+    np.testing.assert_allclose(goal_distance(achieved[None], desired[None]), [1.3], rtol=0, atol=1e-15)
+
+
+# ---------------------------------------------------------------------- what step measures
+def _measured(env, velocity, links, grasped, cube, tool):
+    """The task's ``measure`` after ``update`` read a cube state from a stand-in simulation."""
+    task = type(env.task)(env.task.params)
+    task.sim = SimpleNamespace(body_state=lambda body: (cube, (0.0, 0.0, 0.0, 1.0), velocity,
+                                                         (0.0, 0.0, 0.0)))
+    task.update()
+    return task.measure(SimpleNamespace(ee_position=np.array(tool)),
+                        ContactSummary(collision=False, object_links=frozenset(links),
+                                       object_grasped=grasped))
+
+
+@pytest.mark.parametrize("env_id", ["PurlCarry-v0", "PurlPickAndPlace-v0"])
+def test_cube_measures_are_its_speed_and_the_contacts(envs, env_id):
+    # A 3-4-12-13 velocity: every component counts in the speed.
+    cube, tool = (1.0, 2.0, 0.5), (1.2, 2.3, 1.1)
+    held = _measured(envs[env_id], (0.03, -0.04, 0.12), {7, 8}, True, cube, tool)
+    assert held["object_speed"] == pytest.approx(0.13, abs=1e-12)
+    assert (held["object_released"], held["object_grasped"]) == (0.0, 1.0)
+    touched = _measured(envs[env_id], (0.0, 0.0, 0.0), {7}, False, cube, tool)
+    assert (touched["object_speed"], touched["object_released"], touched["object_grasped"]) == (0.0, 0.0, 0.0)
+    free = _measured(envs[env_id], (0.0, 0.0, 0.0), set(), False, cube, tool)
+    assert (free["object_released"], free["object_grasped"]) == (1.0, 0.0)
+    if env_id.startswith("PurlPickAndPlace"):  # the reach shaping's distance: (0.2, 0.3, 0.6) -> 0.7
+        assert held["ee_object_distance"] == pytest.approx(0.7, abs=1e-12)
