@@ -1,0 +1,238 @@
+"""Mutation testing of the code users read their results from, with mutmut 3.
+
+Each group names the functions it mutates and the test files that exercise them; mutmut runs
+the selected tests once to learn which test reaches which function, then each mutant only
+against the tests that reach its function. The run takes place in a staged copy under
+``build/mutation/<group>`` where ``agents/`` is copied as ``purl_gym_agents`` (its import
+name; mutmut names mutants by file path, and the trampolines must match the imported module).
+
+Groups marked with a sample size run a seeded random sample of their mutants (the whole
+kinematics and solver modules hold about 2500; the others run in full). Mutants listed in
+``EQUIVALENT`` survive by construction (the reason is given beside each) and are excluded from
+the score. The results go to ``results/mutation.json``; a group not run keeps its earlier
+entry.
+
+Usage (not part of the default ``pytest`` run; one worker, about an hour for every group)::
+
+    OMP_NUM_THREADS=1 nice -n 10 python benchmarks/mutation.py [--group NAME ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from fnmatch import fnmatch
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+STAGE = ROOT / "build" / "mutation"
+RESULTS = ROOT / "results" / "mutation.json"
+SEED = 0
+DETECTED = ("killed", "timeout")
+"""The statuses that count as killed: a failing test, or a test run past its time limit."""
+
+
+@dataclass(frozen=True)
+class Group:
+    """Functions of one or more modules, the tests that exercise them, and an optional sample."""
+
+    functions: dict[str, tuple[str, ...]]
+    """Module (import name) -> function names (``Class.method`` for methods; ``*`` for all)."""
+    tests: tuple[str, ...]
+    sample: int | None = None
+
+
+GROUPS: dict[str, Group] = {
+    "task success": Group(
+        {"purl_gym.tasks.base": ("is_single_pair", "goal_distance", "ObjectTask.measure",
+                                 "ObjectTask.evaluate"),
+         "purl_gym.tasks.navigate": ("heading_error", "NavigateTask.evaluate"),
+         "purl_gym.tasks.reach": ("ReachTask.evaluate",),
+         "purl_gym.tasks.pick_and_place": ("PickAndPlaceTask.measure",)},
+        ("tests/test_task_success.py",)),
+    "reward": Group(
+        {"purl_gym.envs.reward": ("*",),
+         "purl_gym.rewards.terms": ("*",),
+         "purl_gym.rewards.task_terms": ("*",)},
+        ("tests/test_task_success.py", "tests/test_measure_terms.py")),
+    "rollout summaries": Group(
+        {"purl_gym_agents.common.rollout": ("EpisodeRecord.as_dict", "summarize", "format_metric")},
+        ("tests/test_aggregates.py",)),
+    "strict json": Group(
+        {"purl_gym_agents.common.rollout": ("_finite", "strict_json")},
+        ("tests/test_strict_json.py",)),
+    "benchmark aggregation": Group(
+        {"purl_gym_agents.experiments.benchmark": ("_chunks", "_run_chunk", "_run_cells",
+                                                   "_markdown", "write_outputs"),
+         "purl_gym_agents.experiments.evaluation": ("evaluate_policy", "evaluation_lines")},
+        ("tests/test_aggregates.py",)),
+    "results summaries": Group(
+        {"purl_gym_agents.experiments.results": ("enough_seeds", "_percent", "_span", "_rows",
+                                                 "_comparisons", "success_difference",
+                                                 "learner_table")},
+        ("tests/test_results.py",)),
+    "metering": Group(
+        {"purl_gym.envs.meter": ("*",)},
+        ("tests/test_env_semantics.py",)),
+    "kinematics": Group(
+        {"purl_gym.kinematics": ("*",)},
+        ("tests/test_kinematics.py",), sample=120),
+    "planner solver": Group(
+        {"purl_gym_agents.control.planner": ("*",),
+         "purl_gym_agents.control.plan_problem": ("*",)},
+        ("tests/test_planner.py",), sample=120),
+}
+
+_INF_SIGN = ("the branch sees only +inf or -inf (NaN and finite values are decided before it), "
+             "which every threshold between them sorts alike")
+_ALLOW_NAN = ("_finite has replaced every non-finite float value by None before json.dumps, so "
+              "allow_nan never sees one; it differs only on a non-finite float dict key, which "
+              "the original refuses and the mutant writes as the string key \"NaN\" (strict JSON either way)")
+EQUIVALENT: dict[str, str] = {
+    "purl_gym_agents.common.rollout.x__finite__mutmut_18": _INF_SIGN,
+    "purl_gym_agents.common.rollout.x__finite__mutmut_19": _INF_SIGN,
+    "purl_gym_agents.common.rollout.x_strict_json__mutmut_16": _ALLOW_NAN,
+    "purl_gym_agents.common.rollout.x_strict_json__mutmut_19": _ALLOW_NAN,
+    "purl_gym_agents.common.rollout.x_strict_json__mutmut_20": _ALLOW_NAN,
+}
+"""Mutant name -> why no test can tell it from the original."""
+
+
+def _file_of(module: str) -> str:
+    parts = module.split(".")
+    return "/".join(parts) + ".py"
+
+
+def _pattern(module: str, function: str) -> str:
+    """The mutmut name pattern of ``function``'s mutants (``x_f`` or ``xǁClassǁmethod``)."""
+    if function == "*":
+        return f"{module}.*"
+    if "." in function:
+        cls, method = function.split(".")
+        return f"{module}.xǁ{cls}ǁ{method}__mutmut_*"
+    return f"{module}.x_{function}__mutmut_*"
+
+
+def _stage(name: str, group: Group) -> Path:
+    """A fresh copy of the sources and tests with the group's mutmut configuration."""
+    stage = STAGE / name.replace(" ", "_")
+    shutil.rmtree(stage, ignore_errors=True)
+    stage.mkdir(parents=True)
+    shutil.copytree(ROOT / "purl_gym", stage / "purl_gym", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(ROOT / "agents", stage / "purl_gym_agents",
+                    ignore=shutil.ignore_patterns("__pycache__", "pretrained"))
+    files = sorted({_file_of(m) for m in group.functions})
+    config = (ROOT / "pyproject.toml").read_text()
+    config += "\n[tool.mutmut]\n" + "\n".join([
+        'source_paths = ["purl_gym", "purl_gym_agents"]',
+        f"only_mutate = {json.dumps(files)}",
+        f"pytest_add_cli_args_test_selection = {json.dumps(list(group.tests))}",
+    ]) + "\n"
+    (stage / "pyproject.toml").write_text(config)
+    shutil.copytree(ROOT / "tests", stage / "tests", ignore=shutil.ignore_patterns("__pycache__"))
+    return stage
+
+
+def _mutant_names(stage: Path, group: Group) -> list[str]:
+    """Every mutant of the group's functions (mutmut's own names), sampled where asked."""
+    from mutmut.mutation.file_mutation import mutate_file_contents
+
+    names = []
+    cwd = os.getcwd()
+    os.chdir(stage)  # mutmut reads its configuration from the working directory
+    try:
+        for module, functions in group.functions.items():
+            path = _file_of(module)
+            made = mutate_file_contents(path, Path(path).read_text()).mutant_names
+            patterns = [_pattern(module, f) for f in functions]
+            names += [f"{module}.{n}" for n in made
+                      if any(fnmatch(f"{module}.{n}", p) for p in patterns)]
+    finally:
+        os.chdir(cwd)
+    if group.sample is not None and group.sample < len(names):
+        names = sorted(random.Random(SEED).sample(sorted(names), group.sample))
+    return names
+
+
+def _statuses(stage: Path, names: list[str]) -> dict[str, str]:
+    from mutmut.stats import status_by_exit_code
+
+    found: dict[str, str] = {}
+    for meta in (stage / "mutants").rglob("*.py.meta"):
+        codes = json.loads(meta.read_text())["exit_code_by_key"]
+        found.update({k: status_by_exit_code[v] for k, v in codes.items()})
+    return {n: found.get(n, "not checked") for n in names}
+
+
+def _diff(stage: Path, name: str) -> str:
+    shown = subprocess.run([sys.executable, "-m", "mutmut", "show", name], cwd=stage,
+                           capture_output=True, text=True, check=False).stdout
+    changed = [line for line in shown.splitlines() if line[:1] in "+-"]
+    return "\n".join(line for line in changed if line[:3] not in ("+++", "---"))
+
+
+def run_group(name: str, group: Group) -> dict:
+    """Stage, run and tally one group."""
+    stage = _stage(name, group)
+    names = _mutant_names(stage, group)
+    start = time.monotonic()
+    subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", "1", *names],
+                   cwd=stage, check=False, env={**os.environ, "OMP_NUM_THREADS": "1"})
+    wall = time.monotonic() - start
+    statuses = _statuses(stage, names)
+    return tally(name, group, statuses, wall, {n: _diff(stage, n) for n, s in statuses.items()
+                                                if s not in DETECTED})
+
+
+def tally(name: str, group: Group, statuses: dict[str, str], wall: float, diffs: dict[str, str]) -> dict:
+    """Per-module counts and the score ``killed / (mutants - equivalent)``."""
+    modules = {}
+    for module in group.functions:
+        mine = {n: s for n, s in statuses.items() if n.startswith(module + ".")}
+        killed = sum(s in DETECTED for s in mine.values())
+        equivalent = sorted(n for n, s in mine.items() if n in EQUIVALENT and s not in DETECTED)
+        survived = sorted(n for n, s in mine.items() if s not in DETECTED and n not in EQUIVALENT)
+        scored = len(mine) - len(equivalent)
+        modules[module] = {
+            "functions": list(group.functions[module]),
+            "mutants": len(mine), "killed": killed, "survived": len(survived),
+            "equivalent": len(equivalent),
+            "score": round(killed / scored, 4) if scored else None,
+            "survivors": [{"mutant": n, "status": mine[n], "diff": diffs.get(n, "")}
+                          for n in survived],
+            "equivalents": [{"mutant": n, "why": EQUIVALENT[n], "diff": diffs.get(n, "")}
+                            for n in equivalent],
+        }
+    return {"tests": list(group.tests), "sample": group.sample, "seed": SEED if group.sample else None,
+            "wall_s": round(wall, 1), "modules": modules}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--group", action="append", choices=sorted(GROUPS),
+                        help="run only this group (repeatable; default: every group)")
+    args = parser.parse_args(argv)
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                            text=True, check=False).stdout.strip()
+    for name in args.group or list(GROUPS):
+        entry = run_group(name, GROUPS[name])
+        entry["commit"] = commit
+        results = json.loads(RESULTS.read_text()) if RESULTS.exists() else {"groups": {}}
+        results["groups"][name] = entry
+        RESULTS.write_text(json.dumps(results, indent=1, ensure_ascii=False) + "\n")
+        for module, counts in entry["modules"].items():
+            print(f"{name:22s} {module:42s} {counts['mutants']:4d} mutants {counts['killed']:4d} killed "
+                  f"{counts['survived']:4d} survived {counts['equivalent']:3d} equivalent  "
+                  f"score {counts['score']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
