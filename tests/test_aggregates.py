@@ -80,7 +80,7 @@ def test_summarize_does_not_depend_on_the_episode_order():
 
 
 def test_summarize_refuses_no_episodes():
-    with pytest.raises(ValueError, match="no episodes"):
+    with pytest.raises(ValueError, match=r"^no episodes to summarise$"):
         summarize([])
 
 
@@ -110,6 +110,14 @@ def test_wilson_interval_matches_the_published_values(k, n, lower, upper):
         assert low == 0.0  # exactly: the bound, not the formula's rounding of it
     if k == n:
         assert high == 1.0
+
+
+@pytest.mark.parametrize("n", range(1, 61))
+def test_the_bounds_at_no_success_and_all_successes_are_exactly_0_and_1(n):
+    # The closed form leaves a rounding residue at k = 0 or k = n for some n (k = 0 at n = 3,
+    # k = n at n = 10): the reported bound is the exact one for every n.
+    assert summarize(_rate(0, n))["success_ci95"][0] == 0.0
+    assert summarize(_rate(n, n))["success_ci95"][1] == 1.0
 
 
 # ---------------------------------------------------------------------- benchmark outputs
