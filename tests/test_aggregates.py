@@ -120,10 +120,38 @@ def test_the_bounds_at_no_success_and_all_successes_are_exactly_0_and_1(n):
     assert summarize(_rate(n, n))["success_ci95"][1] == 1.0
 
 
+# ---------------------------------------------------------------------- benchmark cells
+def test_every_cell_gets_each_seeded_episode_once_in_order_whatever_order_chunks_finish(monkeypatch):
+    from purl_gym_agents.experiments import benchmark as bench
+
+    def last_chunk_first(function, jobs, executor, workers, address):
+        assert function is bench._run_chunk and (executor, workers) == ("process", 2)
+        for i in reversed(range(len(jobs))):  # the chunks come back in reverse order
+            cell, seeds, first = jobs[i]
+            yield i, [{**RECORDS[0].as_dict(), "episode": first + k, "seed": seed,
+                       "disturbances": [cell.env_id, cell.base_model, cell.policy, cell.disturbance]}
+                      for k, seed in enumerate(seeds)]
+
+    monkeypatch.setattr(bench, "run_jobs", last_chunk_first)
+    results = bench.run_benchmark(["PurlReach-v0", "PurlCarry-v0"], ["random", "planner"], 5,
+                                  seed=100, base_models=("kinematic", "wheels"), workers=2,
+                                  progress=False, disturbances=("goal-move",))
+    # goal-move applies to Reach, not to Carry: Reach has its cells twice, undisturbed first.
+    assert list(results) == [bench.Cell(e, b, p, d) for e, d in
+                             (("PurlReach-v0", ""), ("PurlReach-v0", "goal-move"), ("PurlCarry-v0", ""))
+                             for b in ("kinematic", "wheels") for p in ("random", "planner")]
+    for cell, records in results.items():
+        assert [(r.episode, r.seed) for r in records] == [(i, 100 + i) for i in range(5)]
+        assert all(r.disturbances == [cell.env_id, cell.base_model, cell.policy, cell.disturbance]
+                   for r in records)
+
+
 # ---------------------------------------------------------------------- benchmark outputs
-@pytest.fixture(scope="module")
-def benchmark(tmp_path_factory):
-    out = tmp_path_factory.mktemp("benchmark")
+@pytest.fixture
+def benchmark(tmp_path):
+    # Written anew for each test (not once per module), so the code under each check runs
+    # inside that test.
+    out = tmp_path
     cells = {Cell("PurlReach-v0", "kinematic", "planner"): RECORDS,
              Cell("PurlNavigate-v0", "wheels", "random"): OTHER}
     return out, write_outputs(cells, out, {"seed": 100, "episodes": 5})
@@ -162,7 +190,12 @@ def test_benchmark_csv_has_one_row_per_episode_as_recorded(benchmark):
 
 def test_benchmark_markdown_rows_print_the_summaries(benchmark):
     out, _ = benchmark
-    lines = (out / "benchmark.md").read_text().splitlines()
+    text = (out / "benchmark.md").read_text()
+    lines = text.splitlines()
+    assert lines[:2] == ["| env | base | policy | disturbance | success (95% CI) | success once | "
+                         "final error (m) | steps to success | path (m) | joint disp. | energy | "
+                         "ms/action |", "|---" * 12 + "|"]
+    assert len(lines) == 4 and text.endswith(" |\n")
     # one rounding rule (rollout.format_metric): rates 3 decimals, other metrics 4 digits
     assert lines[2] == ("| PurlReach-v0 | kinematic | planner | - | 0.400 (0.118-0.769) | 0.600 | "
                         "0.8000 | 29.00 | 1.500 | 0.4000 | 2.100 | 3.000 |")
