@@ -146,6 +146,28 @@ def test_every_cell_gets_each_seeded_episode_once_in_order_whatever_order_chunks
                    for r in records)
 
 
+def test_a_chunk_s_episodes_depend_on_their_seeds_only_and_run_in_the_cell_s_env():
+    import gymnasium as gym
+
+    from purl_gym_agents.common.rollout import run_episodes
+    from purl_gym_agents.experiments.benchmark import _run_chunk
+    from purl_gym_agents.loading.policies import load_policy
+
+    cell = Cell("PurlReach-v0", "wheels", "random", "goal-move")
+    pair = _run_chunk(cell, [7, 8], 3)
+    kwargs = {"base_model": "wheels", "disturbances": ("goal-move",)}
+    env = gym.make("PurlReach-v0", **kwargs)
+    reference = run_episodes(load_policy("random", env, seed=8), "PurlReach-v0", 1, 8, kwargs,
+                             progress=False)[0].as_dict()
+    env.close()
+    assert [(r["episode"], r["seed"]) for r in pair] == [(3, 7), (4, 8)]
+    # The second episode of the chunk is the one evaluate runs alone from its seed.
+    timing = {"compute_time_per_action", "episode"}
+    assert {k: v for k, v in pair[1].items() if k not in timing} == \
+        {k: v for k, v in reference.items() if k not in timing}
+    assert [e["name"] for r in pair for e in r["disturbances"]] == ["goal-move", "goal-move"]
+
+
 # ---------------------------------------------------------------------- benchmark outputs
 @pytest.fixture
 def benchmark(tmp_path):
