@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 
 import pytest
 
@@ -172,8 +173,8 @@ def test_a_chunk_s_episodes_depend_on_their_seeds_only_and_run_in_the_cell_s_env
 @pytest.fixture
 def benchmark(tmp_path):
     # Written anew for each test (not once per module), so the code under each check runs
-    # inside that test.
-    out = tmp_path
+    # inside that test; into a folder that does not exist yet, parents included.
+    out = tmp_path / "runs" / "first"
     cells = {Cell("PurlReach-v0", "kinematic", "planner"): RECORDS,
              Cell("PurlNavigate-v0", "wheels", "random"): OTHER}
     return out, write_outputs(cells, out, {"seed": 100, "episodes": 5})
@@ -181,8 +182,14 @@ def benchmark(tmp_path):
 
 def test_benchmark_json_holds_each_cell_and_every_summary_field(benchmark):
     out, report = benchmark
-    written = json.loads((out / "benchmark.json").read_text())
+    text = (out / "benchmark.json").read_text()
+    written = json.loads(text)
     assert written == report
+    assert text.startswith('{\n  "seed": 100,\n')  # indented, one member per line
+    files = written["files"]
+    assert files[:3] == [str(out / n) for n in ("benchmark.json", "episodes.csv", "benchmark.md")]
+    assert len(files) > 3 and all(f.endswith(".png") for f in files[3:])  # and the plots
+    assert all(os.path.isfile(f) for f in files)
     assert written["seed"] == 100 and written["episodes"] == 5
     first, second = written["results"]
     assert (first["env"], first["base_model"], first["policy"]) == \
@@ -208,6 +215,7 @@ def test_benchmark_csv_has_one_row_per_episode_as_recorded(benchmark):
         assert row["steps_to_success"] == ("" if record.steps_to_success is None
                                            else str(record.steps_to_success))
         assert float(row["final_distance"]) == record.final_distance
+        assert json.loads(row["disturbances"]) == record.disturbances
 
 
 def test_benchmark_markdown_rows_print_the_summaries(benchmark):
