@@ -238,15 +238,28 @@ def test_evaluate_prints_and_returns_the_hand_summary(monkeypatch, capsys):
     from purl_gym.cli import main
     from purl_gym_agents.experiments import evaluation
 
-    monkeypatch.setattr(evaluation, "run_episodes", lambda *args, **kwargs: list(RECORDS))
-    assert main(["evaluate", "--policy", "random", "--env", "PurlReach-v0", "--episodes", "5",
-                 "--seed", "100", "--json"]) == 0
+    calls = []
+
+    def episodes(policy, env_id, episodes, seed, env_kwargs):
+        calls.append((policy, env_id, episodes, seed, env_kwargs))
+        return list(RECORDS)
+
+    monkeypatch.setattr(evaluation, "run_episodes", episodes)
+    assert main(["evaluate", "--policy", "planner", "--env", "PurlReach-v0", "--episodes", "5",
+                 "--seed", "100", "--base-model", "wheels", "--control-type", "twist",
+                 "--disturbance", "push", "--json"]) == 0
+    kwargs = {"base_model": "wheels", "control_type": "twist", "disturbances": ("push",)}
+    (policy, env_id, count, seed, env_kwargs), = calls  # the episodes run in the asked env
+    assert (env_id, count, seed, env_kwargs) == ("PurlReach-v0", 5, 100, kwargs)
+    assert policy.control_type == "twist"  # the policy was made for that env
     lines = capsys.readouterr().out.strip().splitlines()
     report = json.loads(lines[-1])
-    assert (report["env"], report["policy"], report["seed"]) == ("PurlReach-v0", "random", 100)
+    assert (report["env"], report["policy"], report["seed"]) == ("PurlReach-v0", "planner", 100)
+    assert {k: report[k] for k in kwargs} == {**kwargs, "disturbances": ["push"]}
     _assert_summary({k: report[k] for k in SUMMARY}, SUMMARY)
     assert report["per_episode"] == [r.as_dict() for r in RECORDS]
     text = "\n".join(lines[:-1])
+    assert "PurlReach-v0  policy=planner  episodes=5  seed=100" in text
     assert "success_rate                0.400  (95% CI 0.118-0.769)" in text
     assert "success_once_rate           0.6" in text
     assert "final_distance              0.8" in text
