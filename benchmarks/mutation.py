@@ -20,6 +20,7 @@ Usage (not part of the default ``pytest`` run; one worker, about an hour for eve
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
 import json
 import os
 import random
@@ -47,6 +48,8 @@ class Group:
     """Module (import name) -> function names (``Class.method`` for methods; ``*`` for all)."""
     tests: tuple[str, ...]
     sample: int | None = None
+    data: tuple[str, ...] = ()
+    """Repository files the tests read (copied beside the staged tests)."""
 
 
 GROUPS: dict[str, Group] = {
@@ -61,10 +64,11 @@ GROUPS: dict[str, Group] = {
         {"purl_gym.envs.reward": ("*",),
          "purl_gym.rewards.terms": ("*",),
          "purl_gym.rewards.task_terms": ("*",)},
-        ("tests/test_task_success.py", "tests/test_measure_terms.py")),
+        ("tests/test_task_success.py", "tests/test_goal_reward.py")),
     "rollout summaries": Group(
         {"purl_gym_agents.common.rollout": ("EpisodeRecord.as_dict", "summarize", "format_metric")},
-        ("tests/test_aggregates.py",)),
+        ("tests/test_aggregates.py", "tests/test_learner_tools.py::test_wilson_interval_and_means",
+         "tests/test_learner_tools.py::test_one_rounding_rule_for_the_tables")),
     "strict json": Group(
         {"purl_gym_agents.common.rollout": ("_finite", "strict_json")},
         ("tests/test_strict_json.py",)),
@@ -72,22 +76,27 @@ GROUPS: dict[str, Group] = {
         {"purl_gym_agents.experiments.benchmark": ("_chunks", "_run_chunk", "_run_cells",
                                                    "_markdown", "write_outputs"),
          "purl_gym_agents.experiments.evaluation": ("evaluate_policy", "evaluation_lines")},
-        ("tests/test_aggregates.py",)),
+        ("tests/test_aggregates.py",
+         "tests/test_learner_tools.py::test_episode_chunks_cover_every_seed_once")),
     "results summaries": Group(
         {"purl_gym_agents.experiments.results": ("enough_seeds", "_percent", "_span", "_rows",
                                                  "_comparisons", "success_difference",
                                                  "learner_table")},
-        ("tests/test_results.py",)),
+        ("tests/test_results.py",), data=("results/learners.json", "docs/learners.md")),
     "metering": Group(
         {"purl_gym.envs.meter": ("*",)},
-        ("tests/test_env_semantics.py",)),
+        ("tests/test_meter.py",)),
     "kinematics": Group(
         {"purl_gym.kinematics": ("*",)},
         ("tests/test_kinematics.py",), sample=120),
     "planner solver": Group(
         {"purl_gym_agents.control.planner": ("*",),
          "purl_gym_agents.control.plan_problem": ("*",)},
-        ("tests/test_planner.py",), sample=120),
+        # The optimality-identity test (14 s alone) is left out: per mutant it would cost
+        # more than the rest of the file together.
+        ("tests/test_planner.py", "--deselect",
+         "tests/test_planner.py::test_optimality_identity_holds_at_every_stationary_point"),
+        sample=100),
 }
 
 _INF_SIGN = ("the branch sees only +inf or -inf (NaN and finite values are decided before it), "
@@ -95,7 +104,40 @@ _INF_SIGN = ("the branch sees only +inf or -inf (NaN and finite values are decid
 _ALLOW_NAN = ("_finite has replaced every non-finite float value by None before json.dumps, so "
               "allow_nan never sees one; it differs only on a non-finite float dict key, which "
               "the original refuses and the mutant writes as the string key \"NaN\" (strict JSON either way)")
+_FLAG = ("the flag is 0.0 or 1.0 (measure writes float(bool)), which 0.5 splits alike under "
+         "> and >=")
+_PAIR_AS_BATCH = ("a single pair then takes the batch branch: the same IEEE operations in the same "
+                  "order on numpy scalars, returning numpy.float64, itself a float")
+_TOTAL = ("every term value is a float or a float array already (as_values), so the sum is one "
+          "too; an empty sum is the int 0, which float() turns into 0.0 either way")
+_TRIM = "trim='k' is numpy's default for format_float_positional"
+_WILSON_TOP = ("for k < n the Wilson upper bound is below 1 (by 8.8e-5 or more for every n up to "
+               "2000), so a clamp at 1 or at 2 never acts")
+_NEWLINE = ("on POSIX the text layer translates no line end, so newline=None writes the csv "
+            "module's \\r\\n as newline='' does (the two differ on Windows only)")
+_ZIP = "names is built from terms one to one: the two never differ in length"
+_OBJECT = "numpy makes a list of dicts an object array without being told, and keeps one"
 EQUIVALENT: dict[str, str] = {
+    "purl_gym.tasks.base.x_goal_distance__mutmut_1": _PAIR_AS_BATCH,
+    "purl_gym.tasks.base.x_goal_distance__mutmut_2": _PAIR_AS_BATCH,
+    "purl_gym.tasks.navigate.xǁNavigateTaskǁevaluate__mutmut_1": _PAIR_AS_BATCH,
+    "purl_gym.tasks.navigate.xǁNavigateTaskǁevaluate__mutmut_2": _PAIR_AS_BATCH,
+    "purl_gym.tasks.base.xǁObjectTaskǁevaluate__mutmut_13": _FLAG,
+    "purl_gym.rewards.task_terms.xǁObjectReachǁreward__mutmut_8": _FLAG,
+    "purl_gym.envs.reward.xǁGoalRewardǁ__call____mutmut_41": _TOTAL,
+    "purl_gym.envs.reward.xǁGoalRewardǁ__call____mutmut_43": _TOTAL,
+    "purl_gym.envs.reward.xǁGoalRewardǁterms_and_evaluation__mutmut_21": _ZIP,
+    "purl_gym.envs.reward.xǁGoalRewardǁterms_and_evaluation__mutmut_24": _ZIP,
+    "purl_gym.envs.reward.xǁGoalRewardǁterms_and_evaluation__mutmut_25": _ZIP,
+    "purl_gym.rewards.terms.x_info_values__mutmut_8": _OBJECT,
+    "purl_gym.rewards.terms.x_info_values__mutmut_10": _OBJECT,
+    "purl_gym.envs.meter.xǁEpisodeMeterǁadvance__mutmut_16": (
+        "the unwrapped heading is read only as (theta - theta_0)^2, which turning every "
+        "increment's sign leaves as it is"),
+    "purl_gym_agents.common.rollout.x_format_metric__mutmut_20": _TRIM,
+    "purl_gym_agents.experiments.benchmark.x_write_outputs__mutmut_23": _NEWLINE,
+    "purl_gym_agents.experiments.benchmark.x_write_outputs__mutmut_26": _NEWLINE,
+    "purl_gym_agents.common.rollout.x_summarize__mutmut_69": _WILSON_TOP,
     "purl_gym_agents.common.rollout.x__finite__mutmut_18": _INF_SIGN,
     "purl_gym_agents.common.rollout.x__finite__mutmut_19": _INF_SIGN,
     "purl_gym_agents.common.rollout.x_strict_json__mutmut_16": _ALLOW_NAN,
@@ -134,7 +176,12 @@ def _stage(name: str, group: Group) -> Path:
         'source_paths = ["purl_gym", "purl_gym_agents"]',
         f"only_mutate = {json.dumps(files)}",
         f"pytest_add_cli_args_test_selection = {json.dumps(list(group.tests))}",
+        # Folders: mutmut copies a single file only into a folder that exists already.
+        f"also_copy = {json.dumps(sorted({p.split('/')[0] for p in group.data}))}",
     ]) + "\n"
+    for path in group.data:
+        (stage / path).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(ROOT / path, stage / path)
     (stage / "pyproject.toml").write_text(config)
     shutil.copytree(ROOT / "tests", stage / "tests", ignore=shutil.ignore_patterns("__pycache__"))
     return stage
@@ -171,11 +218,19 @@ def _statuses(stage: Path, names: list[str]) -> dict[str, str]:
     return {n: found.get(n, "not checked") for n in names}
 
 
-def _diff(stage: Path, name: str) -> str:
-    shown = subprocess.run([sys.executable, "-m", "mutmut", "show", name], cwd=stage,
-                           capture_output=True, text=True, check=False).stdout
-    changed = [line for line in shown.splitlines() if line[:1] in "+-"]
-    return "\n".join(line for line in changed if line[:3] not in ("+++", "---"))
+def _diffs(stage: Path, names: list[str]) -> dict[str, str]:
+    """The changed lines of each mutant (mutmut's ``show`` without its header)."""
+    from mutmut.mutation.diff_apply import get_diff_for_mutant
+
+    cwd = os.getcwd()
+    os.chdir(stage)
+    try:
+        shown = {n: get_diff_for_mutant(n, path=_file_of(n.rsplit(".", 1)[0])) for n in names}
+    finally:
+        os.chdir(cwd)
+    return {n: "\n".join(line for line in text.splitlines()
+                         if line[:1] in "+-" and line[:3] not in ("+++", "---"))
+            for n, text in shown.items()}
 
 
 def run_group(name: str, group: Group) -> dict:
@@ -187,8 +242,8 @@ def run_group(name: str, group: Group) -> dict:
                    cwd=stage, check=False, env={**os.environ, "OMP_NUM_THREADS": "1"})
     wall = time.monotonic() - start
     statuses = _statuses(stage, names)
-    return tally(name, group, statuses, wall, {n: _diff(stage, n) for n, s in statuses.items()
-                                                if s not in DETECTED})
+    return tally(name, group, statuses, wall,
+                 _diffs(stage, [n for n, s in statuses.items() if s not in DETECTED]))
 
 
 def tally(name: str, group: Group, statuses: dict[str, str], wall: float, diffs: dict[str, str]) -> dict:
@@ -224,6 +279,7 @@ def main(argv: list[str] | None = None) -> int:
     for name in args.group or list(GROUPS):
         entry = run_group(name, GROUPS[name])
         entry["commit"] = commit
+        entry["tool"] = f"mutmut {importlib.metadata.version('mutmut')}"
         results = json.loads(RESULTS.read_text()) if RESULTS.exists() else {"groups": {}}
         results["groups"][name] = entry
         RESULTS.write_text(json.dumps(results, indent=1, ensure_ascii=False) + "\n")
