@@ -73,6 +73,7 @@ nav:
       - PURL-II paper: papers/purl2.md
       - Measures paper: papers/measures.md
   - Architecture: architecture.md
+  - Testing: testing.md
   - API reference:
       - api/index.md
       - Environments: api/envs.md
