@@ -240,8 +240,13 @@ def run_group(name: str, group: Group) -> dict:
     start = time.monotonic()
     subprocess.run([sys.executable, "-m", "mutmut", "run", "--max-children", "1", *names],
                    cwd=stage, check=False, env={**os.environ, "OMP_NUM_THREADS": "1"})
-    wall = time.monotonic() - start
-    statuses = _statuses(stage, names)
+    return recount(name, group, time.monotonic() - start)
+
+
+def recount(name: str, group: Group, wall: float) -> dict:
+    """Tally the group's staged run as it stands (after :data:`EQUIVALENT` changed, say)."""
+    stage = STAGE / name.replace(" ", "_")
+    statuses = _statuses(stage, _mutant_names(stage, group))
     return tally(name, group, statuses, wall,
                  _diffs(stage, [n for n, s in statuses.items() if s not in DETECTED]))
 
@@ -273,14 +278,20 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--group", action="append", choices=sorted(GROUPS),
                         help="run only this group (repeatable; default: every group)")
+    parser.add_argument("--recount", action="store_true",
+                        help="count the last run of each group again without running it")
     args = parser.parse_args(argv)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
                             text=True, check=False).stdout.strip()
     for name in args.group or list(GROUPS):
-        entry = run_group(name, GROUPS[name])
-        entry["commit"] = commit
-        entry["tool"] = f"mutmut {importlib.metadata.version('mutmut')}"
         results = json.loads(RESULTS.read_text()) if RESULTS.exists() else {"groups": {}}
+        if args.recount:
+            last = results["groups"][name]
+            entry = {**recount(name, GROUPS[name], last["wall_s"]),
+                     "commit": last["commit"], "tool": last.get("tool")}
+        else:
+            entry = {**run_group(name, GROUPS[name]), "commit": commit,
+                     "tool": f"mutmut {importlib.metadata.version('mutmut')}"}
         results["groups"][name] = entry
         RESULTS.write_text(json.dumps(results, indent=1, ensure_ascii=False) + "\n")
         for module, counts in entry["modules"].items():
