@@ -115,6 +115,8 @@ _WILSON_TOP = ("for k < n the Wilson upper bound is below 1 (by 8.8e-5 or more f
                "2000), so a clamp at 1 or at 2 never acts")
 _NEWLINE = ("on POSIX the text layer translates no line end, so newline=None writes the csv "
             "module's \\r\\n as newline='' does (the two differ on Windows only)")
+_MEAN = ("success rates are floats; an integer or boolean array would give numpy the same float64 "
+         "means and resamples")
 _ZIP = "names is built from terms one to one: the two never differ in length"
 _OBJECT = "numpy makes a list of dicts an object array without being told, and keeps one"
 EQUIVALENT: dict[str, str] = {
@@ -135,6 +137,8 @@ EQUIVALENT: dict[str, str] = {
         "the unwrapped heading is read only as (theta - theta_0)^2, which turning every "
         "increment's sign leaves as it is"),
     "purl_gym_agents.common.rollout.x_format_metric__mutmut_20": _TRIM,
+    **{f"purl_gym_agents.experiments.results.x_success_difference__mutmut_{k}": _MEAN
+       for k in (5, 7, 9, 11)},
     "purl_gym_agents.experiments.benchmark.x_write_outputs__mutmut_23": _NEWLINE,
     "purl_gym_agents.experiments.benchmark.x_write_outputs__mutmut_26": _NEWLINE,
     "purl_gym_agents.common.rollout.x_summarize__mutmut_69": _WILSON_TOP,

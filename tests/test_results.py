@@ -109,8 +109,14 @@ def test_difference_interval():
     assert diff == pytest.approx(0.4) and 0.3 < lo < diff < hi < 0.5
     _, (lo, hi) = success_difference([0.5, 0.9], [0.5, 0.9])
     assert lo < 0 < hi  # no difference: the interval covers 0
-    with pytest.raises(ValueError, match="two seeds"):
+    with pytest.raises(ValueError, match=r"^an interval on a difference needs at least two seeds "
+                                         r"per method$"):
         success_difference([1.0], [0.5, 0.6])
+
+
+def test_a_lone_result_has_no_section_of_differences():
+    table = learner_table([_record(seed=s, wall=600.0) for s in range(5)])
+    assert table.count("| PurlReach-v0 |") == 1 and "Differences" not in table
 
 
 def test_the_cheapest_record_and_its_commands():
