@@ -117,6 +117,8 @@ _NEWLINE = ("on POSIX the text layer translates no line end, so newline=None wri
             "module's \\r\\n as newline='' does (the two differ on Windows only)")
 _MEAN = ("success rates are floats; an integer or boolean array would give numpy the same float64 "
          "means and resamples")
+_ONE_SIDE = ("the other goal is still made float64, and numpy promotes the float32 side exactly "
+             "before any arithmetic on the two: the same numbers")
 _ZIP = "names is built from terms one to one: the two never differ in length"
 _OBJECT = "numpy makes a list of dicts an object array without being told, and keeps one"
 EQUIVALENT: dict[str, str] = {
@@ -125,6 +127,12 @@ EQUIVALENT: dict[str, str] = {
     "purl_gym.tasks.navigate.xǁNavigateTaskǁevaluate__mutmut_1": _PAIR_AS_BATCH,
     "purl_gym.tasks.navigate.xǁNavigateTaskǁevaluate__mutmut_2": _PAIR_AS_BATCH,
     "purl_gym.tasks.base.xǁObjectTaskǁevaluate__mutmut_13": _FLAG,
+    **{f"purl_gym.tasks.base.x_goal_distance__mutmut_{k}": _ONE_SIDE for k in (21, 23, 26, 28)},
+    **{f"purl_gym.tasks.navigate.x_heading_error__mutmut_{k}": _ONE_SIDE for k in (3, 5, 8, 10)},
+    **{f"purl_gym.tasks.navigate.xǁNavigateTaskǁevaluate__mutmut_{k}": _ONE_SIDE
+       for k in (30, 32, 35, 37)},
+    "purl_gym.tasks.pick_and_place.xǁPickAndPlaceTaskǁmeasure__mutmut_2": (
+        "ObjectTask.measure reads only the cube state and the contacts, never the robot state"),
     "purl_gym.rewards.task_terms.xǁObjectReachǁreward__mutmut_8": _FLAG,
     "purl_gym.envs.reward.xǁGoalRewardǁ__call____mutmut_41": _TOTAL,
     "purl_gym.envs.reward.xǁGoalRewardǁ__call____mutmut_43": _TOTAL,
