@@ -75,8 +75,9 @@ def test_a_missing_info_key_names_the_key_and_the_remedy():
     with pytest.raises(KeyError) as caught:
         GoalReward(TASK, [("action_cost", 1.0)])(GOAL, GOAL, {})
     message = caught.value.args[0]
-    assert message.startswith("info has no 'action_cost'")
-    assert "pass the same reward_terms to the env that produced info" in message
+    assert message.startswith("info has no 'action_cost': the reward term that reads it was not "
+                              "measured in step(); pass the same reward_terms to the env that "
+                              "produced info. compute_reward needs the info dicts")
     assert "HerReplayBuffer pass replay_buffer_kwargs={'copy_info_dict': True}" in message
 
 
