@@ -119,6 +119,8 @@ _MEAN = ("success rates are floats; an integer or boolean array would give numpy
          "means and resamples")
 _ONE_SIDE = ("the other goal is still made float64, and numpy promotes the float32 side exactly "
              "before any arithmetic on the two: the same numbers")
+_POLICY_SEED = ("run_episode reseeds the random baseline from each episode's seed before its first "
+                "action, and no other built-in policy draws from the load-time seed")
 _ZIP = "names is built from terms one to one: the two never differ in length"
 _OBJECT = "numpy makes a list of dicts an object array without being told, and keeps one"
 EQUIVALENT: dict[str, str] = {
@@ -147,6 +149,8 @@ EQUIVALENT: dict[str, str] = {
     "purl_gym_agents.common.rollout.x_format_metric__mutmut_20": _TRIM,
     **{f"purl_gym_agents.experiments.results.x_success_difference__mutmut_{k}": _MEAN
        for k in (5, 7, 9, 11)},
+    "purl_gym_agents.experiments.evaluation.x_evaluate_policy__mutmut_17": _POLICY_SEED,
+    "purl_gym_agents.experiments.evaluation.x_evaluate_policy__mutmut_20": _POLICY_SEED,
     "purl_gym_agents.experiments.benchmark.x_write_outputs__mutmut_23": _NEWLINE,
     "purl_gym_agents.experiments.benchmark.x_write_outputs__mutmut_26": _NEWLINE,
     "purl_gym_agents.common.rollout.x_summarize__mutmut_69": _WILSON_TOP,

@@ -203,6 +203,12 @@ def test_benchmark_json_holds_each_cell_and_every_summary_field(benchmark):
     _assert_summary({k: v for k, v in second.items() if k not in cell_keys}, OTHER_SUMMARY)
 
 
+def test_benchmark_writes_into_a_folder_that_exists(tmp_path):
+    # purl-gym benchmark claims its --out folder before the episodes run, then writes into it.
+    report = write_outputs({Cell("PurlReach-v0", "kinematic", "planner"): RECORDS}, tmp_path, {})
+    assert all(os.path.isfile(f) for f in report["files"])
+
+
 def test_benchmark_csv_has_one_row_per_episode_as_recorded(benchmark):
     out, _ = benchmark
     with open(out / "episodes.csv", newline="") as f:
