@@ -121,6 +121,10 @@ _ONE_SIDE = ("the other goal is still made float64, and numpy promotes the float
              "before any arithmetic on the two: the same numbers")
 _POLICY_SEED = ("run_episode reseeds the random baseline from each episode's seed before its first "
                 "action, and no other built-in policy draws from the load-time seed")
+_NONEMPTY = "_chunks never makes a chunk without seeds, so the else branch is never taken"
+_THREADS = ("a worker's thread settings: the runs here export OMP_NUM_THREADS already (setdefault "
+            "writes nothing), and thread counts change the speed of the workers, not the records "
+            "of the built-in policies")
 _ZIP = "names is built from terms one to one: the two never differ in length"
 _OBJECT = "numpy makes a list of dicts an object array without being told, and keeps one"
 EQUIVALENT: dict[str, str] = {
@@ -151,6 +155,12 @@ EQUIVALENT: dict[str, str] = {
        for k in (5, 7, 9, 11)},
     "purl_gym_agents.experiments.evaluation.x_evaluate_policy__mutmut_17": _POLICY_SEED,
     "purl_gym_agents.experiments.evaluation.x_evaluate_policy__mutmut_20": _POLICY_SEED,
+    **{f"purl_gym_agents.experiments.benchmark.x__run_chunk__mutmut_{k}": _THREADS
+       for k in (2, 5, 6, 7, 9)},
+    **{f"purl_gym_agents.experiments.benchmark.x__run_chunk__mutmut_{k}": _POLICY_SEED
+       for k in (25, 28, 29)},
+    "purl_gym_agents.experiments.benchmark.x__run_chunk__mutmut_30": _NONEMPTY,
+    "purl_gym_agents.experiments.benchmark.x__run_chunk__mutmut_32": _NONEMPTY,
     "purl_gym_agents.experiments.benchmark.x_write_outputs__mutmut_23": _NEWLINE,
     "purl_gym_agents.experiments.benchmark.x_write_outputs__mutmut_26": _NEWLINE,
     "purl_gym_agents.common.rollout.x_summarize__mutmut_69": _WILSON_TOP,

@@ -122,11 +122,13 @@ def test_the_bounds_at_no_success_and_all_successes_are_exactly_0_and_1(n):
 
 
 # ---------------------------------------------------------------------- benchmark cells
-def test_every_cell_gets_each_seeded_episode_once_in_order_whatever_order_chunks_finish(monkeypatch):
+def test_every_cell_gets_each_seeded_episode_once_in_order_whatever_order_chunks_finish(
+        monkeypatch, capsys):
     from purl_gym_agents.experiments import benchmark as bench
 
     def last_chunk_first(function, jobs, executor, workers, address):
-        assert function is bench._run_chunk and (executor, workers) == ("process", 2)
+        # The jobs go where they were asked to (a Ray cluster found by "auto" here).
+        assert function is bench._run_chunk and (executor, workers, address) == ("ray", 2, "auto")
         for i in reversed(range(len(jobs))):  # the chunks come back in reverse order
             cell, seeds, first = jobs[i]
             yield i, [{**RECORDS[0].as_dict(), "episode": first + k, "seed": seed,
@@ -136,7 +138,7 @@ def test_every_cell_gets_each_seeded_episode_once_in_order_whatever_order_chunks
     monkeypatch.setattr(bench, "run_jobs", last_chunk_first)
     results = bench.run_benchmark(["PurlReach-v0", "PurlCarry-v0"], ["random", "planner"], 5,
                                   seed=100, base_models=("kinematic", "wheels"), workers=2,
-                                  progress=False, disturbances=("goal-move",))
+                                  executor="ray", address="auto", disturbances=("goal-move",))
     # goal-move applies to Reach, not to Carry: Reach has its cells twice, undisturbed first.
     assert list(results) == [bench.Cell(e, b, p, d) for e, d in
                              (("PurlReach-v0", ""), ("PurlReach-v0", "goal-move"), ("PurlCarry-v0", ""))
@@ -145,6 +147,19 @@ def test_every_cell_gets_each_seeded_episode_once_in_order_whatever_order_chunks
         assert [(r.episode, r.seed) for r in records] == [(i, 100 + i) for i in range(5)]
         assert all(r.disturbances == [cell.env_id, cell.base_model, cell.policy, cell.disturbance]
                    for r in records)
+    # The progress bar counts episodes: 12 cells of 5.
+    bar = capsys.readouterr().err.replace("\r", "\n").strip().splitlines()[-1]
+    assert bar.startswith("benchmark episodes: 100%") and "| 60/60 [" in bar and "ep/s]" in bar
+    bench.run_benchmark(["PurlReach-v0"], ["random"], 2, workers=2, executor="ray", address="auto",
+                        progress=False)
+    assert capsys.readouterr().err == ""
+
+
+def test_one_worker_runs_a_cell_as_one_chunk_and_many_share_the_episodes_evenly():
+    from purl_gym_agents.experiments.benchmark import _chunks
+
+    assert _chunks(episodes=5, seed=0, workers=1) == [([0, 1, 2, 3, 4], 0)]
+    assert _chunks(episodes=3, seed=7, workers=3) == [([7], 0), ([8], 1), ([9], 2)]
 
 
 def test_a_chunk_s_episodes_depend_on_their_seeds_only_and_run_in_the_cell_s_env():
@@ -167,6 +182,8 @@ def test_a_chunk_s_episodes_depend_on_their_seeds_only_and_run_in_the_cell_s_env
     assert {k: v for k, v in pair[1].items() if k not in timing} == \
         {k: v for k, v in reference.items() if k not in timing}
     assert [e["name"] for r in pair for e in r["disturbances"]] == ["goal-move", "goal-move"]
+    (calm,) = _run_chunk(Cell("PurlReach-v0", "kinematic", "random"), [9], 0)  # undisturbed
+    assert (calm["episode"], calm["seed"], calm["disturbances"]) == (0, 9, [])
 
 
 # ---------------------------------------------------------------------- benchmark outputs
