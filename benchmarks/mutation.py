@@ -125,6 +125,8 @@ _NONEMPTY = "_chunks never makes a chunk without seeds, so the else branch is ne
 _THREADS = ("a worker's thread settings: the runs here export OMP_NUM_THREADS already (setdefault "
             "writes nothing), and thread counts change the speed of the workers, not the records "
             "of the built-in policies")
+_WRAP_SHIFT = ("(a - pi) and (a + pi) differ by 2 pi, which the modulo removes: the two agree up "
+               "to the rounding of one addition")
 _ZIP = "names is built from terms one to one: the two never differ in length"
 _OBJECT = "numpy makes a list of dicts an object array without being told, and keeps one"
 EQUIVALENT: dict[str, str] = {
@@ -162,6 +164,10 @@ EQUIVALENT: dict[str, str] = {
     "purl_gym_agents.experiments.benchmark.x__run_chunk__mutmut_30": _NONEMPTY,
     "purl_gym_agents.experiments.benchmark.x__run_chunk__mutmut_32": _NONEMPTY,
     "purl_gym_agents.experiments.benchmark.x_write_outputs__mutmut_23": _NEWLINE,
+    "purl_gym.kinematics.x_wrap_angle__mutmut_8": _WRAP_SHIFT,
+    "purl_gym.kinematics.x_arm_inverse_kinematics__mutmut_58": (
+        "differs only where the computed |cos q3| is 1 + 1e-12 to the last bit: the edge of a "
+        "rounding tolerance, not a threshold any input is meant to sit on"),
     "purl_gym_agents.experiments.benchmark.x_write_outputs__mutmut_26": _NEWLINE,
     "purl_gym_agents.common.rollout.x_summarize__mutmut_69": _WILSON_TOP,
     "purl_gym_agents.common.rollout.x__finite__mutmut_18": _INF_SIGN,

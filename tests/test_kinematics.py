@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pybullet as pb
 import pytest
@@ -236,4 +238,53 @@ def test_batches_broadcast_like_single_calls():
 )
 def test_bad_input_raises_value_error(call, match):
     with pytest.raises(ValueError, match=match):
+        call()
+
+
+# --------------------------------------------------------------------------- properties
+def test_wrap_angle_maps_into_minus_pi_to_pi_and_keeps_the_direction():
+    angles = np.array([-7.0, -np.pi, -0.5, 0.0, 3.0, np.pi, 9.5, 100.0])
+    wrapped = kin.wrap_angle(angles)
+    assert np.all((-np.pi <= wrapped) & (wrapped < np.pi))
+    np.testing.assert_allclose(np.cos(wrapped), np.cos(angles), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(np.sin(wrapped), np.sin(angles), rtol=0, atol=1e-12)
+    # computed in double precision whatever the input's type (a float32 heading included)
+    assert kin.wrap_angle(np.arange(-4, 5)).dtype == kin.wrap_angle(np.float32([4.0])).dtype == np.float64
+
+
+def test_a_batch_of_platform_poses_shares_one_arm_configuration():
+    q_m = np.array([[0.0, 0.0, 0.1, 0.0], [1.0, -2.0, 0.3, 1.2], [0.5, 0.5, 0.2, -2.5]])
+    q_t = np.radians([10.0, 50.0, 80.0, -20.0, 5.0])
+    batch = kin.whole_body_jacobian(q_m, q_t)
+    assert batch.shape == (3, 6, 9)
+    np.testing.assert_array_equal(batch, [kin.whole_body_jacobian(q, q_t) for q in q_m])
+
+
+def test_a_point_too_close_to_the_shoulder_folds_the_elbow():
+    # With unequal links (both shipped sets have a2 = a3) the wrist centre on the shoulder is
+    # inside the reach: cos q3 < -1, and the nearest reachable point folds the arm.
+    p = dataclasses.replace(get_parameters(), a3=0.12)
+    q2, q3, q4, c3, _ = kin.planar_arm_inverse_kinematics(p.d5, p.d1, 0.0, p)
+    assert c3 < -1.0 and q3 == pytest.approx(np.pi, abs=1e-12)
+    assert np.isfinite([q2, q4]).all()
+
+
+def test_an_unreachable_point_is_refused_with_its_distance_and_the_reach():
+    p = get_parameters()
+    with pytest.raises(ValueError, match=rf"^position out of reach of the arm: wrist-centre distance "
+                                         rf"\d+\.\d{{4}} m from the shoulder, reachable range "
+                                         rf"\[{abs(p.a2 - p.a3):.4f}, {p.a2 + p.a3:.4f}\] m$"):
+        kin.arm_inverse_kinematics(np.array([5.0, 0.0, 0.3]), p)
+
+
+@pytest.mark.parametrize(("call", "message"), [
+    (lambda: kin.platform_jacobian(np.nan), r"^theta must be finite"),
+    (lambda: kin.twist_to_wheel_rates(np.inf, 0.0), r"^nu must be finite"),
+    (lambda: kin.twist_to_wheel_rates(0.0, np.nan), r"^omega must be finite"),
+    (lambda: kin.whole_body_jacobian(np.zeros(3), np.zeros(5)), r"^q_m must have shape \(\.\.\., 4\)"),
+    (lambda: kin.whole_body_jacobian(np.zeros(4), np.zeros(4)), r"^q_t must have shape \(\.\.\., 5\)"),
+    (lambda: kin.arm_forward_kinematics(np.zeros(4)), r"^q_t must have shape \(\.\.\., 5\)"),
+])
+def test_bad_coordinates_are_refused_naming_the_argument(call, message):
+    with pytest.raises(ValueError, match=message):
         call()
