@@ -127,6 +127,7 @@ _THREADS = ("a worker's thread settings: the runs here export OMP_NUM_THREADS al
             "of the built-in policies")
 _WRAP_SHIFT = ("(a - pi) and (a + pi) differ by 2 pi, which the modulo removes: the two agree up "
                "to the rounding of one addition")
+_FALSY = "_model tests its flag for truth only: None asks for what False asks for"
 _ZIP = "names is built from terms one to one: the two never differ in length"
 _OBJECT = "numpy makes a list of dicts an object array without being told, and keeps one"
 EQUIVALENT: dict[str, str] = {
@@ -165,6 +166,10 @@ EQUIVALENT: dict[str, str] = {
     "purl_gym_agents.experiments.benchmark.x__run_chunk__mutmut_32": _NONEMPTY,
     "purl_gym_agents.experiments.benchmark.x_write_outputs__mutmut_23": _NEWLINE,
     "purl_gym.kinematics.x_wrap_angle__mutmut_8": _WRAP_SHIFT,
+    "purl_gym_agents.control.planner.x__solve_scipy__mutmut_14": (
+        "lower and upper are built together, one entry per variable: the two never differ in length"),
+    "purl_gym_agents.control.planner.x__solve_fast__mutmut_46": _FALSY,
+    "purl_gym_agents.control.plan_problem.xǁPlanProblemǁcost_and_gradient__mutmut_3": _FALSY,
     "purl_gym.kinematics.x_arm_inverse_kinematics__mutmut_58": (
         "differs only where the computed |cos q3| is 1 + 1e-12 to the last bit: the edge of a "
         "rounding tolerance, not a threshold any input is meant to sit on"),

@@ -375,3 +375,33 @@ def test_summary_reports_degrees():
     assert summary["platform"][3] == pytest.approx(41.72, abs=5e-3)
     assert summary["arm"][:3] == pytest.approx([-0.28, 30.22, 73.01], abs=5e-3)
     assert summary["converged"] is True
+
+
+# --------------------------------------------------------------------------- the interface
+def test_plan_runs_the_solver_and_budget_it_is_given():
+    args = (FIG11["platform_start"], FIG11["arm_start"], FIG11["goal"], "paper-sim")
+    options = {"planned_joints": 3, "weights": "identity", "lift_limits": False}
+    fast = plan(*args, **options, solver="fast")
+    assert fast.solver == "fast" and fast.summary()["solver"] == "fast"
+    short = plan(*args, **options, max_iter=3)
+    assert short.iterations == 3 and not short.converged
+    # the default solver is the paper's gradient method
+    assert solve(fig11_problem(weights="identity")).solver == "gradient"
+
+
+def test_the_summary_reports_the_weights_and_the_solver():
+    result = solve(fig11_problem(weights="identity", arm_weights=2.0), "fast")
+    summary = result.summary()
+    assert summary["weights_m"] == [1.0, 1.0, 1.0, 1.0] and summary["weights_t"] == [2.0, 2.0, 2.0]
+    assert summary["solver"] == "fast"
+
+
+def test_without_joint_limits_the_arm_is_unbounded():
+    problem = fig11_problem(joint_limits=False)
+    assert np.all(np.isinf(problem.upper)) and np.all(np.isinf(problem.lower))
+
+
+def test_unknown_weights_are_refused_with_the_presets():
+    with pytest.raises(ValueError, match=r"^unknown weights 'heavy'; expected one of 'mobility', "
+                                         r"'identity'(, '[\w-]+')* or \(w_x, w_y, w_z, w_theta\)$"):
+        fig11_problem(weights="heavy")
