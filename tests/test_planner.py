@@ -405,3 +405,15 @@ def test_unknown_weights_are_refused_with_the_presets():
     with pytest.raises(ValueError, match=r"^unknown weights 'heavy'; expected one of 'mobility', "
                                          r"'identity'(, '[\w-]+')* or \(w_x, w_y, w_z, w_theta\)$"):
         fig11_problem(weights="heavy")
+
+
+def test_with_no_iteration_every_solver_reports_its_start_as_not_converged():
+    gradient = solve(fig11_problem(weights="identity"), "gradient", max_iter=0)
+    fast = solve(fig11_problem(weights="identity"), "fast", max_iter=0)
+    for result in (gradient, fast):
+        assert (result.converged, result.iterations) == (False, 0)
+        assert result.reason.startswith("max_iter = 0 reached with ||grad L|| = ")
+        assert result.lift_violation == 0.0  # no lift range: nothing to violate
+    # both measure the projected gradient of the whole problem at the start
+    assert fast.gradient_norm == pytest.approx(gradient.gradient_norm, rel=1e-9)
+    assert gradient.step > 0.0 and fast.step is None  # eta belongs to the gradient method
