@@ -300,6 +300,7 @@ def tally(name: str, group: Group, statuses: dict[str, str], wall: float, diffs:
         modules[module] = {
             "functions": list(group.functions[module]),
             "mutants": len(mine), "killed": killed, "survived": len(survived),
+            "of_which_timeout": sum(s == "timeout" for s in mine.values()),
             "equivalent": len(equivalent),
             "score": round(killed / scored, 4) if scored else None,
             "survivors": [{"mutant": n, "status": mine[n], "diff": diffs.get(n, "")}
