@@ -12,6 +12,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+from typing import ClassVar
 
 import pytest
 
@@ -122,8 +123,24 @@ def test_the_bounds_at_no_success_and_all_successes_are_exactly_0_and_1(n):
 
 
 # ---------------------------------------------------------------------- benchmark cells
+class _Bar:
+    """A stand-in progress bar that keeps what it was made with and the counts it was given."""
+
+    made: ClassVar[list] = []
+
+    def __init__(self, **kwargs):
+        self.kwargs, self.counts = kwargs, []
+        _Bar.made.append(self)
+
+    def update(self, n):
+        self.counts.append(n)
+
+    def close(self):
+        self.counts.append("closed")
+
+
 def test_every_cell_gets_each_seeded_episode_once_in_order_whatever_order_chunks_finish(
-        monkeypatch, capsys):
+        monkeypatch):
     from purl_gym_agents.experiments import benchmark as bench
 
     def last_chunk_first(function, jobs, executor, workers, address):
@@ -136,6 +153,8 @@ def test_every_cell_gets_each_seeded_episode_once_in_order_whatever_order_chunks
                       for k, seed in enumerate(seeds)]
 
     monkeypatch.setattr(bench, "run_jobs", last_chunk_first)
+    monkeypatch.setattr(bench, "tqdm", _Bar)
+    _Bar.made.clear()
     results = bench.run_benchmark(["PurlReach-v0", "PurlCarry-v0"], ["random", "planner"], 5,
                                   seed=100, base_models=("kinematic", "wheels"), workers=2,
                                   executor="ray", address="auto", disturbances=("goal-move",))
@@ -147,12 +166,13 @@ def test_every_cell_gets_each_seeded_episode_once_in_order_whatever_order_chunks
         assert [(r.episode, r.seed) for r in records] == [(i, 100 + i) for i in range(5)]
         assert all(r.disturbances == [cell.env_id, cell.base_model, cell.policy, cell.disturbance]
                    for r in records)
-    # The progress bar counts episodes: 12 cells of 5.
-    bar = capsys.readouterr().err.replace("\r", "\n").strip().splitlines()[-1]
-    assert bar.startswith("benchmark episodes: 100%") and "| 60/60 [" in bar and "ep/s]" in bar
+    # One progress bar counts the episodes as chunks finish: 12 cells of 5, in chunks of 3 and 2.
+    (bar,) = _Bar.made
+    assert bar.kwargs == {"total": 60, "desc": "benchmark episodes", "unit": "ep", "disable": False}
+    assert bar.counts == [2, 3] * 12 + ["closed"]
     bench.run_benchmark(["PurlReach-v0"], ["random"], 2, workers=2, executor="ray", address="auto",
                         progress=False)
-    assert capsys.readouterr().err == ""
+    assert _Bar.made[-1].kwargs["disable"] is True
 
 
 def test_one_worker_runs_a_cell_as_one_chunk_and_many_share_the_episodes_evenly():
