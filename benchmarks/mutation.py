@@ -331,6 +331,9 @@ def main(argv: list[str] | None = None) -> int:
             entry = {**run_group(name, GROUPS[name]), "commit": commit,
                      "tool": f"mutmut {importlib.metadata.version('mutmut')}"}
         results["groups"][name] = entry
+        results["command"] = "OMP_NUM_THREADS=1 nice -n 10 python benchmarks/mutation.py"
+        results["score"] = ("killed / (mutants - equivalent); killed includes the mutants whose "
+                            "tests ran past mutmut's time limit (of_which_timeout)")
         RESULTS.write_text(json.dumps(results, indent=1, ensure_ascii=False) + "\n")
         for module, counts in entry["modules"].items():
             print(f"{name:22s} {module:42s} {counts['mutants']:4d} mutants {counts['killed']:4d} killed "
