@@ -169,6 +169,9 @@ EQUIVALENT: dict[str, str] = {
     "purl_gym_agents.control.planner.x__solve_scipy__mutmut_14": (
         "lower and upper are built together, one entry per variable: the two never differ in length"),
     "purl_gym_agents.control.planner.x__solve_fast__mutmut_46": _FALSY,
+    "purl_gym_agents.control.planner.x__solve_fast__mutmut_37": (
+        "every way out of the loop sets the reason (_stops, or the failed line search), so the "
+        "initial one is never read"),
     "purl_gym_agents.control.plan_problem.xǁPlanProblemǁcost_and_gradient__mutmut_3": _FALSY,
     "purl_gym.kinematics.x_arm_inverse_kinematics__mutmut_58": (
         "differs only where the computed |cos q3| is 1 + 1e-12 to the last bit: the edge of a "

@@ -417,3 +417,12 @@ def test_with_no_iteration_every_solver_reports_its_start_as_not_converged():
     # both measure the projected gradient of the whole problem at the start
     assert fast.gradient_norm == pytest.approx(gradient.gradient_norm, rel=1e-9)
     assert gradient.step > 0.0 and fast.step is None  # eta belongs to the gradient method
+
+
+@pytest.mark.parametrize("solver", ["gradient", "fast"])
+def test_the_history_starts_at_the_start_and_holds_each_accepted_iterate_once(solver):
+    problem = fig11_problem(weights="identity")
+    result = solve(problem, solver)
+    assert result.cost_history[0] == pytest.approx(problem.cost(problem.z0), rel=1e-12)
+    assert len(result.cost_history) == len(result.trace)
+    assert np.all(np.any(np.diff(result.trace, axis=0) != 0.0, axis=1))  # no iterate twice
