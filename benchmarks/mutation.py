@@ -12,7 +12,7 @@ kinematics and solver modules hold about 2500; the others run in full). Mutants 
 the score. The results go to ``results/mutation.json``; a group not run keeps its earlier
 entry.
 
-Usage (not part of the default ``pytest`` run; one worker, about an hour for every group)::
+Usage (not part of the default ``pytest`` run; one worker, about half an hour for every group)::
 
     OMP_NUM_THREADS=1 nice -n 10 python benchmarks/mutation.py [--group NAME ...]
 """
