@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import csv
 import json
+import os
+from typing import ClassVar
 
 import pytest
 
@@ -80,7 +82,7 @@ def test_summarize_does_not_depend_on_the_episode_order():
 
 
 def test_summarize_refuses_no_episodes():
-    with pytest.raises(ValueError, match="no episodes"):
+    with pytest.raises(ValueError, match=r"^no episodes to summarise$"):
         summarize([])
 
 
@@ -112,10 +114,104 @@ def test_wilson_interval_matches_the_published_values(k, n, lower, upper):
         assert high == 1.0
 
 
+@pytest.mark.parametrize("n", range(1, 61))
+def test_the_bounds_at_no_success_and_all_successes_are_exactly_0_and_1(n):
+    # The closed form leaves a rounding residue at k = 0 or k = n for some n (k = 0 at n = 3,
+    # k = n at n = 10): the reported bound is the exact one for every n.
+    assert summarize(_rate(0, n))["success_ci95"][0] == 0.0
+    assert summarize(_rate(n, n))["success_ci95"][1] == 1.0
+
+
+# ---------------------------------------------------------------------- benchmark cells
+class _Bar:
+    """A stand-in progress bar that keeps what it was made with and the counts it was given."""
+
+    made: ClassVar[list] = []
+
+    def __init__(self, **kwargs):
+        self.kwargs, self.counts = kwargs, []
+        _Bar.made.append(self)
+
+    def update(self, n):
+        self.counts.append(n)
+
+    def close(self):
+        self.counts.append("closed")
+
+
+def test_every_cell_gets_each_seeded_episode_once_in_order_whatever_order_chunks_finish(
+        monkeypatch):
+    from purl_gym_agents.experiments import benchmark as bench
+
+    def last_chunk_first(function, jobs, executor, workers, address):
+        # The jobs go where they were asked to (a Ray cluster found by "auto" here).
+        assert function is bench._run_chunk and (executor, workers, address) == ("ray", 2, "auto")
+        for i in reversed(range(len(jobs))):  # the chunks come back in reverse order
+            cell, seeds, first = jobs[i]
+            yield i, [{**RECORDS[0].as_dict(), "episode": first + k, "seed": seed,
+                       "disturbances": [cell.env_id, cell.base_model, cell.policy, cell.disturbance]}
+                      for k, seed in enumerate(seeds)]
+
+    monkeypatch.setattr(bench, "run_jobs", last_chunk_first)
+    monkeypatch.setattr(bench, "tqdm", _Bar)
+    _Bar.made.clear()
+    results = bench.run_benchmark(["PurlReach-v0", "PurlCarry-v0"], ["random", "planner"], 5,
+                                  seed=100, base_models=("kinematic", "wheels"), workers=2,
+                                  executor="ray", address="auto", disturbances=("goal-move",))
+    # goal-move applies to Reach, not to Carry: Reach has its cells twice, undisturbed first.
+    assert list(results) == [bench.Cell(e, b, p, d) for e, d in
+                             (("PurlReach-v0", ""), ("PurlReach-v0", "goal-move"), ("PurlCarry-v0", ""))
+                             for b in ("kinematic", "wheels") for p in ("random", "planner")]
+    for cell, records in results.items():
+        assert [(r.episode, r.seed) for r in records] == [(i, 100 + i) for i in range(5)]
+        assert all(r.disturbances == [cell.env_id, cell.base_model, cell.policy, cell.disturbance]
+                   for r in records)
+    # One progress bar counts the episodes as chunks finish: 12 cells of 5, in chunks of 3 and 2.
+    (bar,) = _Bar.made
+    assert bar.kwargs == {"total": 60, "desc": "benchmark episodes", "unit": "ep", "disable": False}
+    assert bar.counts == [2, 3] * 12 + ["closed"]
+    bench.run_benchmark(["PurlReach-v0"], ["random"], 2, workers=2, executor="ray", address="auto",
+                        progress=False)
+    assert _Bar.made[-1].kwargs["disable"] is True
+
+
+def test_one_worker_runs_a_cell_as_one_chunk_and_many_share_the_episodes_evenly():
+    from purl_gym_agents.experiments.benchmark import _chunks
+
+    assert _chunks(episodes=5, seed=0, workers=1) == [([0, 1, 2, 3, 4], 0)]
+    assert _chunks(episodes=3, seed=7, workers=3) == [([7], 0), ([8], 1), ([9], 2)]
+
+
+def test_a_chunk_s_episodes_depend_on_their_seeds_only_and_run_in_the_cell_s_env():
+    import gymnasium as gym
+
+    from purl_gym_agents.common.rollout import run_episodes
+    from purl_gym_agents.experiments.benchmark import _run_chunk
+    from purl_gym_agents.loading.policies import load_policy
+
+    cell = Cell("PurlReach-v0", "wheels", "random", "goal-move")
+    pair = _run_chunk(cell, [7, 8], 3)
+    kwargs = {"base_model": "wheels", "disturbances": ("goal-move",)}
+    env = gym.make("PurlReach-v0", **kwargs)
+    reference = run_episodes(load_policy("random", env, seed=8), "PurlReach-v0", 1, 8, kwargs,
+                             progress=False)[0].as_dict()
+    env.close()
+    assert [(r["episode"], r["seed"]) for r in pair] == [(3, 7), (4, 8)]
+    # The second episode of the chunk is the one evaluate runs alone from its seed.
+    timing = {"compute_time_per_action", "episode"}
+    assert {k: v for k, v in pair[1].items() if k not in timing} == \
+        {k: v for k, v in reference.items() if k not in timing}
+    assert [e["name"] for r in pair for e in r["disturbances"]] == ["goal-move", "goal-move"]
+    (calm,) = _run_chunk(Cell("PurlReach-v0", "kinematic", "random"), [9], 0)  # undisturbed
+    assert (calm["episode"], calm["seed"], calm["disturbances"]) == (0, 9, [])
+
+
 # ---------------------------------------------------------------------- benchmark outputs
-@pytest.fixture(scope="module")
-def benchmark(tmp_path_factory):
-    out = tmp_path_factory.mktemp("benchmark")
+@pytest.fixture
+def benchmark(tmp_path):
+    # Written anew for each test (not once per module), so the code under each check runs
+    # inside that test; into a folder that does not exist yet, parents included.
+    out = tmp_path / "runs" / "first"
     cells = {Cell("PurlReach-v0", "kinematic", "planner"): RECORDS,
              Cell("PurlNavigate-v0", "wheels", "random"): OTHER}
     return out, write_outputs(cells, out, {"seed": 100, "episodes": 5})
@@ -123,8 +219,14 @@ def benchmark(tmp_path_factory):
 
 def test_benchmark_json_holds_each_cell_and_every_summary_field(benchmark):
     out, report = benchmark
-    written = json.loads((out / "benchmark.json").read_text())
+    text = (out / "benchmark.json").read_text()
+    written = json.loads(text)
     assert written == report
+    assert text.startswith('{\n  "seed": 100,\n')  # indented, one member per line
+    files = written["files"]
+    assert files[:3] == [str(out / n) for n in ("benchmark.json", "episodes.csv", "benchmark.md")]
+    assert len(files) > 3 and all(f.endswith(".png") for f in files[3:])  # and the plots
+    assert all(os.path.isfile(f) for f in files)
     assert written["seed"] == 100 and written["episodes"] == 5
     first, second = written["results"]
     assert (first["env"], first["base_model"], first["policy"]) == \
@@ -136,6 +238,12 @@ def test_benchmark_json_holds_each_cell_and_every_summary_field(benchmark):
         assert row["disturbance"] == "" and row["disturbance_events"] == [[]] * len(records)
     _assert_summary({k: v for k, v in first.items() if k not in cell_keys}, SUMMARY)
     _assert_summary({k: v for k, v in second.items() if k not in cell_keys}, OTHER_SUMMARY)
+
+
+def test_benchmark_writes_into_a_folder_that_exists(tmp_path):
+    # purl-gym benchmark claims its --out folder before the episodes run, then writes into it.
+    report = write_outputs({Cell("PurlReach-v0", "kinematic", "planner"): RECORDS}, tmp_path, {})
+    assert all(os.path.isfile(f) for f in report["files"])
 
 
 def test_benchmark_csv_has_one_row_per_episode_as_recorded(benchmark):
@@ -150,11 +258,17 @@ def test_benchmark_csv_has_one_row_per_episode_as_recorded(benchmark):
         assert row["steps_to_success"] == ("" if record.steps_to_success is None
                                            else str(record.steps_to_success))
         assert float(row["final_distance"]) == record.final_distance
+        assert json.loads(row["disturbances"]) == record.disturbances
 
 
 def test_benchmark_markdown_rows_print_the_summaries(benchmark):
     out, _ = benchmark
-    lines = (out / "benchmark.md").read_text().splitlines()
+    text = (out / "benchmark.md").read_text()
+    lines = text.splitlines()
+    assert lines[:2] == ["| env | base | policy | disturbance | success (95% CI) | success once | "
+                         "final error (m) | steps to success | path (m) | joint disp. | energy | "
+                         "ms/action |", "|---" * 12 + "|"]
+    assert len(lines) == 4 and text.endswith(" |\n")
     # one rounding rule (rollout.format_metric): rates 3 decimals, other metrics 4 digits
     assert lines[2] == ("| PurlReach-v0 | kinematic | planner | - | 0.400 (0.118-0.769) | 0.600 | "
                         "0.8000 | 29.00 | 1.500 | 0.4000 | 2.100 | 3.000 |")
@@ -167,15 +281,28 @@ def test_evaluate_prints_and_returns_the_hand_summary(monkeypatch, capsys):
     from purl_gym.cli import main
     from purl_gym_agents.experiments import evaluation
 
-    monkeypatch.setattr(evaluation, "run_episodes", lambda *args, **kwargs: list(RECORDS))
-    assert main(["evaluate", "--policy", "random", "--env", "PurlReach-v0", "--episodes", "5",
-                 "--seed", "100", "--json"]) == 0
+    calls = []
+
+    def episodes(policy, env_id, episodes, seed, env_kwargs):
+        calls.append((policy, env_id, episodes, seed, env_kwargs))
+        return list(RECORDS)
+
+    monkeypatch.setattr(evaluation, "run_episodes", episodes)
+    assert main(["evaluate", "--policy", "planner", "--env", "PurlReach-v0", "--episodes", "5",
+                 "--seed", "100", "--base-model", "wheels", "--control-type", "twist",
+                 "--disturbance", "push", "--json"]) == 0
+    kwargs = {"base_model": "wheels", "control_type": "twist", "disturbances": ("push",)}
+    (policy, env_id, count, seed, env_kwargs), = calls  # the episodes run in the asked env
+    assert (env_id, count, seed, env_kwargs) == ("PurlReach-v0", 5, 100, kwargs)
+    assert policy.control_type == "twist"  # the policy was made for that env
     lines = capsys.readouterr().out.strip().splitlines()
     report = json.loads(lines[-1])
-    assert (report["env"], report["policy"], report["seed"]) == ("PurlReach-v0", "random", 100)
+    assert (report["env"], report["policy"], report["seed"]) == ("PurlReach-v0", "planner", 100)
+    assert {k: report[k] for k in kwargs} == {**kwargs, "disturbances": ["push"]}
     _assert_summary({k: report[k] for k in SUMMARY}, SUMMARY)
     assert report["per_episode"] == [r.as_dict() for r in RECORDS]
     text = "\n".join(lines[:-1])
+    assert "PurlReach-v0  policy=planner  episodes=5  seed=100" in text
     assert "success_rate                0.400  (95% CI 0.118-0.769)" in text
     assert "success_once_rate           0.6" in text
     assert "final_distance              0.8" in text
