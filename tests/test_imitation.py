@@ -120,13 +120,18 @@ TINY = f"""PurlReach-v0:
 """
 
 
-def test_train_bc_end_to_end_and_the_model_loads_like_any_other(tmp_path, capsys) -> None:
-    (tmp_path / "bc.yml").write_text(TINY)
+def train_tiny(tmp_path, capsys, env_id: str, section: str) -> tuple:
+    """Train ``--algo bc`` on ``section`` (a bc.yml text); the run directory and its result."""
+    (tmp_path / "bc.yml").write_text(section)
     out = tmp_path / "run"
-    assert main(["train", "--env", "PurlReach-v0", "--algo", "bc", "--hyperparams",
+    assert main(["train", "--env", env_id, "--algo", "bc", "--hyperparams",
                  str(tmp_path / "bc.yml"), "--eval-episodes", "1", "--out", str(out),
                  "--json"]) == 0
-    result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    return out, json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+
+
+def test_train_bc_end_to_end_and_the_model_loads_like_any_other(tmp_path, capsys) -> None:
+    out, result = train_tiny(tmp_path, capsys, "PurlReach-v0", TINY)
     assert result["algo"] == "bc" and result["timesteps"] > 0
     curve = load_curve(out)  # one evaluation after round 0 and one after the DAgger round
     assert len(curve.timesteps) == 2 and curve.timesteps[1] > curve.timesteps[0]
@@ -135,3 +140,80 @@ def test_train_bc_end_to_end_and_the_model_loads_like_any_other(tmp_path, capsys
                      "--json"]) == 0
         report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
         assert report["control_type"] == "twist"
+
+
+def make_navigate() -> gym.Env:
+    return gym.make("PurlNavigate-v0", **KW)
+
+
+class SeenStates(Recording):
+    """A recording policy that also keeps the observations it acted on."""
+
+    def __init__(self, policy) -> None:
+        super().__init__(policy)
+        self.observations = []
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        self.observations.append({k: np.array(v) for k, v in obs.items()})
+        return super().predict(obs, state, episode_start, deterministic)
+
+
+def test_dagger_labels_are_the_feedback_planners_actions_at_the_learners_states() -> None:
+    from purl_gym_agents.policies.feedback import FeedbackPlannerPolicy
+
+    env = make_navigate()
+    learner = SeenStates(load_policy("random", env, seed=5))
+    expert = FeedbackPlannerPolicy(env.unwrapped)
+    data, records = label_episodes(learner, expert, make_navigate, 2, 21)
+    # every state the learner acted on, in order, and nothing else
+    assert len(data) == len(learner.observations) == sum(r.steps for r in records)
+    for key in data.observations:
+        np.testing.assert_array_equal(data.observations[key],
+                                      np.stack([o[key] for o in learner.observations]))
+    assert data.starts.tolist() == [i in (0, records[0].steps) for i in range(len(data))]
+    # each label is what a fresh expert answers at that state, not what the learner did
+    fresh = FeedbackPlannerPolicy(env.unwrapped)
+    env.close()
+    labels = np.stack([fresh.predict(o)[0] for o in learner.observations])
+    np.testing.assert_array_equal(data.actions, labels)
+    assert not np.allclose(data.actions, np.stack(learner.actions))
+
+
+def test_windows_stay_inside_their_episode() -> None:
+    from purl_gym_agents.learning.action_chunks import windows
+
+    starts = np.array([1, 0, 0, 1, 0], bool)  # episodes: rows 0-2 and 3-4
+    data = Demonstrations({"x": np.zeros((5, 1), np.float32)}, np.zeros((5, 2), np.float32),
+                          starts)
+    inputs, targets, mask = windows(data, history=3, chunk=2)
+    assert inputs.tolist() == [[0, 0, 0], [0, 0, 1], [0, 1, 2], [3, 3, 3], [3, 3, 4]]
+    assert mask.tolist() == [[True, True], [True, True], [True, False], [True, True],
+                             [True, False]]
+    assert targets[mask].tolist() == [0, 1, 1, 2, 2, 3, 4, 4]
+
+
+def test_bc_recipe_keys_are_checked() -> None:
+    params = load_hyperparams("PurlNavigate-v0", "bc")
+    for key, bad, message in (("expert", "oracle", "expert must be one of"),
+                              ("loss", "l3", "loss must be one of"),
+                              ("history", 5, r"history must be an integer in \[1, 4\]"),
+                              ("chunk", 0, "chunk must be"),
+                              ("near_goal_weight", -1, "near_goal_weight must be")):
+        with pytest.raises(ValueError, match=message):
+            check_imitation_arguments({**params, key: bad})
+
+
+TINY_FEEDBACK = (TINY.replace("PurlReach-v0:", "PurlNavigate-v0:\n  expert: feedback-planner\n"
+                              "  loss: huber\n  history: 2\n  chunk: 3\n  near_goal_weight: 2.0")
+                 .replace("demonstrations: 2", "demonstrations: 1").replace("epochs: 2", "epochs: 1")
+                 .replace("StandardisedEgocentricExtractor", "PolarEgocentricExtractor"))
+
+
+def test_dagger_from_the_feedback_planner_with_history_and_chunks_end_to_end(tmp_path,
+                                                                               capsys) -> None:
+    out, result = train_tiny(tmp_path, capsys, "PurlNavigate-v0", TINY_FEEDBACK)
+    assert result["timesteps"] == 500  # one expert and one learner episode of 250 steps
+    assert result["model_path"] == str(out / "model.pt")
+    saved = torch.load(out / "model.pt")
+    assert (saved["history"], saved["chunk"]) == (2, 3)
+    assert len(load_curve(out).timesteps) == 2

@@ -1,14 +1,16 @@
-"""``purl-gym train --algo bc``: behaviour cloning and DAgger rounds with the planner as expert.
+"""``purl-gym train --algo bc``: behaviour cloning and DAgger rounds with a planner as expert.
 
 :func:`imitate` writes the run directory of :mod:`purl_gym_agents.common.run_directory`
-(``config.yml``; ``model.zip``, an SB3 SAC model whose actor is what was fitted;
+(``config.yml``; ``model.zip``, an SB3 SAC model whose actor is what was fitted, or the
+``model.pt`` of a history or chunk form (:mod:`~purl_gym_agents.learning.imitation_forms`);
 ``eval/evaluations.npz`` and ``wall_time.csv``, one evaluation after each round;
 ``result.json``), so ``purl-gym evaluate --model``, ``benchmark --policies``, ``results record``
 and ``curves`` read it as any other run. The budget is counted in environment steps, the expert's and the
 learner's together (every step yields one labelled pair).
 
 The hyperparameters live in ``agents/hyperparams/bc.yml`` (one section per env id, keys
-:data:`IMITATION_KEYS`); ``policy_kwargs`` is written as in the zoo files.
+:data:`IMITATION_KEYS`; those of :data:`~.imitation_forms.RECIPE_DEFAULTS` may be left out);
+``policy_kwargs`` is written as in the zoo files.
 """
 
 from __future__ import annotations
@@ -25,25 +27,23 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
-from purl_gym.files import atomic_path
 from purl_gym_agents.common.numerics import numerics_record, pin_numerics
 from purl_gym_agents.common.rollout import EpisodeRecord, run_episodes
 from purl_gym_agents.common.run_directory import (
     DEMONSTRATION_SEED,
     EVALUATION_SEED,
     FINAL_EVALUATION_SEED,
-    MODEL_FILE,
     TrainResult,
     empty_run_directory,
     library_versions,
     write_config,
     write_evaluations,
 )
+from purl_gym_agents.learning.experts import make_expert
 from purl_gym_agents.learning.hyperparams import yaml_ready
-from purl_gym_agents.learning.imitation import Demonstrations, fit_actor, label_episodes
-from purl_gym_agents.learning.registry import IMITATION, algorithm
-from purl_gym_agents.learning.train import evaluate_model
-from purl_gym_agents.policies.planner import PlannerPolicy
+from purl_gym_agents.learning.imitation import Demonstrations, label_episodes
+from purl_gym_agents.learning.imitation_forms import RECIPE_DEFAULTS, check_recipe, make_learner
+from purl_gym_agents.learning.registry import IMITATION
 
 __all__ = ["IMITATION_KEYS", "check_imitation_arguments", "imitate"]
 
@@ -56,6 +56,12 @@ IMITATION_KEYS = {
     "epochs": "passes over the aggregated data after each round",
     "batch_size": "minibatch of the least-squares fit",
     "learning_rate": "Adam's step size",
+    "expert": "who labels: planner (the staged scheme) or feedback-planner",
+    "loss": "the fit's loss per action entry: mse, l1 or huber",
+    "near_goal_weight": "extra weight of the steps within 0.15 m of the goal",
+    "history": "observations the learner sees, the current one and up to 3 before it",
+    "chunk": "future actions predicted at once, executed with temporal ensembling",
+    "ensemble_decay": "temporal ensembling's weight exp(-decay * i), i = 0 the oldest chunk",
 }
 """The keys of a ``bc.yml`` section, and what each sets."""
 
@@ -71,7 +77,8 @@ def check_imitation_arguments(params: dict[str, Any]) -> None:
     unknown = sorted(set(params) - set(IMITATION_KEYS))
     if unknown:
         raise ValueError(f"unknown bc hyperparameters {unknown}; bc takes {sorted(IMITATION_KEYS)}")
-    missing = sorted(set(IMITATION_KEYS) - set(params) - {"policy_kwargs", "env_kwargs"})
+    missing = sorted(set(IMITATION_KEYS) - set(params) - {"policy_kwargs", "env_kwargs"}
+                     - set(RECIPE_DEFAULTS))
     if missing:
         raise ValueError(f"bc hyperparameters lack {missing}")
     for key, low in (("demonstrations", 1), ("dagger_rounds", 0), ("dagger_episodes", 1),
@@ -84,6 +91,7 @@ def check_imitation_arguments(params: dict[str, Any]) -> None:
         raise ValueError(f"bc hyperparameter learning_rate must be in (0, 1), got {rate!r}")
     if not isinstance(params.get("env_kwargs", {}), dict):
         raise ValueError(f"env_kwargs must be a mapping, got {params['env_kwargs']!r}")
+    check_recipe(params)
 
 
 @dataclass
@@ -107,23 +115,22 @@ class _History:
         write_evaluations(out, self.steps, self.successes, self.returns, self.lengths, self.wall)
 
 
-def _learner(env_id: str, params: dict[str, Any], seed: int) -> tuple[Any, PlannerPolicy]:
-    """The untrained learner (an SB3 SAC model) and the planner that labels its states."""
+def _learner(env_id: str, params: dict[str, Any], seed: int) -> tuple[Any, Any]:
+    """The untrained learner (:func:`~.imitation_forms.make_learner`) and the expert that
+    labels its states."""
     env = gym.make(env_id, **params.get("env_kwargs", {}))
     try:
-        expert = PlannerPolicy(env.unwrapped)
-        spec = algorithm(IMITATION)
-        model = spec.model_class()(spec.policy, env, buffer_size=1, seed=seed, device="cpu",
-                                   policy_kwargs=copy.deepcopy(params.get("policy_kwargs")))
+        expert = make_expert(params["expert"], env.unwrapped)
+        learner = make_learner(env, params, seed)
     finally:
         env.close()
-    return model, expert
+    return learner, expert
 
 
-def _round_episodes(round_: int, model: Any, expert: PlannerPolicy,
+def _round_episodes(round_: int, model: Any, expert: Any,
                     make_env: Callable[[], gym.Env], params: dict[str, Any],
                     seed: int) -> tuple[Demonstrations, list[EpisodeRecord]]:
-    """Round 0: the planner's own episodes; round ``i``: the learner's, labelled by it."""
+    """Round 0: the expert's own episodes; round ``i``: the learner's, labelled by it."""
     if round_ == 0:
         return label_episodes(expert, expert, make_env, params["demonstrations"],
                               seed + DEMONSTRATION_SEED)
@@ -133,12 +140,12 @@ def _round_episodes(round_: int, model: Any, expert: PlannerPolicy,
 
 def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int = 0,
             eval_episodes: int = 20, torch_threads: int = 1, progress: bool = True) -> TrainResult:
-    """Clone the planner on ``env_id``, then run DAgger rounds; save the run under ``out_dir``.
+    """Clone the expert on ``env_id``, then run DAgger rounds; save the run under ``out_dir``.
 
-    Round 0 labels ``demonstrations`` planner episodes (reset from
+    Round 0 labels ``demonstrations`` expert episodes (reset from
     ``seed + DEMONSTRATION_SEED``); each of the ``dagger_rounds`` rounds runs
     ``dagger_episodes`` episodes of the current learner (seeds ``seed, seed + 1, ...``,
-    continuing across rounds), labels them with the planner and fits again on everything.
+    continuing across rounds), labels them with the expert and fits again on everything.
     After every round the learner is evaluated (``eval_episodes`` episodes from
     ``seed + EVALUATION_SEED``); the final model is evaluated as
     :func:`~purl_gym_agents.learning.train.train` does (from ``seed + FINAL_EVALUATION_SEED``;
@@ -148,13 +155,13 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
     ``timesteps`` counts the environment steps of all rounds.
     """
     pin_numerics()
-    params = copy.deepcopy(params)
+    params = {**RECIPE_DEFAULTS, **copy.deepcopy(params)}
     check_imitation_arguments(params)
     out = empty_run_directory(out_dir)
     torch.set_num_threads(torch_threads)
     env_kwargs = params.get("env_kwargs", {})
     make_env = lambda: gym.make(env_id, **env_kwargs)  # noqa: E731
-    model, expert = _learner(env_id, params, seed)
+    learner, expert = _learner(env_id, params, seed)
     out.mkdir(parents=True, exist_ok=True)
     saved = {"env_id": env_id, "algo": IMITATION,
              "method": f"{IMITATION}+dagger" if params["dagger_rounds"] else IMITATION,
@@ -162,33 +169,30 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
              "torch_threads": torch_threads, "hyperparams": yaml_ready(params),
              "versions": library_versions(), "numerics": numerics_record()}
     write_config(out, saved)
-    actor = model.policy.actor
-    optimizer = torch.optim.Adam(actor.parameters(), lr=params["learning_rate"])
+    optimizer = torch.optim.Adam(learner.actor.parameters(), lr=params["learning_rate"])
     rng = np.random.default_rng(seed)
     data, history, steps = Demonstrations(), _History(), 0
     start = time.perf_counter()
     rounds = range(params["dagger_rounds"] + 1)
     for round_ in tqdm(rounds, desc="bc + dagger rounds", disable=not progress):
-        new, records = _round_episodes(round_, model, expert, make_env, params, seed)
+        new, records = _round_episodes(round_, learner.policy, expert, make_env, params, seed)
         if round_ == 0:
             saved["demonstration_success"] = float(np.mean([r.success for r in records]))
         data.merge(new)
-        if round_ == 0 and hasattr(actor.features_extractor, "standardise"):
-            actor.features_extractor.standardise(data.tensors())  # frozen from here on
+        if round_ == 0 and hasattr(learner.extractor, "standardise"):
+            learner.extractor.standardise(data.tensors())  # frozen from here on
         steps += sum(r.steps for r in records)
-        fit_actor(actor, optimizer, data, params["epochs"], params["batch_size"], rng)
-        evaluation = run_episodes(model, make_env, eval_episodes, seed + EVALUATION_SEED,
+        learner.fit(data, optimizer, params, rng)
+        evaluation = run_episodes(learner.policy, make_env, eval_episodes, seed + EVALUATION_SEED,
                                   progress=False)
         history.add(steps, evaluation, time.perf_counter() - start)
         history.write(out)
     wall = time.perf_counter() - start
     saved["timesteps"] = steps
     write_config(out, saved)
-    with atomic_path(out / MODEL_FILE) as tmp:
-        model.save(tmp)
-    success = evaluate_model(out / MODEL_FILE, env_id, eval_episodes,
-                             seed + FINAL_EVALUATION_SEED, env_kwargs)
-    result = TrainResult(env_id, IMITATION, seed, steps, wall, success, eval_episodes,
-                         str(out / MODEL_FILE))
+    path = learner.save(out)
+    success = learner.success(path, env_id, make_env, eval_episodes,
+                              seed + FINAL_EVALUATION_SEED, env_kwargs)
+    result = TrainResult(env_id, IMITATION, seed, steps, wall, success, eval_episodes, str(path))
     result.save(out)
     return result

@@ -19,7 +19,8 @@ from purl_gym.envs import observation_slices
 from purl_gym_agents.learning.residual import PLANNER_ACTION
 
 __all__ = ["HEADING_SLICE", "EgocentricGoalExtractor", "PlannerActionExtractor",
-           "StandardisedEgocentricExtractor", "egocentric_goal"]
+           "PolarEgocentricExtractor", "StandardisedEgocentricExtractor", "egocentric_goal",
+           "polar_goal"]
 
 HEADING_SLICE = observation_slices("reach")["heading_cos_sin"]
 """Where ``cos theta, sin theta`` of the platform sit in every task's ``observation`` (every
@@ -46,6 +47,17 @@ def egocentric_goal(observation: torch.Tensor, achieved_goal: torch.Tensor,
     else:
         rest = d[:, 2:]
     return torch.cat([forward, left, rest], dim=1)
+
+
+def polar_goal(egocentric: torch.Tensor) -> torch.Tensor:
+    """The planar part ``(forward, left)`` of :func:`egocentric_goal` in polar form: distance
+    ``e``, ``log(e + 1 mm)``, and ``cos alpha, sin alpha`` of the bearing ``alpha`` (``1, 0``
+    at ``e = 0``), the coordinates of the posture law (31)-(35)."""
+    planar = egocentric[:, :2]
+    e = planar.norm(dim=1, keepdim=True)
+    bearing = torch.where(e > 1e-9, planar / e.clamp(min=1e-9),
+                          torch.tensor([1.0, 0.0], dtype=planar.dtype))
+    return torch.cat([e, torch.log(e + 1e-3), bearing], dim=1)
 
 
 class EgocentricGoalExtractor(BaseFeaturesExtractor):
@@ -92,23 +104,43 @@ class StandardisedEgocentricExtractor(EgocentricGoalExtractor):
 
     CLIP = 10.0
     SCALE_FLOOR = 0.01
+    EXTRA = 0
+    """Features :meth:`raw` adds to :class:`EgocentricGoalExtractor`'s."""
 
     def __init__(self, observation_space: gym.spaces.Dict) -> None:
         super().__init__(observation_space)
+        self._features_dim += self.EXTRA
         self.register_buffer("shift", torch.zeros(self.features_dim))
         self.register_buffer("scale", torch.ones(self.features_dim))
+
+    def raw(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
+        """The features before standardisation."""
+        return super().forward(observations)
 
     @torch.no_grad()
     def standardise(self, observations: dict[str, torch.Tensor]) -> None:
         """Set the shift and scale to the mean and standard deviation of the features of
         ``observations`` (a batch), the scale at least :attr:`SCALE_FLOOR`."""
-        features = super().forward(observations)
+        features = self.raw(observations)
         self.shift.copy_(features.mean(dim=0))
         self.scale.copy_(features.std(dim=0).clamp(min=self.SCALE_FLOOR))
 
     def forward(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
-        standard = (super().forward(observations) - self.shift) / self.scale
+        standard = (self.raw(observations) - self.shift) / self.scale
         return standard.clamp(-self.CLIP, self.CLIP)
+
+
+class PolarEgocentricExtractor(StandardisedEgocentricExtractor):
+    """:class:`StandardisedEgocentricExtractor` with the goal also in polar form
+    (:func:`polar_goal`): the posture law's own coordinates, and ``log e``, which keeps the
+    last centimetres apart after standardisation (``e`` itself spreads over metres)."""
+
+    EXTRA = 4
+
+    def raw(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
+        obs = observations["observation"]
+        ego = egocentric_goal(obs, observations["achieved_goal"], observations["desired_goal"])
+        return torch.cat([super().raw(observations), polar_goal(ego)], dim=1)
 
 
 class PlannerActionExtractor(EgocentricGoalExtractor):

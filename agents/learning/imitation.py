@@ -12,6 +12,10 @@ The learner is the actor of a stable-baselines3 SAC model (the egocentric featur
 a tanh-squashed Gaussian whose mean is the action), fitted by least squares on the planner's
 actions. It is saved as an ordinary SAC ``model.zip``, so ``purl-gym evaluate`` and
 ``benchmark`` load it like any SAC agent, and reinforcement learning can start from it.
+
+The fit's loss is a choice (:data:`LOSSES`): least squares, least absolute deviations (the
+conditional median: near the goal, where most labels are zero and a few are not, it does not
+average them into a small drift), or Huber's, each row weighted (:func:`goal_weights`).
 """
 
 from __future__ import annotations
@@ -26,36 +30,54 @@ import torch
 
 from purl_gym_agents.common.rollout import run_episodes
 
-__all__ = ["Demonstrations", "ExpertLabeller", "action_error", "fit_actor", "label_episodes",
-           "mean_action_error"]
+__all__ = ["HUBER_DELTA", "LOSSES", "NEAR_GOAL", "Demonstrations", "ExpertLabeller", "action_error",
+           "fit", "fit_actor", "goal_weights", "label_episodes", "mean_action_error"]
+
+HUBER_DELTA = 0.05
+"""Where Huber's loss turns from quadratic to linear (normalised action units)."""
+NEAR_GOAL = 0.15
+"""Distance (m) of the achieved from the desired goal within which :func:`goal_weights` weights
+a step more."""
+LOSSES: dict[str, Callable[[torch.Tensor, torch.Tensor], torch.Tensor]] = {
+    "mse": lambda p, t: (p - t) ** 2,
+    "l1": lambda p, t: (p - t).abs(),
+    "huber": lambda p, t: torch.nn.functional.smooth_l1_loss(p, t, reduction="none",
+                                                            beta=HUBER_DELTA),
+}
+"""The fit's loss per action entry, by the ``loss`` hyperparameter."""
 
 
 @dataclass
 class Demonstrations:
-    """Observations (a dict of stacked arrays, one row a step) and the expert's actions."""
+    """Observations (a dict of stacked arrays, one row a step), the expert's actions, and
+    ``starts``: whether a row is the first of its episode (an episode's rows are contiguous)."""
 
     observations: dict[str, np.ndarray] = field(default_factory=dict)
     actions: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), np.float32))
+    starts: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
 
     def __len__(self) -> int:
         return len(self.actions)
 
-    def extend(self, observations: list[Mapping[str, np.ndarray]],
-               actions: list[np.ndarray]) -> None:
-        """Append steps: one observation dict and one expert action each."""
+    def extend(self, observations: list[Mapping[str, np.ndarray]], actions: list[np.ndarray],
+               starts: list[bool]) -> None:
+        """Append steps: one observation dict, one expert action and one start flag each."""
         if actions:
             self.merge(Demonstrations(
                 {k: np.stack([np.asarray(o[k], np.float32) for o in observations])
-                 for k in observations[0]}, np.stack(actions).astype(np.float32)))
+                 for k in observations[0]}, np.stack(actions).astype(np.float32),
+                np.asarray(starts, bool)))
 
     def merge(self, other: Demonstrations) -> None:
         """Append ``other``'s steps."""
         if not len(self):
             self.observations, self.actions = dict(other.observations), other.actions
+            self.starts = other.starts
         elif len(other):
             self.observations = {k: np.concatenate([v, other.observations[k]])
                                  for k, v in self.observations.items()}
             self.actions = np.concatenate([self.actions, other.actions])
+            self.starts = np.concatenate([self.starts, other.starts])
 
     def tensors(self, index: np.ndarray | None = None) -> dict[str, Any]:
         """The observations (at ``index``, else all) as torch tensors, keyed as the space."""
@@ -63,9 +85,9 @@ class Demonstrations:
                 for k, v in self.observations.items()}
 
     def subset(self, index: np.ndarray) -> Demonstrations:
-        """The steps at ``index``."""
+        """The steps at ``index`` (each a start of its own episode only where it was one)."""
         return Demonstrations({k: v[index] for k, v in self.observations.items()},
-                              self.actions[index])
+                              self.actions[index], self.starts[index])
 
 
 class ExpertLabeller:
@@ -79,11 +101,13 @@ class ExpertLabeller:
         self.expert = expert
         self.observations: list[Mapping[str, np.ndarray]] = []
         self.actions: list[np.ndarray] = []
+        self.starts: list[bool] = []
 
     def _label(self, obs: Mapping[str, np.ndarray], start: bool) -> None:
         action, _ = self.expert.predict(obs, episode_start=np.array([start]), deterministic=True)
         self.observations.append({k: np.array(v, copy=True) for k, v in obs.items()})
         self.actions.append(np.asarray(action, np.float32))
+        self.starts.append(start)
 
     def reset(self, obs: Mapping[str, np.ndarray]) -> None:
         self._label(obs, start=True)
@@ -106,31 +130,56 @@ def label_episodes(actor: Any, expert: Any, make_env: Callable[[], gym.Env], epi
     labeller = ExpertLabeller(expert)
     records = run_episodes(actor, make_env, episodes, seed, progress=False, recorder=labeller)
     data = Demonstrations()
-    data.extend(labeller.observations, labeller.actions)
+    data.extend(labeller.observations, labeller.actions, labeller.starts)
     return data, records
 
 
-def fit_actor(actor: Any, optimizer: Any, data: Demonstrations, epochs: int, batch_size: int,
-              rng: np.random.Generator) -> float:
-    """Fit ``actor``'s deterministic action to ``data``'s actions by least squares.
+def goal_weights(data: Demonstrations, near_goal_weight: float) -> np.ndarray:
+    """One weight per step: ``1 + near_goal_weight`` where the achieved goal lies within
+    :data:`NEAR_GOAL` of the desired one (the planar distance of a pose goal), else 1."""
+    achieved, desired = data.observations["achieved_goal"], data.observations["desired_goal"]
+    planar = 2 if desired.shape[1] == 4 else desired.shape[1]
+    distance = np.linalg.norm(desired[:, :planar] - achieved[:, :planar], axis=1)
+    return (1.0 + near_goal_weight * (distance < NEAR_GOAL)).astype(np.float32)
 
-    ``epochs`` passes over the data in shuffled minibatches; returns the last epoch's mean
-    squared error (per action entry).
+
+def fit(forward: Callable[[np.ndarray], torch.Tensor], targets: torch.Tensor,
+        weights: torch.Tensor, optimizer: Any, epochs: int, batch_size: int,
+        rng: np.random.Generator, loss: str = "mse") -> float:
+    """Fit ``forward(index)`` (the predictions for the rows at ``index``) to ``targets``.
+
+    ``weights`` has ``targets``' shape less its last axis (the action entries); a row's loss is
+    the mean of :data:`LOSSES` ``[loss]`` over its entries, and a minibatch's the weighted
+    mean of its rows'. ``epochs`` passes in shuffled minibatches; returns the last epoch's
+    weighted mean loss.
     """
-    targets = torch.as_tensor(data.actions)
-    loss_sum = 0.0
+    per_entry = LOSSES[loss]
+    loss_sum = weight_sum = 0.0
     for _ in range(epochs):
-        order = rng.permutation(len(data))
-        loss_sum = 0.0
+        order = rng.permutation(len(targets))
+        loss_sum = weight_sum = 0.0
         for start in range(0, len(order), batch_size):
             index = order[start:start + batch_size]
-            predicted = actor(data.tensors(index), deterministic=True)
-            loss = torch.nn.functional.mse_loss(predicted, targets[index])
+            w = weights[index]
+            rows = per_entry(forward(index), targets[index]).mean(dim=-1)
+            value = (w * rows).sum() / w.sum().clamp(min=1e-8)
             optimizer.zero_grad()
-            loss.backward()
+            value.backward()
             optimizer.step()
-            loss_sum += float(loss.detach()) * len(index)
-    return loss_sum / max(len(data), 1)
+            loss_sum += float(value.detach()) * float(w.sum())
+            weight_sum += float(w.sum())
+    return loss_sum / max(weight_sum, 1e-8)
+
+
+def fit_actor(actor: Any, optimizer: Any, data: Demonstrations, epochs: int, batch_size: int,
+              rng: np.random.Generator, loss: str = "mse",
+              weights: np.ndarray | None = None) -> float:
+    """Fit ``actor``'s deterministic action to ``data``'s actions (:func:`fit`; every row of
+    weight 1 unless ``weights`` are given); returns the last epoch's mean loss."""
+    w = np.ones(len(data), np.float32) if weights is None else weights
+    return fit(lambda index: actor(data.tensors(index), deterministic=True),
+               torch.as_tensor(data.actions), torch.as_tensor(w), optimizer, epochs,
+               batch_size, rng, loss)
 
 
 def action_error(actor: Any, data: Demonstrations) -> float:

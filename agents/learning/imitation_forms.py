@@ -1,0 +1,130 @@
+"""The policy forms ``purl-gym train --algo bc`` fits, and the recipe keys of ``bc.yml``.
+
+* ``history: 1, chunk: 1`` (the default): the actor of a stable-baselines3 SAC model, saved as
+  its ``model.zip`` (loads as ``bc:PATH``; reinforcement learning can start from it).
+* ``history > 1`` or ``chunk > 1``: a :class:`~purl_gym_agents.learning.action_chunks.ChunkedActor`
+  on the last ``history`` observations predicting ``chunk`` actions, executed with temporal
+  ensembling; saved as ``model.pt`` (its ``state_dict`` and shape), evaluated in the run.
+
+Both fit the expert's labels with the loss ``loss`` and the step weights ``near_goal_weight``
+(:mod:`~purl_gym_agents.learning.imitation`).
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from purl_gym.files import atomic_path
+from purl_gym_agents.common.rollout import run_episodes
+from purl_gym_agents.common.run_directory import MODEL_FILE
+from purl_gym_agents.learning.action_chunks import ChunkedActor, ChunkedPolicy, windows
+from purl_gym_agents.learning.experts import EXPERTS
+from purl_gym_agents.learning.features import StandardisedEgocentricExtractor
+from purl_gym_agents.learning.imitation import LOSSES, Demonstrations, fit, fit_actor, goal_weights
+from purl_gym_agents.learning.registry import IMITATION, algorithm
+from purl_gym_agents.learning.train import evaluate_model
+
+__all__ = ["CHUNKED_MODEL_FILE", "RECIPE_DEFAULTS", "check_recipe", "make_learner"]
+
+RECIPE_DEFAULTS: dict[str, Any] = {"expert": "planner", "loss": "mse", "near_goal_weight": 0.0,
+                                   "history": 1, "chunk": 1, "ensemble_decay": 0.01}
+"""The optional keys of a ``bc.yml`` section and their defaults."""
+MAX_HISTORY, MAX_CHUNK = 4, 16
+CHUNKED_MODEL_FILE = "model.pt"
+
+
+def check_recipe(params: dict[str, Any]) -> None:
+    """Check the recipe keys of a ``bc.yml`` section (absent ones take their defaults).
+
+    Raises
+    ------
+    ValueError
+        Naming the key and what it takes.
+    """
+    recipe = {**RECIPE_DEFAULTS, **params}
+    for key, names in (("expert", EXPERTS), ("loss", LOSSES)):
+        if recipe[key] not in names:
+            raise ValueError(f"bc hyperparameter {key} must be one of {sorted(names)}, "
+                             f"got {recipe[key]!r}")
+    for key, high in (("history", MAX_HISTORY), ("chunk", MAX_CHUNK)):
+        value = recipe[key]
+        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= high:
+            raise ValueError(f"bc hyperparameter {key} must be an integer in [1, {high}], "
+                             f"got {value!r}")
+    for key in ("near_goal_weight", "ensemble_decay"):
+        value = recipe[key]
+        if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
+            raise ValueError(f"bc hyperparameter {key} must be a number >= 0, got {value!r}")
+
+
+class _SacClone:
+    """The memoryless form: a SAC model's actor."""
+
+    def __init__(self, env: gym.Env, params: dict[str, Any], seed: int) -> None:
+        spec = algorithm(IMITATION)
+        self.model = spec.model_class()(spec.policy, env, buffer_size=1, seed=seed, device="cpu",
+                                        policy_kwargs=copy.deepcopy(params.get("policy_kwargs")))
+        self.policy, self.actor = self.model, self.model.policy.actor
+        self.extractor = self.actor.features_extractor
+
+    def fit(self, data: Demonstrations, optimizer: Any, params: dict[str, Any],
+            rng: np.random.Generator) -> float:
+        return fit_actor(self.actor, optimizer, data, params["epochs"], params["batch_size"], rng,
+                         params["loss"], goal_weights(data, params["near_goal_weight"]))
+
+    def save(self, out: Path) -> Path:
+        with atomic_path(out / MODEL_FILE) as tmp:
+            self.model.save(tmp)
+        return out / MODEL_FILE
+
+    def success(self, path: Path, env_id: str, make_env: Any, episodes: int, seed: int,
+                env_kwargs: dict[str, Any]) -> float:
+        return evaluate_model(path, env_id, episodes, seed, env_kwargs)
+
+
+class _Chunked:
+    """The history and action-chunk form (:mod:`~purl_gym_agents.learning.action_chunks`)."""
+
+    def __init__(self, env: gym.Env, params: dict[str, Any], seed: int) -> None:
+        torch.manual_seed(seed)
+        kwargs = dict(params.get("policy_kwargs") or {})
+        extractor_class = kwargs.get("features_extractor_class", StandardisedEgocentricExtractor)
+        self.extractor = extractor_class(env.observation_space)
+        self.actor = ChunkedActor(self.extractor, env.action_space.shape[0], params["history"],
+                                  params["chunk"], kwargs.get("net_arch", [256, 256]))
+        self.policy = ChunkedPolicy(self.actor, params["ensemble_decay"])
+
+    def fit(self, data: Demonstrations, optimizer: Any, params: dict[str, Any],
+            rng: np.random.Generator) -> float:
+        inputs, targets, mask = windows(data, params["history"], params["chunk"])
+        weights = goal_weights(data, params["near_goal_weight"])[:, None] * mask
+        frames = {k: torch.as_tensor(v) for k, v in data.observations.items()}
+        return fit(lambda index: self.actor({k: v[inputs[index]] for k, v in frames.items()}),
+                   torch.as_tensor(data.actions[targets]), torch.as_tensor(weights, dtype=torch.float32),
+                   optimizer, params["epochs"], params["batch_size"], rng, params["loss"])
+
+    def save(self, out: Path) -> Path:
+        with atomic_path(out / CHUNKED_MODEL_FILE) as tmp:
+            torch.save({"history": self.actor.history, "chunk": self.actor.chunk,
+                        "state_dict": self.actor.state_dict()}, tmp)
+        return out / CHUNKED_MODEL_FILE
+
+    def success(self, path: Path, env_id: str, make_env: Any, episodes: int, seed: int,
+                env_kwargs: dict[str, Any]) -> float:
+        records = run_episodes(self.policy, make_env, episodes, seed, progress=False)
+        return float(np.mean([r.success for r in records]))
+
+
+def make_learner(env: gym.Env, params: dict[str, Any], seed: int) -> _SacClone | _Chunked:
+    """The untrained learner of the form ``params`` names, for ``env``'s spaces: an object
+    with ``policy`` (acts through ``predict``), ``actor`` (the module fitted), ``extractor``
+    (standardised once on round 0's data), ``fit``, ``save`` and ``success``."""
+    if params["history"] == 1 and params["chunk"] == 1:
+        return _SacClone(env, params, seed)
+    return _Chunked(env, params, seed)
