@@ -217,3 +217,50 @@ def test_dagger_from_the_feedback_planner_with_history_and_chunks_end_to_end(tmp
     saved = torch.load(out / "model.pt")
     assert (saved["history"], saved["chunk"]) == (2, 3)
     assert len(load_curve(out).timesteps) == 2
+
+
+def test_fine_tuning_starts_from_the_clones_actions_and_standardisation(reach_demos) -> None:
+    from stable_baselines3 import SAC
+
+    from purl_gym_agents.learning.features import PolarEgocentricExtractor
+    from purl_gym_agents.learning.finetune import _start_from
+
+    env = make_reach()
+    kwargs = {"features_extractor_class": PolarEgocentricExtractor, "net_arch": [16]}
+    clone, tuned = (SAC("MultiInputPolicy", env, buffer_size=1, seed=s, device="cpu",
+                        policy_kwargs=kwargs) for s in (0, 1))
+    env.close()
+    clone.policy.actor.features_extractor.standardise(reach_demos.tensors())
+    _start_from(tuned, clone, std=0.1)
+    obs = reach_demos.tensors(np.arange(20))
+    with torch.no_grad():
+        np.testing.assert_array_equal(tuned.policy.actor(obs, deterministic=True),
+                                      clone.policy.actor(obs, deterministic=True))
+        _, log_std, _ = tuned.policy.actor.get_action_dist_params(obs)
+        critic_features = tuned.policy.critic.features_extractor(obs)
+    np.testing.assert_allclose(log_std, np.log(0.1), rtol=1e-6)
+    np.testing.assert_array_equal(critic_features, clone.policy.actor.features_extractor(obs))
+
+
+def test_fine_tuning_keys_are_checked() -> None:
+    params = load_hyperparams("PurlNavigate-v0", "bc")
+    for extra, message in (({"finetune_steps": 10, "finetune_algo": "ppo"}, "finetune_algo"),
+                           ({"finetune_steps": 10, "finetune_algo": "sac", "chunk": 2},
+                            "memoryless clone"),
+                           ({"finetune_std": 0.0}, "finetune_std"),
+                           ({"finetune_warmup": -1}, "finetune_warmup")):
+        with pytest.raises(ValueError, match=message):
+            check_imitation_arguments({**params, **extra})
+
+
+@pytest.mark.slow
+def test_dagger_then_fine_tuning_end_to_end(tmp_path, capsys) -> None:
+    section = TINY_FEEDBACK.replace("  history: 2\n  chunk: 3\n", "") + (
+        "  finetune_steps: 300\n  finetune_algo: sac\n  finetune_warmup: 100\n"
+        "  finetune_demos: 1\n")
+    out, result = train_tiny(tmp_path, capsys, "PurlNavigate-v0", section)
+    # 250 expert + 250 learner steps, 300 fine-tuning steps, one expert episode in its buffer
+    assert result["timesteps"] == 1050 and result["model_path"] == str(out / "model.zip")
+    assert len(load_curve(out).timesteps) == 2 + 1 + 5
+    assert main(["evaluate", "--model", f"model:{out / 'model.zip'}", "--env", "PurlNavigate-v0",
+                 "--episodes", "1", "--json"]) == 0

@@ -40,6 +40,7 @@ from purl_gym_agents.common.run_directory import (
     write_evaluations,
 )
 from purl_gym_agents.learning.experts import make_expert
+from purl_gym_agents.learning.finetune import FINETUNE_DEFAULTS, check_finetune, fine_tune
 from purl_gym_agents.learning.hyperparams import yaml_ready
 from purl_gym_agents.learning.imitation import Demonstrations, label_episodes
 from purl_gym_agents.learning.imitation_forms import RECIPE_DEFAULTS, check_recipe, make_learner
@@ -62,8 +63,15 @@ IMITATION_KEYS = {
     "history": "observations the learner sees, the current one and up to 3 before it",
     "chunk": "future actions predicted at once, executed with temporal ensembling",
     "ensemble_decay": "temporal ensembling's weight exp(-decay * i), i = 0 the oldest chunk",
+    "finetune_steps": "env steps of reinforcement learning from the clone after the rounds",
+    "finetune_algo": "the off-policy algorithm that fine-tunes (its own file's section)",
+    "finetune_warmup": "of those, the first steps, in which the critics learn and the actor not",
+    "finetune_std": "the actor's spread when fine-tuning starts (normalised action units)",
+    "finetune_demos": "expert episodes in the fine-tuning replay buffer",
 }
 """The keys of a ``bc.yml`` section, and what each sets."""
+FINETUNE_EVALUATIONS = 5
+"""Evaluations during fine-tuning, after the warm-up (one more)."""
 
 
 def check_imitation_arguments(params: dict[str, Any]) -> None:
@@ -78,7 +86,7 @@ def check_imitation_arguments(params: dict[str, Any]) -> None:
     if unknown:
         raise ValueError(f"unknown bc hyperparameters {unknown}; bc takes {sorted(IMITATION_KEYS)}")
     missing = sorted(set(IMITATION_KEYS) - set(params) - {"policy_kwargs", "env_kwargs"}
-                     - set(RECIPE_DEFAULTS))
+                     - set(RECIPE_DEFAULTS) - set(FINETUNE_DEFAULTS))
     if missing:
         raise ValueError(f"bc hyperparameters lack {missing}")
     for key, low in (("demonstrations", 1), ("dagger_rounds", 0), ("dagger_episodes", 1),
@@ -92,6 +100,7 @@ def check_imitation_arguments(params: dict[str, Any]) -> None:
     if not isinstance(params.get("env_kwargs", {}), dict):
         raise ValueError(f"env_kwargs must be a mapping, got {params['env_kwargs']!r}")
     check_recipe(params)
+    check_finetune(params)
 
 
 @dataclass
@@ -155,7 +164,7 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
     ``timesteps`` counts the environment steps of all rounds.
     """
     pin_numerics()
-    params = {**RECIPE_DEFAULTS, **copy.deepcopy(params)}
+    params = {**RECIPE_DEFAULTS, **FINETUNE_DEFAULTS, **copy.deepcopy(params)}
     check_imitation_arguments(params)
     out = empty_run_directory(out_dir)
     torch.set_num_threads(torch_threads)
@@ -187,6 +196,16 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
                                   progress=False)
         history.add(steps, evaluation, time.perf_counter() - start)
         history.write(out)
+    if params["finetune_steps"]:
+        def after(tuned: Any, done: int) -> None:
+            evaluation = run_episodes(tuned, make_env, eval_episodes, seed + EVALUATION_SEED,
+                                      progress=False)
+            history.add(steps + done, evaluation, time.perf_counter() - start)
+            history.write(out)
+
+        learner.model, expert_steps = fine_tune(learner.model, env_id, params, seed, after,
+                                                FINETUNE_EVALUATIONS)
+        steps += params["finetune_steps"] + expert_steps
     wall = time.perf_counter() - start
     saved["timesteps"] = steps
     write_config(out, saved)

@@ -1,4 +1,4 @@
-"""The planner's episodes in an off-policy learner's replay buffer, before it learns."""
+"""An expert's episodes in an off-policy learner's replay buffer, before it learns."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 
 from purl_gym_agents.common.rollout import run_episodes
 from purl_gym_agents.common.run_directory import DEMONSTRATION_SEED
-from purl_gym_agents.policies.planner import PlannerPolicy
+from purl_gym_agents.learning.experts import make_expert
 
 __all__ = ["ReplayRecorder", "add_demonstrations"]
 
@@ -37,13 +37,14 @@ class ReplayRecorder:
 
 
 def add_demonstrations(model: Any, env_id: str, episodes: int, seed: int,
-                       env_kwargs: dict[str, Any] | None = None) -> float:
-    """Put ``episodes`` episodes of the paper's planner policy into ``model``'s replay buffer
-    (its ``demonstrations`` where it has them).
+                       env_kwargs: dict[str, Any] | None = None, expert: str = "planner") -> float:
+    """Put ``episodes`` episodes of the paper's planner policy (or of another of
+    :data:`~purl_gym_agents.learning.experts.EXPERTS`) into ``model``'s replay buffer (its
+    ``demonstrations`` where it has them).
 
     The episodes are reset with seeds ``seed + DEMONSTRATION_SEED + i`` in an env made with
     ``env_kwargs``; they count neither as training steps nor towards ``learning_starts``.
-    Returns the planner's success rate on them.
+    Returns the expert's success rate on them.
     """
     if episodes < 1:
         raise ValueError(f"episodes must be positive, got {episodes}")
@@ -53,7 +54,7 @@ def add_demonstrations(model: Any, env_id: str, episodes: int, seed: int,
     buffer = getattr(model.replay_buffer, "demonstrations", model.replay_buffer)
     env = gym.make(env_id, **(env_kwargs or {}))
     try:
-        policy = PlannerPolicy(env.unwrapped)
+        policy = make_expert(expert, env.unwrapped)
     except BaseException:
         env.close()
         raise
