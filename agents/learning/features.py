@@ -18,9 +18,9 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from purl_gym.envs import observation_slices
 from purl_gym_agents.learning.residual import PLANNER_ACTION
 
-__all__ = ["HEADING_SLICE", "EgocentricGoalExtractor", "PlannerActionExtractor",
-           "PolarEgocentricExtractor", "StandardisedEgocentricExtractor", "egocentric_goal",
-           "polar_goal"]
+__all__ = ["HEADING_SLICE", "ROBOT_FIELDS", "EgocentricGoalExtractor", "PlannerActionExtractor",
+           "PolarEgocentricExtractor", "RobotFrameExtractor", "StandardisedEgocentricExtractor",
+           "egocentric_goal", "polar_goal", "posture_features"]
 
 HEADING_SLICE = observation_slices("reach")["heading_cos_sin"]
 """Where ``cos theta, sin theta`` of the platform sit in every task's ``observation`` (every
@@ -58,6 +58,24 @@ def polar_goal(egocentric: torch.Tensor) -> torch.Tensor:
     bearing = torch.where(e > 1e-9, planar / e.clamp(min=1e-9),
                           torch.tensor([1.0, 0.0], dtype=planar.dtype))
     return torch.cat([e, torch.log(e + 1e-3), bearing], dim=1)
+
+
+def posture_features(achieved: torch.Tensor, desired: torch.Tensor) -> torch.Tensor:
+    """The polar errors ``(e, alpha, theta)`` of the posture law (31)-(35) between a platform
+    pose and a goal pose, both ``(x, y, cos, sin)``, as
+    :func:`~purl_gym_agents.control.posture.posture_errors` computes them, with ``log(e + 1 mm)``
+    and ``cos alpha, sin alpha``: the coordinates in which the law is smooth away from
+    ``alpha = +-pi``."""
+    cg, sg = desired[:, 2:3], desired[:, 3:4]
+    rx, ry = achieved[:, :1] - desired[:, :1], achieved[:, 1:2] - desired[:, 1:2]
+    dx, dy = cg * rx + sg * ry, -sg * rx + cg * ry  # Rz(-theta_g) (p - g)
+    e = torch.hypot(dx, dy)
+    theta = torch.atan2(-dy, -dx)
+    ca, sa = achieved[:, 2:3], achieved[:, 3:4]
+    turned = torch.atan2(sa * cg - ca * sg, ca * cg + sa * sg)  # phi - theta_g
+    alpha = torch.atan2(torch.sin(theta - turned), torch.cos(theta - turned))
+    return torch.cat([e, torch.log(e + 1e-3), alpha, theta, torch.cos(alpha), torch.sin(alpha)],
+                     dim=1)
 
 
 class EgocentricGoalExtractor(BaseFeaturesExtractor):
@@ -104,12 +122,12 @@ class StandardisedEgocentricExtractor(EgocentricGoalExtractor):
 
     CLIP = 10.0
     SCALE_FLOOR = 0.01
-    EXTRA = 0
-    """Features :meth:`raw` adds to :class:`EgocentricGoalExtractor`'s."""
 
     def __init__(self, observation_space: gym.spaces.Dict) -> None:
         super().__init__(observation_space)
-        self._features_dim += self.EXTRA
+        sample = {k: torch.as_tensor(space.sample()[None]) for k, space in
+                  observation_space.spaces.items()}
+        self._features_dim = int(self.raw(sample).shape[1])
         self.register_buffer("shift", torch.zeros(self.features_dim))
         self.register_buffer("scale", torch.ones(self.features_dim))
 
@@ -135,12 +153,35 @@ class PolarEgocentricExtractor(StandardisedEgocentricExtractor):
     (:func:`polar_goal`): the posture law's own coordinates, and ``log e``, which keeps the
     last centimetres apart after standardisation (``e`` itself spreads over metres)."""
 
-    EXTRA = 4
-
     def raw(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
         obs = observations["observation"]
         ego = egocentric_goal(obs, observations["achieved_goal"], observations["desired_goal"])
         return torch.cat([super().raw(observations), polar_goal(ego)], dim=1)
+
+
+ROBOT_FIELDS = tuple(observation_slices("reach")[name] for name in (
+    "lift_height", "arm_position", "gripper_opening"))
+"""The entries of every task's ``observation`` that do not depend on where the platform
+stands or faces, less the rates: the lift, the arm joints and the gripper opening. A clone
+that sees the wheel or joint rates learns to repeat its last action (they follow it from step
+to step in every demonstration, the "copycat" shortcut of Wen et al. 2020)."""
+
+
+class RobotFrameExtractor(StandardisedEgocentricExtractor):
+    """The observation as the robot sees it: :data:`ROBOT_FIELDS`, the goal in the platform
+    frame (:func:`egocentric_goal`) and in polar form (a pose goal's :func:`posture_features`,
+    a point goal's :func:`polar_goal`), standardised as :class:`StandardisedEgocentricExtractor`
+    does. No world-frame position or heading enters,
+    so what is learned at one place holds at every other: Reach's and Navigate's feedback laws
+    are functions of these features alone (a task whose observation carries more, such as a
+    cube's world position, needs the other extractors)."""
+
+    def raw(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
+        obs = observations["observation"]
+        achieved, desired = observations["achieved_goal"], observations["desired_goal"]
+        ego = egocentric_goal(obs, achieved, desired)
+        polar = posture_features(achieved, desired) if desired.shape[1] == 4 else polar_goal(ego)
+        return torch.cat([*(obs[:, s] for s in ROBOT_FIELDS), ego, polar], dim=1)
 
 
 class PlannerActionExtractor(EgocentricGoalExtractor):
