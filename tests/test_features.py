@@ -111,3 +111,41 @@ def test_standardised_features_have_zero_mean_unit_spread_and_survive_save_and_l
     loaded = SAC.load(tmp_path / "m.zip", env=env, device="cpu")
     torch.testing.assert_close(loaded.policy.actor.features_extractor(obs), features)
     env.close()
+
+
+def _poses(rows: np.ndarray) -> torch.Tensor:
+    """``(x, y, phi)`` rows as the ``(x, y, cos phi, sin phi)`` of a Navigate goal."""
+    return torch.tensor(np.c_[rows[:, :2], np.cos(rows[:, 2]), np.sin(rows[:, 2])])
+
+
+def test_posture_features_are_the_posture_laws_polar_errors():
+    from purl_gym_agents.control.posture import posture_errors
+    from purl_gym_agents.learning.features import posture_features
+
+    rng = np.random.default_rng(4)
+    pose, goal = rng.uniform(-3, 3, (64, 3)), rng.uniform(-3, 3, (64, 3))
+    e, alpha, theta = posture_errors(pose, goal)
+    got = posture_features(_poses(pose), _poses(goal)).numpy()
+    np.testing.assert_allclose(got[:, [0, 2, 3]], np.c_[e, alpha, theta], atol=1e-12)
+    np.testing.assert_allclose(got[:, 1], np.log(e + 1e-3), atol=1e-12)
+
+
+def test_robot_frame_features_do_not_change_when_the_world_moves_under_the_robot():
+    from purl_gym_agents.learning.features import RobotFrameExtractor
+
+    env = gym.make("PurlNavigate-v0", base_model="kinematic", control_type="twist")
+    obs, _ = env.reset(seed=2)
+    extractor = RobotFrameExtractor(env.observation_space)
+    env.close()
+    batch = {k: torch.as_tensor(v[None]) for k, v in obs.items()}
+    turn, shift = 1.1, np.array([2.0, -0.5])
+    c, s = math.cos(turn), math.sin(turn)
+    moved = {k: v.clone() for k, v in batch.items()}
+    for key in ("achieved_goal", "desired_goal"):  # both poses turned about the origin, shifted
+        x, y, co, si = batch[key][0].tolist()
+        moved[key][0] = torch.tensor([c * x - s * y + shift[0], s * x + c * y + shift[1],
+                                      c * co - s * si, s * co + c * si])
+    moved["observation"][0, HEADING_SLICE] = moved["achieved_goal"][0, 2:]
+    moved["observation"][0, :2] = moved["achieved_goal"][0, :2]
+    np.testing.assert_allclose(extractor(moved).numpy(), extractor(batch).numpy(), atol=1e-5)
+    assert extractor.features_dim == 7 + 4 + 6  # lift, arm, gripper; egocentric; polar
