@@ -217,6 +217,10 @@ def test_dagger_from_the_feedback_planner_with_history_and_chunks_end_to_end(tmp
     saved = torch.load(out / "model.pt")
     assert (saved["history"], saved["chunk"]) == (2, 3)
     assert len(load_curve(out).timesteps) == 2
+    for spec in (f"bc:{out / 'model.pt'}", f"model:{out / 'model.pt'}"):
+        assert main(["evaluate", "--model", spec, "--env", "PurlNavigate-v0", "--episodes", "1",
+                     "--json"]) == 0
+        json.loads(capsys.readouterr().out.strip().splitlines()[-1])
 
 
 def test_fine_tuning_starts_from_the_clones_actions_and_standardisation(reach_demos) -> None:

@@ -4,7 +4,8 @@
   its ``model.zip`` (loads as ``bc:PATH``; reinforcement learning can start from it).
 * ``history > 1`` or ``chunk > 1``: a :class:`~purl_gym_agents.learning.action_chunks.ChunkedActor`
   on the last ``history`` observations predicting ``chunk`` actions, executed with temporal
-  ensembling; saved as ``model.pt`` (its ``state_dict`` and shape), evaluated in the run.
+  ensembling; saved as ``model.pt`` (its ``state_dict``, shape and features extractor), loaded
+  by :func:`load_chunked` (``bc:PATH`` and ``model:PATH`` in ``evaluate`` and ``benchmark``).
 
 Both fit the expert's labels with the loss ``loss`` and the step weights ``near_goal_weight``
 (:mod:`~purl_gym_agents.learning.imitation`).
@@ -23,6 +24,7 @@ import torch
 from purl_gym.files import atomic_path
 from purl_gym_agents.common.rollout import run_episodes
 from purl_gym_agents.common.run_directory import MODEL_FILE
+from purl_gym_agents.learning import features
 from purl_gym_agents.learning.action_chunks import ChunkedActor, ChunkedPolicy, windows
 from purl_gym_agents.learning.experts import EXPERTS
 from purl_gym_agents.learning.features import StandardisedEgocentricExtractor
@@ -30,7 +32,7 @@ from purl_gym_agents.learning.imitation import LOSSES, Demonstrations, fit, fit_
 from purl_gym_agents.learning.registry import IMITATION, algorithm
 from purl_gym_agents.learning.train import evaluate_model
 
-__all__ = ["CHUNKED_MODEL_FILE", "RECIPE_DEFAULTS", "check_recipe", "make_learner"]
+__all__ = ["CHUNKED_MODEL_FILE", "RECIPE_DEFAULTS", "check_recipe", "load_chunked", "make_learner"]
 
 RECIPE_DEFAULTS: dict[str, Any] = {"expert": "planner", "loss": "mse", "near_goal_weight": 0.0,
                                    "history": 1, "chunk": 1, "ensemble_decay": 0.01}
@@ -96,8 +98,9 @@ class _Chunked:
         kwargs = dict(params.get("policy_kwargs") or {})
         extractor_class = kwargs.get("features_extractor_class", StandardisedEgocentricExtractor)
         self.extractor = extractor_class(env.observation_space)
+        self.net_arch = list(kwargs.get("net_arch", [256, 256]))
         self.actor = ChunkedActor(self.extractor, env.action_space.shape[0], params["history"],
-                                  params["chunk"], kwargs.get("net_arch", [256, 256]))
+                                  params["chunk"], self.net_arch)
         self.policy = ChunkedPolicy(self.actor, params["ensemble_decay"])
 
     def fit(self, data: Demonstrations, optimizer: Any, params: dict[str, Any],
@@ -112,6 +115,8 @@ class _Chunked:
     def save(self, out: Path) -> Path:
         with atomic_path(out / CHUNKED_MODEL_FILE) as tmp:
             torch.save({"history": self.actor.history, "chunk": self.actor.chunk,
+                        "decay": self.policy.decay, "net_arch": self.net_arch,
+                        "extractor": type(self.extractor).__name__,
                         "state_dict": self.actor.state_dict()}, tmp)
         return out / CHUNKED_MODEL_FILE
 
@@ -119,6 +124,29 @@ class _Chunked:
                 env_kwargs: dict[str, Any]) -> float:
         records = run_episodes(self.policy, make_env, episodes, seed, progress=False)
         return float(np.mean([r.success for r in records]))
+
+
+def load_chunked(path: Path, env: gym.Env) -> ChunkedPolicy:
+    """The history and chunk form saved at ``path`` (a ``model.pt``), for ``env``'s spaces.
+
+    Raises
+    ------
+    ValueError
+        If the file is not such a model.
+    """
+    try:
+        saved = torch.load(path, weights_only=True)
+        extractor = getattr(features, saved["extractor"])
+        if not (isinstance(extractor, type)
+                and issubclass(extractor, StandardisedEgocentricExtractor)):
+            raise TypeError(saved["extractor"])
+        actor = ChunkedActor(extractor(env.observation_space), env.action_space.shape[0],
+                             saved["history"], saved["chunk"], saved["net_arch"])
+        actor.load_state_dict(saved["state_dict"])
+    except (KeyError, TypeError, AttributeError, RuntimeError, EOFError) as exc:
+        raise ValueError(f"{path} is not a bc history/chunk model ({type(exc).__name__}: "
+                         f"{' '.join(str(exc).split())})") from None
+    return ChunkedPolicy(actor, saved["decay"])
 
 
 def make_learner(env: gym.Env, params: dict[str, Any], seed: int) -> _SacClone | _Chunked:

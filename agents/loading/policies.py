@@ -13,7 +13,8 @@
     ``tqc``: sb3-contrib's TQC); ``model:PATH`` reads the algorithm from the ``config.yml``
     that :func:`purl_gym_agents.learning.train.train` wrote beside it;
 ``bc:PATH``
-    a planner clone of :func:`purl_gym_agents.learning.dagger.imitate` (an SB3 SAC model);
+    a planner clone of :func:`purl_gym_agents.learning.dagger.imitate` (an SB3 SAC model, or
+    the ``model.pt`` of its history and chunk form);
 ``residual:PATH``
     a learned correction on the planner's action (:mod:`purl_gym_agents.learning.residual`),
     with the scale its ``config.yml`` records;
@@ -30,7 +31,8 @@ from typing import Any
 import gymnasium as gym
 
 from purl_gym_agents.common.policy import Policy
-from purl_gym_agents.learning.registry import ALGORITHMS, training_config
+from purl_gym_agents.learning.imitation_forms import CHUNKED_MODEL_FILE, load_chunked
+from purl_gym_agents.learning.registry import ALGORITHMS, IMITATION, training_config
 from purl_gym_agents.loading.pretrained import pretrained_model
 from purl_gym_agents.policies.feedback import FeedbackPlannerPolicy
 from purl_gym_agents.policies.planner import PlannerPolicy
@@ -100,6 +102,8 @@ def _model_policy(kind: str, path: Path, env: gym.Env) -> Policy:
                                     "it by purl-gym train; name the algorithm instead, "
                                     "e.g. sac:PATH")
         kind = config["algo"]
+    if kind == IMITATION and path.name == CHUNKED_MODEL_FILE:
+        return load_chunked(path, env)
     return ALGORITHMS[kind].load(path, env)
 
 

@@ -14,10 +14,15 @@ from purl_gym_agents.learning.request import RL_ONLY, TrainRequest
 DESCRIPTION = """Train an SB3 agent with the versioned hyperparameters of
 agents/hyperparams/<algo>.yml (rl-baselines3-zoo format). HerReplayBuffer is used for the goal
 environments where the file says so (force it with --her / --no-her); PPO is meant for the
-Dense twins. --algo bc clones the paper's planner instead: behaviour cloning on --demos planner
-episodes, then --dagger-rounds rounds in which the learner acts and the planner labels the
-states it visits (agents/hyperparams/bc.yml; the model is an SB3 SAC actor, loaded as bc:PATH
-or model:PATH). --algo residual trains SAC to set gains on the planner's motion commands,
+Dense twins. --algo bc clones a planner instead: behaviour cloning on --demos expert
+episodes, then --dagger-rounds rounds in which the learner acts and the expert labels the
+states it visits (agents/hyperparams/bc.yml; its keys choose the expert, planner or
+feedback-planner, the loss, mse, l1 or huber, a weight on the steps near the goal, the form,
+a memoryless SAC actor or one with an observation history and action chunks, and
+finetune_steps of SAC + HER starting from the clone; the memoryless and the fine-tuned
+models are SB3 SAC models, model.zip, the history and chunk form a model.pt; all load as
+bc:PATH or model:PATH; see docs/learners.md).
+--algo residual trains SAC to set gains on the planner's motion commands,
 starting from the planner itself (agents/hyperparams/residual.yml, no HER; loaded as
 residual:PATH or model:PATH). Writes under --out: config.yml (the exact configuration),
 model.zip, checkpoints/, eval/ (periodic success-rate evaluations, best model), tb/

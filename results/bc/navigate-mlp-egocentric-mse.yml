@@ -1,0 +1,11 @@
+PurlNavigate-v0:
+  expert: feedback-planner
+  loss: mse
+  demonstrations: 50
+  dagger_rounds: 8
+  dagger_episodes: 20
+  epochs: 20
+  batch_size: 256
+  learning_rate: !!float 1e-3
+  policy_kwargs: "dict(features_extractor_class=StandardisedEgocentricExtractor, net_arch=[256, 256])"
+  env_kwargs: {base_model: kinematic, control_type: twist}
