@@ -1,3 +1,4 @@
+# purl-gym train --algo bc --hyperparams results/bc/navigate-chunk4-robot-frame-l1.yml: one measured variant of agents/hyperparams/bc.yml (docs/learners.md)
 PurlNavigate-v0:
   expert: feedback-planner
   loss: l1
