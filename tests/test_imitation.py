@@ -268,3 +268,39 @@ def test_dagger_then_fine_tuning_end_to_end(tmp_path, capsys) -> None:
     assert len(load_curve(out).timesteps) == 2 + 1 + 5
     assert main(["evaluate", "--model", f"model:{out / 'model.zip'}", "--env", "PurlNavigate-v0",
                  "--episodes", "1", "--json"]) == 0
+
+
+class CountingChunks(torch.nn.Module):
+    """A stand-in ChunkedActor: call k predicts ``10 k + j`` for the j-th step ahead."""
+
+    history, chunk = 2, 3
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.calls, self.frames = 0, []
+
+    def forward(self, frames):
+        self.frames.append(frames["x"][0, :, 0].tolist())
+        out = 10.0 * self.calls + torch.arange(self.chunk, dtype=torch.float32)
+        self.calls += 1
+        return out.reshape(1, self.chunk, 1)
+
+
+def test_temporal_ensembling_weights_every_chunks_prediction_for_the_step_oldest_first() -> None:
+    from purl_gym_agents.learning.action_chunks import ChunkedPolicy
+
+    decay = 0.5
+    policy, state, got = ChunkedPolicy(CountingChunks(), decay), None, []
+    for t in range(5):
+        action, state = policy.predict({"x": np.array([float(t)])}, state,
+                                       episode_start=np.array([t == 0]))
+        got.append(float(action[0]))
+    for t, value in enumerate(got):
+        made = list(range(max(0, t - 2), t + 1))  # the chunks that cover step t, oldest first
+        w = np.exp(-decay * np.arange(len(made)))
+        want = sum(wi * (10 * k + (t - k)) for wi, k in zip(w, made, strict=True)) / w.sum()
+        assert value == pytest.approx(want), t
+    # the history: the first observation repeated before the episode, then a sliding window
+    assert policy.actor.frames == [[0, 0], [0, 1], [1, 2], [2, 3], [3, 4]]
+    policy.predict({"x": np.array([9.0])}, state, episode_start=np.array([True]))
+    assert policy.actor.frames[-1] == [9, 9]
