@@ -1,9 +1,9 @@
-# purl-gym train --algo bc --hyperparams results/bc/navigate-mlp-robot-frame-l1-finetune.yml: one measured variant of agents/hyperparams/bc.yml (docs/learners.md)
+# purl-gym train --algo bc --hyperparams results/bc/navigate-mlp-robot-frame-l1-4-rounds-finetune.yml: one measured variant of agents/hyperparams/bc.yml (docs/learners.md)
 PurlNavigate-v0:
   expert: feedback-planner
   loss: l1
   demonstrations: 50
-  dagger_rounds: 8
+  dagger_rounds: 4
   dagger_episodes: 20
   epochs: 10
   batch_size: 256

@@ -1,10 +1,10 @@
-# purl-gym train --algo bc --hyperparams results/bc/navigate-history4-robot-frame-l1.yml: one measured variant of agents/hyperparams/bc.yml (docs/learners.md)
+# purl-gym train --algo bc --hyperparams results/bc/navigate-history4-robot-frame-l1-4-rounds.yml: one measured variant of agents/hyperparams/bc.yml (docs/learners.md)
 PurlNavigate-v0:
   expert: feedback-planner
   loss: l1
   history: 4
   demonstrations: 50
-  dagger_rounds: 8
+  dagger_rounds: 4
   dagger_episodes: 20
   epochs: 10
   batch_size: 256
