@@ -10,7 +10,7 @@ PurlNavigate-v0:
   learning_rate: !!float 1e-3
   policy_kwargs: "dict(features_extractor_class=RobotFrameExtractor, net_arch=[256, 256])"
   env_kwargs: {base_model: kinematic, control_type: twist}
-  finetune_steps: 10000
+  finetune_steps: 5000
   finetune_algo: sac
-  finetune_warmup: 2000
+  finetune_warmup: 1000
   finetune_demos: 20
