@@ -304,3 +304,13 @@ def test_temporal_ensembling_weights_every_chunks_prediction_for_the_step_oldest
     assert policy.actor.frames == [[0, 0], [0, 1], [1, 2], [2, 3], [3, 4]]
     policy.predict({"x": np.array([9.0])}, state, episode_start=np.array([True]))
     assert policy.actor.frames[-1] == [9, 9]
+
+
+def test_a_recipe_name_tells_the_measured_recipes_apart() -> None:
+    from purl_gym_agents.learning.imitation_forms import RECIPE_DEFAULTS, recipe_name
+
+    params = {**RECIPE_DEFAULTS, **load_hyperparams("PurlNavigate-v0", "bc")}
+    assert recipe_name(params) == ", feedback-planner, RobotFrameExtractor, l1"
+    assert recipe_name({**params, "chunk": 4, "finetune_steps": 5000, "finetune_algo": "sac"}) \
+        == ", feedback-planner, RobotFrameExtractor, l1, chunk 4, +5000 sac steps"
+    assert recipe_name({"demonstrations": 20}) == ""  # a section written before the keys

@@ -20,6 +20,7 @@ from purl_gym_agents.common.run_directory import (
 )
 from purl_gym_agents.experiments.evaluation import evaluate_policy, model_spec
 from purl_gym_agents.experiments.results import check_record
+from purl_gym_agents.learning.imitation_forms import recipe_name
 
 __all__ = ["MODELS", "Recorded", "head_commit", "method_name", "record_run"]
 
@@ -48,10 +49,11 @@ def head_commit() -> str:
 def method_name(config: dict) -> str:
     """The method a run's ``config.yml`` describes: ``sac+her``, ``sac+her+50 demos`` (planner
     episodes in the replay buffer), ``sac+her+50 demos at 0.5`` (in a buffer of their own at
-    that share of every minibatch), or the ``method`` it names itself (``bc+dagger``); a run
+    that share of every minibatch), or the ``method`` it names itself (``bc+dagger``, with
+    its :func:`~purl_gym_agents.learning.imitation_forms.recipe_name`); a run
     of the JAX learner says so (``sac+her, jax``)."""
-    if "method" in config:
-        return config["method"]
+    if "method" in config:  # an imitation run: its recipe too
+        return config["method"] + recipe_name(config.get("hyperparams") or {})
     method = config["algo"] + ("+her" if config.get("her") else "")
     if config.get("demonstrations"):
         method += f"+{config['demonstrations']} demos"
@@ -87,7 +89,7 @@ def record_run(run: Path, train_command: str, file: Path, episodes: int = 100, s
     if not shlex.split(train_command)[:2] == ["purl-gym", "train"]:
         raise ValueError("--train-command must be the purl-gym train command line of the run")
     commit = commit or head_commit()
-    path = run / MODELS[model]
+    path = run / (Path(trained["model_path"]).name if model == "final" else MODELS[model])
     if not path.is_file():
         raise ValueError(f"{path} does not exist: the run has no {model} model")
     evaluate_command = (f"purl-gym evaluate --model {path} --env {config['env_id']} "

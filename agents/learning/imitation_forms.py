@@ -32,7 +32,8 @@ from purl_gym_agents.learning.imitation import LOSSES, Demonstrations, fit, fit_
 from purl_gym_agents.learning.registry import IMITATION, algorithm
 from purl_gym_agents.learning.train import evaluate_model
 
-__all__ = ["CHUNKED_MODEL_FILE", "RECIPE_DEFAULTS", "check_recipe", "load_chunked", "make_learner"]
+__all__ = ["CHUNKED_MODEL_FILE", "RECIPE_DEFAULTS", "check_recipe", "load_chunked", "make_learner",
+           "recipe_name"]
 
 RECIPE_DEFAULTS: dict[str, Any] = {"expert": "planner", "loss": "mse", "near_goal_weight": 0.0,
                                    "history": 1, "chunk": 1, "ensemble_decay": 0.01}
@@ -63,6 +64,23 @@ def check_recipe(params: dict[str, Any]) -> None:
         value = recipe[key]
         if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
             raise ValueError(f"bc hyperparameter {key} must be a number >= 0, got {value!r}")
+
+
+def recipe_name(params: dict[str, Any]) -> str:
+    """What tells one imitation recipe from another in a results table: the expert, the
+    features extractor, the loss, and the form and fine-tuning where they are not the
+    defaults (``, feedback-planner, RobotFrameExtractor, l1, chunk 4``); empty for a section
+    without an ``expert`` key (written before the recipe keys existed)."""
+    if "expert" not in params:
+        return ""
+    extractor = (params.get("policy_kwargs") or {}).get("features_extractor_class", "")
+    parts = [params["expert"], getattr(extractor, "__name__", str(extractor)), params["loss"]]
+    parts += [f"{key} {params[key]}" for key in ("history", "chunk") if params.get(key, 1) > 1]
+    if params.get("near_goal_weight"):
+        parts.append(f"near-goal weight {params['near_goal_weight']:g}")
+    if params.get("finetune_steps"):
+        parts.append(f"+{params['finetune_steps']} {params['finetune_algo']} steps")
+    return "".join(f", {p}" for p in parts if p)
 
 
 class _SacClone:
