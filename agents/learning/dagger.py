@@ -1,14 +1,16 @@
-"""``purl-gym train --algo bc``: behaviour cloning and DAgger rounds with the planner as expert.
+"""``purl-gym train --algo bc``: behaviour cloning and DAgger rounds with a planner as expert.
 
 :func:`imitate` writes the run directory of :mod:`purl_gym_agents.common.run_directory`
-(``config.yml``; ``model.zip``, an SB3 SAC model whose actor is what was fitted;
+(``config.yml``; ``model.zip``, an SB3 SAC model whose actor is what was fitted, or the
+``model.pt`` of a history or chunk form (:mod:`~purl_gym_agents.learning.imitation_forms`);
 ``eval/evaluations.npz`` and ``wall_time.csv``, one evaluation after each round;
 ``result.json``), so ``purl-gym evaluate --model``, ``benchmark --policies``, ``results record``
 and ``curves`` read it as any other run. The budget is counted in environment steps, the expert's and the
 learner's together (every step yields one labelled pair).
 
 The hyperparameters live in ``agents/hyperparams/bc.yml`` (one section per env id, keys
-:data:`IMITATION_KEYS`); ``policy_kwargs`` is written as in the zoo files.
+:data:`IMITATION_KEYS`; those of :data:`~.imitation_forms.RECIPE_DEFAULTS` may be left out);
+``policy_kwargs`` is written as in the zoo files.
 """
 
 from __future__ import annotations
@@ -25,14 +27,12 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
-from purl_gym.files import atomic_path
 from purl_gym_agents.common.numerics import numerics_record, pin_numerics
 from purl_gym_agents.common.rollout import EpisodeRecord, run_episodes
 from purl_gym_agents.common.run_directory import (
     DEMONSTRATION_SEED,
     EVALUATION_SEED,
     FINAL_EVALUATION_SEED,
-    MODEL_FILE,
     TrainResult,
     empty_run_directory,
     library_versions,
@@ -46,11 +46,12 @@ from purl_gym_agents.learning.checkpoint import (
     set_random_states,
     write_checkpoint,
 )
+from purl_gym_agents.learning.experts import make_expert
+from purl_gym_agents.learning.finetune import FINETUNE_DEFAULTS, check_finetune, fine_tune
 from purl_gym_agents.learning.hyperparams import yaml_ready
-from purl_gym_agents.learning.imitation import Demonstrations, fit_actor, label_episodes
-from purl_gym_agents.learning.registry import IMITATION, algorithm
-from purl_gym_agents.learning.train import evaluate_model
-from purl_gym_agents.policies.planner import PlannerPolicy
+from purl_gym_agents.learning.imitation import Demonstrations, label_episodes
+from purl_gym_agents.learning.imitation_forms import RECIPE_DEFAULTS, check_recipe, make_learner
+from purl_gym_agents.learning.registry import IMITATION
 
 __all__ = ["IMITATION_KEYS", "check_imitation_arguments", "imitate", "resume_imitation"]
 
@@ -63,8 +64,21 @@ IMITATION_KEYS = {
     "epochs": "passes over the aggregated data after each round",
     "batch_size": "minibatch of the least-squares fit",
     "learning_rate": "Adam's step size",
+    "expert": "who labels: planner (the staged scheme) or feedback-planner",
+    "loss": "the fit's loss per action entry: mse, l1 or huber",
+    "near_goal_weight": "extra weight of the steps within 0.15 m of the goal",
+    "history": "observations the learner sees, the current one and up to 3 before it",
+    "chunk": "future actions predicted at once, executed with temporal ensembling",
+    "ensemble_decay": "temporal ensembling's weight exp(-decay * i), i = 0 the oldest chunk",
+    "finetune_steps": "env steps of reinforcement learning from the clone after the rounds",
+    "finetune_algo": "the off-policy algorithm that fine-tunes (its own file's section)",
+    "finetune_warmup": "of those, the first steps, in which the critics learn and the actor not",
+    "finetune_std": "the actor's spread when fine-tuning starts (normalised action units)",
+    "finetune_demos": "expert episodes in the fine-tuning replay buffer",
 }
 """The keys of a ``bc.yml`` section, and what each sets."""
+FINETUNE_EVALUATIONS = 5
+"""Evaluations during fine-tuning, after the warm-up (one more)."""
 
 
 def check_imitation_arguments(params: dict[str, Any]) -> None:
@@ -78,7 +92,8 @@ def check_imitation_arguments(params: dict[str, Any]) -> None:
     unknown = sorted(set(params) - set(IMITATION_KEYS))
     if unknown:
         raise ValueError(f"unknown bc hyperparameters {unknown}; bc takes {sorted(IMITATION_KEYS)}")
-    missing = sorted(set(IMITATION_KEYS) - set(params) - {"policy_kwargs", "env_kwargs"})
+    missing = sorted(set(IMITATION_KEYS) - set(params) - {"policy_kwargs", "env_kwargs"}
+                     - set(RECIPE_DEFAULTS) - set(FINETUNE_DEFAULTS))
     if missing:
         raise ValueError(f"bc hyperparameters lack {missing}")
     for key, low in (("demonstrations", 1), ("dagger_rounds", 0), ("dagger_episodes", 1),
@@ -91,6 +106,8 @@ def check_imitation_arguments(params: dict[str, Any]) -> None:
         raise ValueError(f"bc hyperparameter learning_rate must be in (0, 1), got {rate!r}")
     if not isinstance(params.get("env_kwargs", {}), dict):
         raise ValueError(f"env_kwargs must be a mapping, got {params['env_kwargs']!r}")
+    check_recipe(params)
+    check_finetune(params)
 
 
 @dataclass
@@ -114,23 +131,22 @@ class _History:
         write_evaluations(out, self.steps, self.successes, self.returns, self.lengths, self.wall)
 
 
-def _learner(env_id: str, params: dict[str, Any], seed: int) -> tuple[Any, PlannerPolicy]:
-    """The untrained learner (an SB3 SAC model) and the planner that labels its states."""
+def _learner(env_id: str, params: dict[str, Any], seed: int) -> tuple[Any, Any]:
+    """The untrained learner (:func:`~.imitation_forms.make_learner`) and the expert that
+    labels its states."""
     env = gym.make(env_id, **params.get("env_kwargs", {}))
     try:
-        expert = PlannerPolicy(env.unwrapped)
-        spec = algorithm(IMITATION)
-        model = spec.model_class()(spec.policy, env, buffer_size=1, seed=seed, device="cpu",
-                                   policy_kwargs=copy.deepcopy(params.get("policy_kwargs")))
+        expert = make_expert(params["expert"], env.unwrapped)
+        learner = make_learner(env, params, seed)
     finally:
         env.close()
-    return model, expert
+    return learner, expert
 
 
-def _round_episodes(round_: int, model: Any, expert: PlannerPolicy,
+def _round_episodes(round_: int, model: Any, expert: Any,
                     make_env: Callable[[], gym.Env], params: dict[str, Any],
                     seed: int) -> tuple[Demonstrations, list[EpisodeRecord]]:
-    """Round 0: the planner's own episodes; round ``i``: the learner's, labelled by it."""
+    """Round 0: the expert's own episodes; round ``i``: the learner's, labelled by it."""
     if round_ == 0:
         return label_episodes(expert, expert, make_env, params["demonstrations"],
                               seed + DEMONSTRATION_SEED)
@@ -141,12 +157,12 @@ def _round_episodes(round_: int, model: Any, expert: PlannerPolicy,
 def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int = 0,
             eval_episodes: int = 20, torch_threads: int = 1, progress: bool = True,
             resume: bool = False) -> TrainResult:
-    """Clone the planner on ``env_id``, then run DAgger rounds; save the run under ``out_dir``.
+    """Clone the expert on ``env_id``, then run DAgger rounds; save the run under ``out_dir``.
 
-    Round 0 labels ``demonstrations`` planner episodes (reset from
+    Round 0 labels ``demonstrations`` expert episodes (reset from
     ``seed + DEMONSTRATION_SEED``); each of the ``dagger_rounds`` rounds runs
     ``dagger_episodes`` episodes of the current learner (seeds ``seed, seed + 1, ...``,
-    continuing across rounds), labels them with the planner and fits again on everything.
+    continuing across rounds), labels them with the expert and fits again on everything.
     After every round the learner is evaluated (``eval_episodes`` episodes from
     ``seed + EVALUATION_SEED``); the final model is evaluated as
     :func:`~purl_gym_agents.learning.train.train` does (from ``seed + FINAL_EVALUATION_SEED``;
@@ -166,7 +182,7 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
         With ``resume``, if ``out_dir`` holds no checkpoint or one of another run.
     """
     pin_numerics()
-    params = copy.deepcopy(params)
+    params = {**RECIPE_DEFAULTS, **FINETUNE_DEFAULTS, **copy.deepcopy(params)}
     check_imitation_arguments(params)
     run = {"env_id": env_id, "params": params, "seed": seed, "eval_episodes": eval_episodes,
            "torch_threads": torch_threads}
@@ -177,9 +193,9 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
     torch.set_num_threads(torch_threads)
     env_kwargs = params.get("env_kwargs", {})
     make_env = lambda: gym.make(env_id, **env_kwargs)  # noqa: E731
-    model, expert = _learner(env_id, params, seed)
+    learner, expert = _learner(env_id, params, seed)
     out.mkdir(parents=True, exist_ok=True)
-    rounds = _Rounds(model, params, seed, out, run)
+    rounds = _Rounds(learner, params, seed, out, run)
     if state is None:
         write_config(out, rounds.saved)
     else:
@@ -188,22 +204,32 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
     for round_ in tqdm(range(rounds.first, params["dagger_rounds"] + 1), desc="bc + dagger rounds",
                        disable=not progress, initial=rounds.first,
                        total=params["dagger_rounds"] + 1):
-        new, records = _round_episodes(round_, model, expert, make_env, params, seed)
+        new, records = _round_episodes(round_, learner.policy, expert, make_env, params,
+                                        seed)
         rounds.fit(round_, new, records)
-        evaluation = run_episodes(model, make_env, eval_episodes, seed + EVALUATION_SEED,
-                                  progress=False)
+        evaluation = run_episodes(learner.policy, make_env, eval_episodes,
+                                  seed + EVALUATION_SEED, progress=False)
         rounds.history.add(rounds.steps, evaluation, time.perf_counter() - start)
         rounds.history.write(out)
         write_checkpoint(out, rounds.state(round_, time.perf_counter() - start))
+    if params["finetune_steps"]:
+        def after(tuned: Any, done: int) -> None:
+            evaluation = run_episodes(tuned, make_env, eval_episodes, seed + EVALUATION_SEED,
+                                      progress=False)
+            rounds.history.add(rounds.steps + done, evaluation, time.perf_counter() - start)
+            rounds.history.write(out)
+
+        learner.model, expert_steps = fine_tune(learner.model, env_id, params, seed, after,
+                                                FINETUNE_EVALUATIONS)
+        rounds.steps += params["finetune_steps"] + expert_steps
     wall = time.perf_counter() - start
     saved = {**rounds.saved, "timesteps": rounds.steps}
     write_config(out, saved)
-    with atomic_path(out / MODEL_FILE) as tmp:
-        model.save(tmp)
-    success = evaluate_model(out / MODEL_FILE, env_id, eval_episodes,
-                             seed + FINAL_EVALUATION_SEED, env_kwargs)
+    path = learner.save(out)
+    success = learner.success(path, env_id, make_env, eval_episodes,
+                              seed + FINAL_EVALUATION_SEED, env_kwargs)
     result = TrainResult(env_id, IMITATION, seed, rounds.steps, wall, success, eval_episodes,
-                         str(out / MODEL_FILE))
+                         str(path))
     result.save(out)
     return result
 
@@ -234,10 +260,10 @@ class _Rounds:
     """The rounds of one imitation run so far: the learner's fit, the aggregated data set,
     the evaluations, and all that a resumed run continues from."""
 
-    def __init__(self, model: Any, params: dict[str, Any], seed: int, out: Path,
+    def __init__(self, learner: Any, params: dict[str, Any], seed: int, out: Path,
                  run: dict[str, Any]) -> None:
-        self.model, self.params, self.run, self.out = model, params, run, out
-        self.actor = model.policy.actor
+        self.learner, self.params, self.run, self.out = learner, params, run, out
+        self.actor = learner.actor
         self.optimizer = torch.optim.Adam(self.actor.parameters(), lr=params["learning_rate"])
         self.rng = np.random.default_rng(seed)
         self.data, self.history, self.steps = Demonstrations(), _History(), 0
@@ -254,16 +280,15 @@ class _Rounds:
         if round_ == 0:
             self.saved["demonstration_success"] = float(np.mean([r.success for r in records]))
         self.data.merge(new)
-        if round_ == 0 and hasattr(self.actor.features_extractor, "standardise"):
-            self.actor.features_extractor.standardise(self.data.tensors())  # frozen from here on
+        if round_ == 0 and hasattr(self.learner.extractor, "standardise"):
+            self.learner.extractor.standardise(self.data.tensors())  # frozen from here on
         self.steps += sum(r.steps for r in records)
-        fit_actor(self.actor, self.optimizer, self.data, self.params["epochs"],
-                  self.params["batch_size"], self.rng)
+        self.learner.fit(self.data, self.optimizer, self.params, self.rng)
 
     def state(self, round_: int, elapsed: float) -> dict[str, Any]:
         """The checkpoint after ``round_``."""
         return {"format": FORMAT, "kind": IMITATION, "versions": library_versions(),
-                "run": self.run, "round": round_, "policy": self.model.policy.state_dict(),
+                "run": self.run, "round": round_, "actor": self.actor.state_dict(),
                 "optimizer": self.optimizer.state_dict(), "rng": self.rng.bit_generator.state,
                 "data": self.data, "history": self.history, "steps": self.steps,
                 "saved": self.saved, "elapsed": elapsed, "random": random_states()}
@@ -271,7 +296,7 @@ class _Rounds:
     def restore(self, state: dict[str, Any]) -> None:
         """Continue after the round of ``state``; the evaluation files are rewritten from it,
         so the records of a round redone now are not there twice."""
-        self.model.policy.load_state_dict(state["policy"])
+        self.actor.load_state_dict(state["actor"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.rng.bit_generator.state = state["rng"]
         self.data, self.history, self.steps = state["data"], state["history"], state["steps"]
