@@ -206,7 +206,7 @@ def test_bc_recipe_keys_are_checked() -> None:
 TINY_FEEDBACK = (TINY.replace("PurlReach-v0:", "PurlNavigate-v0:\n  expert: feedback-planner\n"
                               "  loss: huber\n  history: 2\n  chunk: 3\n  near_goal_weight: 2.0")
                  .replace("demonstrations: 2", "demonstrations: 1").replace("epochs: 2", "epochs: 1")
-                 .replace("StandardisedEgocentricExtractor", "PolarEgocentricExtractor"))
+                 .replace("StandardisedEgocentricExtractor", "RobotFrameExtractor"))
 
 
 def test_dagger_from_the_feedback_planner_with_history_and_chunks_end_to_end(tmp_path,
@@ -226,11 +226,11 @@ def test_dagger_from_the_feedback_planner_with_history_and_chunks_end_to_end(tmp
 def test_fine_tuning_starts_from_the_clones_actions_and_standardisation(reach_demos) -> None:
     from stable_baselines3 import SAC
 
-    from purl_gym_agents.learning.features import PolarEgocentricExtractor
+    from purl_gym_agents.learning.features import RobotFrameExtractor
     from purl_gym_agents.learning.finetune import _start_from
 
     env = make_reach()
-    kwargs = {"features_extractor_class": PolarEgocentricExtractor, "net_arch": [16]}
+    kwargs = {"features_extractor_class": RobotFrameExtractor, "net_arch": [16]}
     clone, tuned = (SAC("MultiInputPolicy", env, buffer_size=1, seed=s, device="cpu",
                         policy_kwargs=kwargs) for s in (0, 1))
     env.close()

@@ -19,7 +19,7 @@ from purl_gym.envs import observation_slices
 from purl_gym_agents.learning.residual import PLANNER_ACTION
 
 __all__ = ["HEADING_SLICE", "ROBOT_FIELDS", "EgocentricGoalExtractor", "PlannerActionExtractor",
-           "PolarEgocentricExtractor", "RobotFrameExtractor", "StandardisedEgocentricExtractor",
+           "RobotFrameExtractor", "StandardisedEgocentricExtractor",
            "egocentric_goal", "polar_goal", "posture_features"]
 
 HEADING_SLICE = observation_slices("reach")["heading_cos_sin"]
@@ -146,17 +146,6 @@ class StandardisedEgocentricExtractor(EgocentricGoalExtractor):
     def forward(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
         standard = (self.raw(observations) - self.shift) / self.scale
         return standard.clamp(-self.CLIP, self.CLIP)
-
-
-class PolarEgocentricExtractor(StandardisedEgocentricExtractor):
-    """:class:`StandardisedEgocentricExtractor` with the goal also in polar form
-    (:func:`polar_goal`): the posture law's own coordinates, and ``log e``, which keeps the
-    last centimetres apart after standardisation (``e`` itself spreads over metres)."""
-
-    def raw(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
-        obs = observations["observation"]
-        ego = egocentric_goal(obs, observations["achieved_goal"], observations["desired_goal"])
-        return torch.cat([super().raw(observations), polar_goal(ego)], dim=1)
 
 
 ROBOT_FIELDS = tuple(observation_slices("reach")[name] for name in (

@@ -30,7 +30,6 @@ DEMO_RATIO = "demo_ratio"
 of their own and draw this share of every minibatch from it
 (:class:`~purl_gym_agents.learning.demo_replay.DemonstrationReplayBuffer`; HER only)."""
 _CLASSES = {"purl_gym_agents.learning.features": ("EgocentricGoalExtractor", "PlannerActionExtractor",
-                                                   "PolarEgocentricExtractor",
                                                    "RobotFrameExtractor",
                                                    "StandardisedEgocentricExtractor")}
 """The classes a hyperparameter expression may name, by module. The files name them as
