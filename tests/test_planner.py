@@ -319,6 +319,44 @@ def test_arm_height_range():
     assert fixed[0] == fixed[1]
 
 
+@pytest.mark.parametrize("goal, arm", [((1.0, 0.5, 1.2), (0, 0, 0, 0, 0)),
+                                       ((2.0, -1.0, 0.8), (0.3, 0.5, 0.4, 0.2, 0.0)),
+                                       ((0.6, 0.2, 0.5), (0.0, 1.0, 0.5, -0.2, 0.0))])
+def test_fast_solver_counts_each_cost_evaluation_once(monkeypatch, goal, arm):
+    """The fast solver's ``evaluations`` is the number of times it evaluated the cost: its
+    reduced cost and the full model (the start it records), counted here from outside."""
+    from purl_gym_agents.control import planner
+
+    calls = []
+    reduced_cost = planner._reduced_cost
+
+    def counted(problem):
+        reduced, *rest = reduced_cost(problem)
+        return (lambda y: calls.append("reduced") or reduced(y)), *rest
+
+    monkeypatch.setattr(planner, "_reduced_cost", counted)
+    problem = PlanProblem((0, 0, 1.0, 0), np.array(arm, float), goal, "purl2")
+    model = problem._model
+    monkeypatch.setattr(problem, "_model", lambda *a, **k: calls.append("model") or model(*a, **k))
+    result = solve(problem, "fast")
+    assert result.iterations >= 1 and "reduced" in calls
+    assert result.evaluations == len(calls)
+
+
+def test_reachable_heights_follow_the_joint_limits():
+    """Without its joint limits the arm reaches lower (0.44 m below the platform frame against
+    0.33 m): a goal between the two depths below the lift's lowest stop is refused only with
+    the limits."""
+    limited, free = arm_height_range("purl2")[0], arm_height_range("purl2", joint_limits=False)[0]
+    assert free < limited - 0.05
+    lowest = PlanProblem((0, 0, 1.0, 0), np.zeros(5), (1.0, 0.5, 1.2), "purl2").lift_range[0]
+    goal = (1.0, 0.5, lowest + (limited + free) / 2)
+    assert PlanProblem((0, 0, 1.0, 0), np.zeros(5), goal, "purl2", joint_limits=False).goal[2] \
+        == goal[2]
+    with pytest.raises(ValueError, match="cannot be reached"):
+        PlanProblem((0, 0, 1.0, 0), np.zeros(5), goal, "purl2")
+
+
 def test_unreachable_goal_height_raises():
     with pytest.raises(ValueError, match="cannot be reached"):
         PlanProblem(FIG11["platform_start"], FIG11["arm_start"], (1.0, 0.5, 3.5), "paper-sim")
