@@ -6,8 +6,13 @@
 ``reach``
     The paper's scheme from the observed state (:func:`.closed_scheme`).
 
-Carry and PickAndPlace have no feedback law yet (their staged phases, grasp point, table face
-and route are not yet re-derived from the observation).
+``carry``, ``pick_and_place``
+    One law for both (a Carry cube that left the hand is picked up again): the phase the
+    observation shows (:func:`.observed.object_phase`) picks the staged planner's stage for
+    it, built at the measured state: a table move above the cube, the descent square to its
+    faces, closing, opening after closing on nothing, the exit along the pick table while the
+    lift raises the cube, a table move above the target, the descent onto the stand, the
+    release and the withdrawal.
 """
 
 from __future__ import annotations
@@ -17,15 +22,44 @@ from collections.abc import Callable
 
 import numpy as np
 
+from purl_gym.tasks.base import CUBE_SIZE, TABLE_SIZE
 from purl_gym_agents.control.plan_problem import PlanProblem
 from purl_gym_agents.control.planner import solve
 from purl_gym_agents.control.two_phase import SchemeConfig
 from purl_gym_agents.policies.feedback.closed_scheme import closed_scheme
+from purl_gym_agents.policies.feedback.observed import (
+    ObjectPhase,
+    carry_lift,
+    grasp_point,
+    object_phase,
+    quarter_heading,
+    transit_high,
+)
+from purl_gym_agents.policies.feedback.table_move import FeedbackTableMove
 from purl_gym_agents.policies.planner import TUNING, Body, Command, Measured
 from purl_gym_agents.policies.planner.reach import robust_planner
-from purl_gym_agents.policies.planner.stages import Regulate
+from purl_gym_agents.policies.planner.script import up
+from purl_gym_agents.policies.planner.stages import (
+    Gripper,
+    Hold,
+    Posture,
+    Regulate,
+    Stage,
+    Together,
+    ToolMove,
+)
+from purl_gym_agents.policies.planner.tables import chassis_half_width, table_under
 
-__all__ = ["LAWS", "arm_reach", "navigate_law", "reach_law"]
+__all__ = ["EXIT_LOOKAHEAD", "LAWS", "arm_reach", "navigate_law", "object_law", "reach_law"]
+
+EXIT_LOOKAHEAD = 0.12
+"""How far ahead of the platform the exit along the pick table aims (m): the posture law
+drives at ``gamma`` times this (0.36 m/s) while the lift raises the cube."""
+
+HELD_OFFSET = 0.012
+"""Height of a held cube's centre above the tool point that the place posture is planned for
+(m): 1.5 cm after a grasp from a table, 1.2 to 2 cm in Carry's starts; the lower the offset,
+the higher the posture and the longer its reach."""
 
 REACH = SchemeConfig(gains=TUNING.gains, solver="fast",
                      approach_deceleration=TUNING.deceleration, turn_limit=TUNING.turn_limit,
@@ -79,8 +113,73 @@ def arm_reach(body: Body, m: Measured) -> np.ndarray | None:
     return np.array([plan.platform[2], *plan.arm])
 
 
+def _standing(stage: Stage, m: Measured) -> Stage:
+    """``stage`` holding the platform at the nearest quarter heading (its stand's reference)."""
+    stage.stand.heading = quarter_heading(float(m.pose[3]))
+    return stage
+
+
+def _approach(body: Body, m: Measured) -> Stage:
+    """The table move above the cube (the staged grasp approach)."""
+    spread, p = TUNING.pick_table_spread, body.params
+    grasp = m.cube - up(CUBE_SIZE / 2 - TUNING.grasp_clearance)
+    return FeedbackTableMove(body, grasp + up(TUNING.pre_grasp), m,
+                             [table_under(m.cube), table_under(m.goal)], 2 * p.finger_travel,
+                             cube_yaw=m.cube_yaw,
+                             reach=chassis_half_width(p) + TABLE_SIZE / 2 + spread,
+                             low=grasp[2], spread=spread, elevations=TUNING.grasp_elevations)
+
+
+def _exit(body: Body, m: Measured) -> Stage:
+    """Along the pick table, forwards when the target lies ahead, while the lift rises."""
+    theta = quarter_heading(float(m.pose[3]))
+    heading = np.array([math.cos(theta), math.sin(theta)])
+    ahead = float((m.goal[:2] - m.pose[:2]) @ heading) >= 0
+    aim = (*(m.pose[:2] + (1 if ahead else -1) * EXIT_LOOKAHEAD * heading), theta)
+    return Together(Regulate(aim, body, 0.0, 0.0, None, reverse=not ahead, carrying=True),
+                    Posture(body, carry_lift(body.params), m.arm, None))
+
+
+def _transport(body: Body, m: Measured) -> Stage:
+    """The table move that brings the held cube above the target, for a cube held
+    :data:`HELD_OFFSET` above the tool point (the table posture must not change with how the
+    cube sits in the fingers; the descent onto the stand corrects the rest)."""
+    high = carry_lift(body.params) if transit_high(m, body.params) else None
+    place = m.goal - up(HELD_OFFSET)
+    return FeedbackTableMove(body, place + up(TUNING.pre_height), m, [table_under(m.goal)],
+                             None, low=place[2], carrying=True, high_lift=high)
+
+
+def _object_stage(body: Body, m: Measured, phase: ObjectPhase) -> Stage:
+    opened = 2 * body.params.finger_travel
+    if phase is ObjectPhase.APPROACH:
+        return _approach(body, m)
+    if phase is ObjectPhase.DESCEND:
+        return _standing(ToolMove(body, grasp_point(m), opened, TUNING.top_down, align=True), m)
+    if phase is ObjectPhase.CLOSE:
+        return _standing(Gripper(None, 1), m)
+    if phase is ObjectPhase.OPEN:
+        return _standing(Gripper(opened, 1), m)
+    if phase is ObjectPhase.EXIT:
+        return _exit(body, m)
+    if phase is ObjectPhase.TRANSPORT:
+        return _transport(body, m)
+    if phase is ObjectPhase.LOWER:
+        return _standing(ToolMove(body, m.goal + up(TUNING.place_drop), None, track_cube=True), m)
+    if m.gripper < 0.9 * opened:  # on the target: let go
+        return _standing(Hold(opened), m)
+    return _standing(ToolMove(body, m.cube + up(TUNING.retreat - CUBE_SIZE / 2), opened), m)
+
+
+def object_law(body: Body, m: Measured, gripper_rate: float) -> Command:
+    """Carry and PickAndPlace: the stage of the observed phase, built at the measured state."""
+    cmd, _ = _object_stage(body, m, object_phase(m, body.params, gripper_rate)).act(m)
+    return cmd
+
+
 Law = Callable[[Body, Measured, float], Command]
 """A task's feedback law: ``(body, measured state, finger opening rate) -> command``."""
 
-LAWS: dict[str, Law] = {"navigate": navigate_law, "reach": reach_law}
+LAWS: dict[str, Law] = {"navigate": navigate_law, "reach": reach_law, "carry": object_law,
+                        "pick_and_place": object_law}
 """The law of each task, by the env's ``task_name``."""
