@@ -33,7 +33,7 @@ LANE_WIDTH = 0.1
 """Largest sideways offset of the platform from a drive-in lane (m), and how far behind its
 staging pose the lane starts: the staging turn arrives within 0.06 m, and the drive in may
 swerve."""
-LANE_HEADING = 0.2
+LANE_HEADING = 0.4
 """Largest heading error on a drive-in lane (rad): the staging turn arrives within 0.03, and
 the posture law turns the platform on the way in."""
 
@@ -54,7 +54,7 @@ def _under_way(m: Measured, turn: Regulate) -> bool:
             and abs(float(wrap_angle(turn.goal[2] - m.pose[3]))) < UNDER_WAY_HEADING)
 
 
-LANE_YAW_RATE = 0.5
+LANE_YAW_RATE = 1.0
 """Largest yaw rate (rad/s) of a platform that counts as driving in along a lane: one that
 turns on the spot at a staging pose sweeps across the lanes of the other postures."""
 
@@ -72,10 +72,11 @@ def _lane_position(m: Measured, cand: Candidate) -> bool:
 
 def on_lane(m: Measured, cand: Candidate) -> bool:
     """Whether the platform drives in along ``cand``'s lane: in it
-    (:func:`_lane_position`), square to the table within :data:`LANE_HEADING` and not
-    turning on the spot (:data:`LANE_YAW_RATE`)."""
+    (:func:`_lane_position`), square to the table within :data:`LANE_HEADING`, and moving
+    (:data:`UNDER_WAY_SPEED`) or not turning on the spot (:data:`LANE_YAW_RATE`)."""
     return (abs(float(wrap_angle(float(cand.pose[3]) - m.pose[3]))) < LANE_HEADING
-            and abs(m.yaw_rate) < LANE_YAW_RATE and _lane_position(m, cand))
+            and (abs(m.speed) > UNDER_WAY_SPEED or abs(m.yaw_rate) < LANE_YAW_RATE)
+            and _lane_position(m, cand))
 
 
 NEAR_STAGING = 0.3
@@ -175,13 +176,15 @@ class FeedbackTableMove(TableMove):
                    ) -> list[Stage]:
         """The staged phase 1 without a first turn that a drive under way does not need
         (:func:`_under_way`), and within 0.1 m of the staging point (where the staged route
-        has no leg left) but outside the staging turn's radius a straight drive onto it,
-        backwards if it lies behind."""
+        has no leg left) a straight drive onto it, backwards if it lies behind: from outside
+        the staging turn's radius, and inside it while the platform still moves (the observed
+        speed is the hysteresis that keeps a standing platform turning there)."""
         legs = super()._phase_one(m, cand, opening, carrying)
         if len(legs) > 1 and _under_way(m, legs[0]):
             legs.pop(0)
         tolerance = TUNING.point_tolerance
-        if 2 * tolerance < math.dist(m.pose[:2], cand.staging[:2]) <= 0.1:
+        gap = math.dist(m.pose[:2], cand.staging[:2])
+        if tolerance < gap <= 0.1 and (gap > 2 * tolerance or abs(m.speed) > UNDER_WAY_SPEED):
             bearing = math.atan2(cand.staging[1] - m.pose[1], cand.staging[0] - m.pose[0])
             reverse = abs(float(wrap_angle(bearing - m.pose[3]))) > math.pi / 2
             heading = nearest_heading(bearing + math.pi if reverse else bearing, m.pose[3])
