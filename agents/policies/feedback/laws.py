@@ -30,6 +30,7 @@ from purl_gym_agents.policies.feedback.closed_scheme import closed_scheme
 from purl_gym_agents.policies.feedback.observed import (
     ObjectPhase,
     carry_lift,
+    grasp_elevation,
     grasp_point,
     object_phase,
     quarter_heading,
@@ -155,7 +156,8 @@ def _object_stage(body: Body, m: Measured, phase: ObjectPhase) -> Stage:
     if phase is ObjectPhase.APPROACH:
         return _approach(body, m)
     if phase is ObjectPhase.DESCEND:
-        return _standing(ToolMove(body, grasp_point(m), opened, TUNING.top_down, align=True), m)
+        return _standing(ToolMove(body, grasp_point(m), opened, grasp_elevation(m), align=True),
+                         m)
     if phase is ObjectPhase.CLOSE:
         return _standing(Gripper(None, 1), m)
     if phase is ObjectPhase.OPEN:

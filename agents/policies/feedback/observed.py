@@ -21,7 +21,7 @@ from purl_gym_agents.policies.planner.routing import nearest_heading
 from purl_gym_agents.policies.planner.script import up
 from purl_gym_agents.policies.planner.tables import chassis_half_width
 
-__all__ = ["NEAR_TARGET", "ObjectPhase", "grasp_point", "object_phase", "quarter_heading",
+__all__ = ["NEAR_TARGET", "ObjectPhase", "grasp_elevation", "grasp_point", "object_phase", "quarter_heading",
            "transit_high"]
 
 NEAR_TARGET = 0.68
@@ -70,6 +70,13 @@ def grasp_point(m: Measured) -> np.ndarray:
     roll = finger_roll(beta, m.cube_yaw)
     shift = -TUNING.grasp_shift * np.array([math.cos(beta - roll), math.sin(beta - roll), 0.0])
     return m.cube - up(CUBE_SIZE / 2 - TUNING.grasp_clearance) + shift
+
+
+def grasp_elevation(m: Measured) -> float:
+    """The grasp elevation (:attr:`~purl_gym_agents.policies.planner.PlannerTuning.grasp_elevations`)
+    nearest to the arm's observed one: the drive in brings the arm to its posture's elevation,
+    and the descent keeps it."""
+    return min(TUNING.grasp_elevations, key=lambda e: abs(e - m.elevation))
 
 
 def held(m: Measured) -> bool:
