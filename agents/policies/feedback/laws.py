@@ -62,6 +62,9 @@ HELD_OFFSET = 0.012
 (m): 1.5 cm after a grasp from a table, 1.2 to 2 cm in Carry's starts; the lower the offset,
 the higher the posture and the longer its reach."""
 
+STAND_SLACK = 0.002
+"""How far beyond the chassis' clearance margin from the stand the place posture reaches (m)."""
+
 REACH = SchemeConfig(gains=TUNING.gains, solver="fast",
                      approach_deceleration=TUNING.deceleration, turn_limit=TUNING.turn_limit,
                      position_tolerance=0.05, heading_tolerance=0.08, turn_radius=0.05)
@@ -144,11 +147,15 @@ def _exit(body: Body, m: Measured) -> Stage:
 def _transport(body: Body, m: Measured) -> Stage:
     """The table move that brings the held cube above the target, for a cube held
     :data:`HELD_OFFSET` above the tool point (the table posture must not change with how the
-    cube sits in the fingers; the descent onto the stand corrects the rest)."""
+    cube sits in the fingers; the descent onto the stand corrects the rest). The tool reaches
+    :data:`STAND_SLACK` beyond the staged reach: the staged one puts the chassis exactly at
+    the clearance margin of a stand centred under the tool, where rounding decides the
+    footprint test."""
     high = carry_lift(body.params) if transit_high(m, body.params) else None
     place = m.goal - up(HELD_OFFSET)
+    reach = chassis_half_width(body.params) + TABLE_SIZE / 2 + TUNING.clearance + STAND_SLACK
     return FeedbackTableMove(body, place + up(TUNING.pre_height), m, [table_under(m.goal)],
-                             None, low=place[2], carrying=True, high_lift=high)
+                             None, reach=reach, low=place[2], carrying=True, high_lift=high)
 
 
 def _object_stage(body: Body, m: Measured, phase: ObjectPhase) -> Stage:
