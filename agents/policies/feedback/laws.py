@@ -147,7 +147,8 @@ def _exit(body: Body, m: Measured) -> Stage:
 def _transport(body: Body, m: Measured) -> Stage:
     """The table move that brings the held cube above the target, for a cube held
     :data:`HELD_OFFSET` above the tool point (the table posture must not change with how the
-    cube sits in the fingers; the descent onto the stand corrects the rest). The tool reaches
+    cube sits in the fingers; the drive in closes the observed cube on the pre-place point,
+    the descent onto the stand corrects the rest). The tool reaches
     :data:`STAND_SLACK` beyond the staged reach: the staged one puts the chassis exactly at
     the clearance margin of a stand centred under the tool, where rounding decides the
     footprint test."""
@@ -155,7 +156,8 @@ def _transport(body: Body, m: Measured) -> Stage:
     place = m.goal - up(HELD_OFFSET)
     reach = chassis_half_width(body.params) + TABLE_SIZE / 2 + TUNING.clearance + STAND_SLACK
     return FeedbackTableMove(body, place + up(TUNING.pre_height), m, [table_under(m.goal)],
-                             None, reach=reach, low=place[2], carrying=True, high_lift=high)
+                             None, reach=reach, low=place[2], carrying=True, high_lift=high,
+                             cube_at=m.goal + up(TUNING.pre_height))
 
 
 def _object_stage(body: Body, m: Measured, phase: ObjectPhase) -> Stage:

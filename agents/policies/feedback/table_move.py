@@ -40,7 +40,7 @@ the posture law turns the platform on the way in."""
 
 UNDER_WAY_SPEED = 0.03
 """Platform speed (m/s) above which a drive counts as under way (:func:`_under_way`)."""
-UNDER_WAY_HEADING = 0.6
+UNDER_WAY_HEADING = 0.2
 """Largest heading error (rad) from its leg at which a drive under way keeps driving."""
 
 
@@ -137,11 +137,14 @@ lies behind."""
 
 class FeedbackTableMove(TableMove):
     """The table move from the measured state alone (arguments of
-    :class:`~purl_gym_agents.policies.planner.TableMove`, and ``high_lift``: the lift height
-    at which the arm rides with its posture kept during phase 1, or ``None``)."""
+    :class:`~purl_gym_agents.policies.planner.TableMove`; ``high_lift``: the lift height
+    at which the arm rides with its posture kept during phase 1, or ``None``; ``cube_at``:
+    where the held cube goes, or ``None``: the drive in closes the cube, not the tool point,
+    on it, through the observed offset of the cube from the tool point)."""
 
-    def __init__(self, *args, high_lift: float | None = None, **kwargs) -> None:
-        self.high_lift = high_lift
+    def __init__(self, *args, high_lift: float | None = None,
+                 cube_at: np.ndarray | None = None, **kwargs) -> None:
+        self.high_lift, self.cube_at = high_lift, cube_at
         super().__init__(*args, **kwargs)
 
     def _choose(self, m: Measured) -> Candidate | None:
@@ -218,8 +221,10 @@ class FeedbackTableMove(TableMove):
 
     def _drive_in_command(self, m: Measured) -> Command:
         """Phase 2: the scheme plans from the measured state and drives in; the arm closes on
-        the tool point with the posture's elevation and roll."""
+        the tool point (the held cube on ``cube_at``) with the posture's elevation and roll."""
         cand = self.candidate
+        if self.cube_at is not None:
+            self.tool = self.cube_at - m.cube_offset
         cmd, _ = closed_scheme(self.body, self.tool, m, DRIVE_IN, self._planner, self.opening,
                                cand.elevation, cand.arm[4], near=0.05, near_heading=0.1)
         return cmd
