@@ -30,7 +30,13 @@ posture; outside it a cube just grasped from a table is carried high (the pick t
 least 0.8 m from the target, and no staging pose lies further than 0.65 m)."""
 LOWER_RADIUS = 0.025
 """Horizontal distance of a held cube from the target (m) within which it is lowered onto the
-stand (the descent corrects the offset of the cube in the fingers)."""
+stand (the descent corrects the offset of the cube in the fingers); twice that once the cube
+is on its way down (below the pre-place height: the observed height is the hysteresis that
+keeps a cube swaying in the fingers of the wheeled platform on its way down)."""
+DESCEND_RADIUS = 0.012
+"""Horizontal distance of the tool point from the grasp point (m) within which the open
+fingers descend onto the cube; twice that once below the pre-grasp height (the hysteresis of
+the descent)."""
 _LIFT_MARGIN = 0.05
 """The carrying lift height lies this far below the lift's upper stop (m)."""
 
@@ -129,8 +135,8 @@ def transit_high(m: Measured, params: RobotParameters) -> bool:
 
 def _held_phase(m: Measured, params: RobotParameters) -> ObjectPhase:
     rise = float(m.cube[2] - m.goal[2])
-    if math.dist(m.cube[:2], m.goal[:2]) < LOWER_RADIUS \
-            and -0.01 < rise < TUNING.pre_height + 0.02:
+    radius = LOWER_RADIUS if rise > TUNING.pre_height - 0.01 else 2 * LOWER_RADIUS
+    if math.dist(m.cube[:2], m.goal[:2]) < radius and -0.01 < rise < TUNING.pre_height + 0.02:
         return ObjectPhase.LOWER
     if transit_high(m, params) and m.pose[2] < carry_lift(params) - 0.01:
         return ObjectPhase.EXIT
@@ -146,7 +152,8 @@ def _free_phase(m: Measured, params: RobotParameters, gripper_rate: float) -> Ob
     if error < 0.005:
         return ObjectPhase.CLOSE
     rise = float(m.ee[2] - grasp[2])
-    if math.dist(m.ee[:2], grasp[:2]) < 0.012 and -0.01 < rise < TUNING.pre_grasp + 0.015:
+    radius = DESCEND_RADIUS if rise > TUNING.pre_grasp - 0.01 else 2 * DESCEND_RADIUS
+    if math.dist(m.ee[:2], grasp[:2]) < radius and -0.01 < rise < TUNING.pre_grasp + 0.015:
         return ObjectPhase.DESCEND
     return ObjectPhase.APPROACH
 
