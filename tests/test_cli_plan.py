@@ -97,7 +97,8 @@ def test_bench_planner_one_run(capsys):
         assert rows["fast"]["time_vs_fast"] == 1.0
     assert out["problems"]["fig11"]["gradient"]["iterations"] == fig11_identity_iterations()
     assert set(out["target_met"]) == set(out["speedups"])
-    assert set(out["feedback_planner_ms_per_action"]) == {"PurlReach-v0", "PurlNavigate-v0"}
+    assert set(out["feedback_planner_ms_per_action"]) == {"PurlReach-v0", "PurlNavigate-v0",
+                                                          "PurlCarry-v0", "PurlPickAndPlace-v0"}
     assert all(ms > 0 for ms in out["feedback_planner_ms_per_action"].values())
 
 

@@ -13,25 +13,19 @@ from purl_gym_agents.loading.policies import load_policy
 
 
 @pytest.mark.parametrize("base_model", ["kinematic", "wheels"])
-@pytest.mark.parametrize("env_id", ["PurlReach-v0", "PurlNavigate-v0"])
+@pytest.mark.parametrize("env_id", ["PurlReach-v0", "PurlNavigate-v0", "PurlCarry-v0",
+                                    "PurlPickAndPlace-v0"])
 def test_rebuilt_every_step_acts_as_one_kept(env_id, base_model):
     env = gym.make(env_id, base_model=base_model)
     kept = load_policy("feedback-planner", env)
     obs, _ = env.reset(seed=3)
-    for _ in range(env.spec.max_episode_steps):
+    for _ in range(env.spec.max_episode_steps):  # the whole episode
         action, _ = kept.predict(obs)
         fresh, _ = load_policy("feedback-planner", env).predict(obs)
         np.testing.assert_array_equal(action, fresh)
         obs, _, terminated, truncated, _ = env.step(action)
         if terminated or truncated:
             break
-    env.close()
-
-
-def test_feedback_planner_refuses_tasks_without_a_law():
-    env = gym.make("PurlCarry-v0")
-    with pytest.raises(ValueError, match="no feedback law"):
-        load_policy("feedback-planner", env)
     env.close()
 
 

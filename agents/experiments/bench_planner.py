@@ -26,7 +26,6 @@ from purl_gym_agents.control.plan_problem import PlanProblem
 from purl_gym_agents.control.planner import solve
 from purl_gym_agents.control.two_phase import SchemeConfig, run_scheme
 from purl_gym_agents.loading.policies import load_policy
-from purl_gym_agents.policies.feedback import LAWS
 
 TARGET = 5.0
 """Least speed-up of the fast solver over scipy's minimize."""
@@ -62,7 +61,7 @@ def problems() -> dict[str, PlanProblem]:
 
 
 def feedback_action_ms(repeat: int, steps: int = 100) -> dict[str, float]:
-    """The feedback planner's mean time per action (ms) on each task it drives: the median
+    """The feedback planner's mean time per action (ms) on each task: the median
     over ``repeat`` passes over the first ``steps`` observations of the seed-0 episode."""
     class Seen:
         def __init__(self) -> None:
@@ -78,9 +77,6 @@ def feedback_action_ms(repeat: int, steps: int = 100) -> dict[str, float]:
     times = {}
     for env_id in (i for i in ENV_IDS if i.startswith("Purl") and "Dense" not in i):
         env = gym.make(env_id)
-        if env.unwrapped.task_name not in LAWS:
-            env.close()
-            continue
         policy, seen = load_policy("feedback-planner", env), Seen()
         run_episode(policy, env, 0, recorder=seen)
         env.close()

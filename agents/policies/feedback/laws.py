@@ -5,14 +5,15 @@
     :class:`~purl_gym_agents.policies.planner.stages.Regulate`).
 ``reach``
     The paper's scheme from the observed state (:func:`.closed_scheme`).
-
 ``carry``, ``pick_and_place``
     One law for both (a Carry cube that left the hand is picked up again): the phase the
     observation shows (:func:`.observed.object_phase`) picks the staged planner's stage for
     it, built at the measured state: a table move above the cube, the descent square to its
     faces, closing, opening after closing on nothing, the exit along the pick table while the
     lift raises the cube, a table move above the target, the descent onto the stand, the
-    release and the withdrawal.
+    release and the withdrawal. Everything is read from the observation: a target that moves
+    is followed, a cube shifted on its table or dropped anywhere it can be reached is
+    approached where it now lies.
 """
 
 from __future__ import annotations

@@ -3,8 +3,14 @@ fingers, the tables and the target, and which phase of the task that makes.
 
 Every predicate is a function of the measured state alone
 (:class:`~purl_gym_agents.policies.planner.Measured`); where a phase must not flip back on
-noise, the hysteresis comes from an observed quantity (the finger opening, the lift height,
-the arm posture), never from a stored one.
+noise, the hysteresis comes from an observed quantity (the finger opening and its rate, the
+lift height, the arm posture, the height of the cube or the tool on its way down), never from
+a stored one.
+
+After the grasp the pick table is no longer observed (its centre never is, only the cube on
+it); the law does not need it: the exit drives along it while the lift raises the cube, and
+the lift height, not a stored table, says when the exit is over (:data:`ObjectPhase.EXIT`),
+after which the cube rides above every table.
 """
 
 from __future__ import annotations

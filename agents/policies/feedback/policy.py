@@ -29,17 +29,13 @@ class FeedbackPlannerPolicy:
     Raises
     ------
     ValueError
-        If ``env`` is not a PURL-II task environment, or its task has no feedback law
-        (:data:`~purl_gym_agents.policies.feedback.laws.LAWS`).
+        If ``env`` is not a PURL-II task environment.
     """
 
     def __init__(self, env: Any) -> None:
         if not isinstance(env, PurlEnv):
             raise ValueError(f"the feedback planner drives the PURL-II task environments "
                              f"(PurlEnv), got {type(env).__name__}")
-        if env.task_name not in LAWS:
-            raise ValueError(f"the feedback planner drives the tasks {tuple(LAWS)}; the "
-                             f"{env.task_name!r} task has no feedback law yet (use 'planner')")
         self.task: str = env.task_name
         self.params: RobotParameters = env.params
         self._action = env.action_from_command

@@ -1,13 +1,16 @@
 """The table move re-derived from every observation: choose the side, route, drive in.
 
 :class:`FeedbackTableMove` is the staged :class:`~purl_gym_agents.policies.planner.TableMove`
-built afresh at each step. Its task posture is chosen as the staged move chooses it (least
-cost (29) with the weights (30), ranked by the way there), except that a platform already on
-the drive-in lane of a posture (between its staging pose and its table pose, square to the
-table) keeps that posture and drives in: the lane is what the observation shows of the
-staged move's hand-over. Phase 1 drives the first leg of the route from where the platform
-stands; the arm stands during a first turn and takes the task posture on the way, or (a cube
-just grasped from a table, ``high_lift``) rides at the carrying height over every table.
+built afresh at each step. Its task posture is the one with the shortest way from the
+platform's position (:func:`to_go`: route length and turns, none of it read from the heading
+or the speed, so that turning on the spot or driving along the chosen route keeps the
+choice), built at the exact quarter headings; a platform already driving in along the lane of
+a posture (between its staging pose and its table pose, square to the table, moving or not
+turning on the spot) keeps that posture: the lane is what the observation shows of the staged
+move's hand-over. Phase 1 drives the first leg of the route from where the platform stands
+(without stopping to turn when it already drives along the leg: the observed speed is the
+hysteresis); the arm stands during a first turn and takes the task posture on the way, or (a
+cube just grasped from a table, ``high_lift``) rides at the carrying height over every table.
 """
 
 from __future__ import annotations
