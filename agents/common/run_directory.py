@@ -38,7 +38,7 @@ from purl_gym.envs import PurlEnv
 from purl_gym.files import atomic_path, write_text
 
 __all__ = ["BEST_MODEL_FILE", "CHECKPOINTS_DIR", "CHECKPOINT_FILE", "CHECKPOINT_MODEL_FILE",
-           "CONFIG_FILE", "DEMONSTRATION_SEED",
+           "CHUNKED_MODEL_FILE", "CONFIG_FILE", "DEMONSTRATION_SEED",
            "EVALUATIONS_FILE", "EVALUATION_SEED", "EVAL_DIR", "FINAL_EVALUATION_SEED",
            "MODEL_FILE", "RESULT_FILE", "SEEDS_FILE", "TENSORBOARD_DIR", "WALL_TIME_FILE",
            "WALL_TIME_HEADER", "TrainResult", "empty_run_directory", "library_versions",
@@ -47,6 +47,9 @@ __all__ = ["BEST_MODEL_FILE", "CHECKPOINTS_DIR", "CHECKPOINT_FILE", "CHECKPOINT_
 
 CONFIG_FILE = "config.yml"
 MODEL_FILE = "model.zip"
+CHUNKED_MODEL_FILE = "model.pt"
+"""The model of an imitation run with a history or action chunks
+(:mod:`purl_gym_agents.learning.imitation_forms`), in place of ``model.zip``."""
 RESULT_FILE = "result.json"
 CHECKPOINTS_DIR = "checkpoints"
 CHECKPOINT_FILE = f"{CHECKPOINTS_DIR}/checkpoint.pkl"

@@ -20,7 +20,6 @@ from purl_gym_agents.common.run_directory import (
 )
 from purl_gym_agents.experiments.evaluation import evaluate_policy, model_spec
 from purl_gym_agents.experiments.results import check_record
-from purl_gym_agents.learning.imitation_forms import recipe_name
 
 __all__ = ["MODELS", "Recorded", "head_commit", "method_name", "record_run"]
 
@@ -53,6 +52,8 @@ def method_name(config: dict) -> str:
     its :func:`~purl_gym_agents.learning.imitation_forms.recipe_name`); a run
     of the JAX learner says so (``sac+her, jax``)."""
     if "method" in config:  # an imitation run: its recipe too
+        from purl_gym_agents.learning.imitation_forms import recipe_name  # torch: train extra
+
         return config["method"] + recipe_name(config.get("hyperparams") or {})
     method = config["algo"] + ("+her" if config.get("her") else "")
     if config.get("demonstrations"):

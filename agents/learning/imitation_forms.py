@@ -23,7 +23,7 @@ import torch
 
 from purl_gym.files import atomic_path
 from purl_gym_agents.common.rollout import run_episodes
-from purl_gym_agents.common.run_directory import MODEL_FILE
+from purl_gym_agents.common.run_directory import CHUNKED_MODEL_FILE, MODEL_FILE
 from purl_gym_agents.learning import features
 from purl_gym_agents.learning.action_chunks import ChunkedActor, ChunkedPolicy, windows
 from purl_gym_agents.learning.experts import EXPERTS
@@ -32,14 +32,13 @@ from purl_gym_agents.learning.imitation import LOSSES, Demonstrations, fit, fit_
 from purl_gym_agents.learning.registry import IMITATION, algorithm
 from purl_gym_agents.learning.train import evaluate_model
 
-__all__ = ["CHUNKED_MODEL_FILE", "RECIPE_DEFAULTS", "check_recipe", "load_chunked", "make_learner",
+__all__ = ["RECIPE_DEFAULTS", "check_recipe", "load_chunked", "make_learner",
            "recipe_name"]
 
 RECIPE_DEFAULTS: dict[str, Any] = {"expert": "planner", "loss": "mse", "near_goal_weight": 0.0,
                                    "history": 1, "chunk": 1, "ensemble_decay": 0.01}
 """The optional keys of a ``bc.yml`` section and their defaults."""
 MAX_HISTORY, MAX_CHUNK = 4, 16
-CHUNKED_MODEL_FILE = "model.pt"
 
 
 def check_recipe(params: dict[str, Any]) -> None:

@@ -31,7 +31,7 @@ from typing import Any
 import gymnasium as gym
 
 from purl_gym_agents.common.policy import Policy
-from purl_gym_agents.learning.imitation_forms import CHUNKED_MODEL_FILE, load_chunked
+from purl_gym_agents.common.run_directory import CHUNKED_MODEL_FILE
 from purl_gym_agents.learning.registry import ALGORITHMS, IMITATION, training_config
 from purl_gym_agents.loading.pretrained import pretrained_model
 from purl_gym_agents.policies.feedback import FeedbackPlannerPolicy
@@ -103,6 +103,8 @@ def _model_policy(kind: str, path: Path, env: gym.Env) -> Policy:
                                     "e.g. sac:PATH")
         kind = config["algo"]
     if kind == IMITATION and path.name == CHUNKED_MODEL_FILE:
+        from purl_gym_agents.learning.imitation_forms import load_chunked  # torch: train extra
+
         return load_chunked(path, env)
     return ALGORITHMS[kind].load(path, env)
 
