@@ -157,10 +157,10 @@ def test_every_cell_gets_each_seeded_episode_once_in_order_whatever_order_chunks
     _Bar.made.clear()
     results = bench.run_benchmark(["PurlReach-v0", "PurlCarry-v0"], ["random", "planner"], 5,
                                   seed=100, base_models=("kinematic", "wheels"), workers=2,
-                                  executor="ray", address="auto", disturbances=("goal-move",))
-    # goal-move applies to Reach, not to Carry: Reach has its cells twice, undisturbed first.
+                                  executor="ray", address="auto", disturbances=("cube-drop",))
+    # cube-drop applies to Carry, not to Reach: Carry has its cells twice, undisturbed first.
     assert list(results) == [bench.Cell(e, b, p, d) for e, d in
-                             (("PurlReach-v0", ""), ("PurlReach-v0", "goal-move"), ("PurlCarry-v0", ""))
+                             (("PurlReach-v0", ""), ("PurlCarry-v0", ""), ("PurlCarry-v0", "cube-drop"))
                              for b in ("kinematic", "wheels") for p in ("random", "planner")]
     for cell, records in results.items():
         assert [(r.episode, r.seed) for r in records] == [(i, 100 + i) for i in range(5)]
@@ -168,7 +168,8 @@ def test_every_cell_gets_each_seeded_episode_once_in_order_whatever_order_chunks
                    for r in records)
     # One progress bar counts the episodes as chunks finish: 12 cells of 5, in chunks of 3 and 2.
     (bar,) = _Bar.made
-    assert bar.kwargs == {"total": 60, "desc": "benchmark episodes", "unit": "ep", "disable": False}
+    assert bar.kwargs == {"total": 60, "initial": 0, "desc": "benchmark episodes", "unit": "ep",
+                          "disable": False}
     assert bar.counts == [2, 3] * 12 + ["closed"]
     bench.run_benchmark(["PurlReach-v0"], ["random"], 2, workers=2, executor="ray", address="auto",
                         progress=False)

@@ -64,10 +64,11 @@ in place of them."""
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--envs", type=name_list, metavar="ID,ID",
-                        help="environment ids, comma-separated (required, except with --resume)")
+                        help="environment ids, comma-separated (no default: required, except "
+                             "with --resume)")
     parser.add_argument("--policies", type=name_list, metavar="SPEC,SPEC",
-                        help="policy specs, comma-separated, see above (required, except with "
-                             "--resume)")
+                        help="policy specs, comma-separated, see above (no default: required, "
+                             "except with --resume)")
     parser.add_argument("--episodes", type=bounded_int(1),
                         help=f"episodes per cell (default {DEFAULTS['episodes']})")
     parser.add_argument("--seed", type=seed,
@@ -80,11 +81,12 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="kinematic and/or wheels (default both)")
     where = parser.add_mutually_exclusive_group(required=True)
     where.add_argument("--out", metavar="DIR",
-                       help="output directory of this one run (created; must be empty)")
+                       help="output directory of this one run (created; must be empty; no "
+                            "default: give --out or --resume)")
     where.add_argument("--resume", metavar="DIR",
                        help="continue the stopped run in DIR (its --out), running only the "
                             "episodes its journal lacks (a finished run: nothing); see "
-                            "Resuming above")
+                            "Resuming above (no default: give --out or --resume)")
     parser.add_argument("--overwrite", action="store_true",
                         help="empty --out first if it holds an earlier benchmark (refused "
                              "with --resume)")
