@@ -212,7 +212,7 @@ NAMED: dict[str, tuple[str, ...]] = {
     "train her with ppo": ("--her", "'ppo'", "('sac', 'td3', 'ddpg', 'tqc', 'residual')"),
     "train bc with an RL budget": ("--timesteps", "--algo bc", "--demos"),
     "train bc with her": ("--her", "--algo bc"),
-    "train bc zero demos": ("demonstrations", ">= 1", "got 0"),
+    "train bc zero demos": ("--demos", "at least 1", "got 0"),
     "train bc unknown hyperparameter": ("['learnin_rate']", "'learning_rate'"),
     "train residual with her": ("--algo residual", "HER"),
     "train residual with demos": ("--algo residual", "--demos"),

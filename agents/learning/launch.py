@@ -57,6 +57,9 @@ def _imitate(request: TrainRequest, params: dict[str, Any], claim_out: ClaimOut)
     if given:
         raise ValueError(f"{', '.join(given)} do not apply to --algo {request.algo} (its budget "
                          "is --demos and --dagger-rounds)")
+    if request.demos == 0:  # the clone's data: the expert's round-0 episodes
+        raise ValueError(f"--demos must be at least 1 with --algo {request.algo} (the expert "
+                         "episodes behaviour cloning fits), got 0")
     overrides = {"demonstrations": request.demos, "dagger_rounds": request.dagger_rounds}
     params = {**params, **{k: v for k, v in overrides.items() if v is not None}}
     check_imitation_arguments(params)
