@@ -29,6 +29,42 @@ def test_rebuilt_every_step_acts_as_one_kept(env_id, base_model):
     env.close()
 
 
+def _exit_observation():
+    """An observation of PickAndPlace seed 4 at step 120: the cube just grasped, the lift
+    raising it (the exit phase)."""
+    env = gym.make("PurlPickAndPlace-v0")
+    policy = load_policy("feedback-planner", env)
+    obs, _ = env.reset(seed=4)
+    for _ in range(120):
+        obs, *_ = env.step(policy.predict(obs)[0])
+    return env, policy, obs
+
+
+def _with(obs, field, index, value):
+    from purl_gym.envs import observation_slices
+
+    out = {k: np.array(v) for k, v in obs.items()}
+    out["observation"][observation_slices("pick_and_place")[field].start + index] = value
+    return out
+
+
+def test_the_exit_keeps_the_direction_it_drives_in_and_ends_when_the_lift_comes_down():
+    from purl_gym_agents.policies.feedback.observed import ObjectPhase, object_phase
+    from purl_gym_agents.policies.planner import measure
+
+    env, policy, obs = _exit_observation()
+    params = env.unwrapped.params
+    m = measure(obs, "pick_and_place")
+    assert object_phase(m, params, 0.0) is ObjectPhase.EXIT
+    for speed in (0.2, -0.2):  # under way, either way: the observed speed keeps it
+        action, _ = policy.predict(_with(obs, "platform_velocity", 0, speed))
+        nu = float(action[0] + action[1])  # the mean of the wheel commands
+        assert math.copysign(1.0, nu) == math.copysign(1.0, speed)
+    lowering = measure(_with(obs, "platform_velocity", 1, -0.05), "pick_and_place")
+    assert object_phase(lowering, params, 0.0) is ObjectPhase.TRANSPORT  # the drive in lowers it
+    env.close()
+
+
 def _events(env_id, names, seed, actions, **kwargs):
     env = gym.make(env_id, disturbances=names, **kwargs)
     obs, info = env.reset(seed=seed)

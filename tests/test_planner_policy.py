@@ -294,6 +294,15 @@ def test_regulator_reverse_bidirectional_and_limits():
     free = reg((1.0, 0.5, 0.0), (0.0, 0.0, 0.0))
     assert abs(capped.nu) <= 0.1 + 1e-12 and abs(capped.omega) <= 0.2 + 1e-12
     assert capped.nu * free.omega == pytest.approx(capped.omega * free.nu)  # curvature kept
+    # both caps binding: the staged regulator multiplies their scales, the feedback
+    # planner's scales once, by the tighter cap, which it then meets exactly
+    scales = (0.1 / abs(free.nu), 0.2 / abs(free.omega))
+    assert max(scales) < 1.0
+    assert capped.nu == pytest.approx(free.nu * scales[0] * scales[1])
+    once = PostureRegulator(GAINS, "purl2", compound_limits=False)
+    tight = once((1.0, 0.5, 0.0), (0.0, 0.0, 0.0), speed_limit=0.1, turn_limit=0.2)
+    assert tight.nu == pytest.approx(free.nu * min(scales))
+    assert max(abs(tight.nu) / 0.1, abs(tight.omega) / 0.2) == pytest.approx(1.0)
 
 
 def test_regulator_terminal_region_turns_then_arrives_with_hysteresis():

@@ -258,6 +258,11 @@ class PostureRegulator:
         :meth:`__call__`) takes over when ``cos(alpha) < -1/2`` in the current direction, so a
         platform that overshot its goal backs up instead of turning round (the law itself
         makes ``alpha -> 0``, i.e. faces the goal).
+    compound_limits
+        Where a call's ``speed_limit`` and ``turn_limit`` both bind, apply each to the twist
+        the other left, so that their scales multiply (the staged planner's regulator, kept
+        so that its pinned actions and published results stand); ``False`` scales the twist
+        once, by the tighter limit, so that one of them is met exactly.
 
     Raises
     ------
@@ -268,7 +273,7 @@ class PostureRegulator:
     def __init__(self, gains: PostureGains = RECOMMENDED_GAINS,
                  params: RobotParameters | str | None = "purl2", position_tolerance: float = 0.0,
                  heading_tolerance: float = 0.0, turn_radius: float = 0.0,
-                 bidirectional: bool = False) -> None:
+                 bidirectional: bool = False, compound_limits: bool = True) -> None:
         values = (position_tolerance, heading_tolerance, turn_radius)
         if not all(math.isfinite(v) and v >= 0 for v in values):
             raise ValueError(f"tolerances and turn_radius must be finite and >= 0, got {values}")
@@ -279,12 +284,15 @@ class PostureRegulator:
         self.params = None if params is None else get_parameters(params)
         self.position_tolerance, self.heading_tolerance = position_tolerance, heading_tolerance
         self.turn_radius = turn_radius
-        self.bidirectional = bidirectional
+        self.bidirectional, self.compound_limits = bidirectional, compound_limits
         self.arrived = self.turning = self.backwards = False
 
-    def reset(self) -> None:
-        """Forget the arrived and turning states and the direction (a new goal)."""
-        self.arrived = self.turning = self.backwards = False
+    def reset(self, backwards: bool = False) -> None:
+        """Forget the arrived and turning states and the direction (a new goal); with
+        ``backwards`` a bidirectional regulator starts in the reverse frame (a platform
+        already backing up keeps backing up until the goal lies in front)."""
+        self.arrived = self.turning = False
+        self.backwards = backwards
 
     def __call__(self, pose: np.ndarray, goal: np.ndarray,
                  speed_limit: float | None = None, reverse: bool = False,
@@ -327,10 +335,10 @@ class PostureRegulator:
             mode = "law"
         if self.params is not None:
             nu, omega, _ = saturate_twist(nu, omega, self.params)
-        for value, limit in ((nu, speed_limit), (omega, turn_limit)):
-            if limit is not None and abs(value) > limit:
-                scale = max(limit, 0.0) / abs(value)
-                nu, omega = nu * scale, omega * scale
+        scales = [max(limit, 0.0) / abs(value) for value, limit in
+                  ((nu, speed_limit), (omega, turn_limit)) if limit is not None and abs(value) > limit]
+        scale = math.prod(scales) if self.compound_limits else min(scales, default=1.0)
+        nu, omega = nu * scale, omega * scale  # one scale for both: the curvature is kept
         if reverse:
             nu = -nu
         return PostureCommand(float(nu), float(omega), e, alpha, theta, v, heading_error, mode)

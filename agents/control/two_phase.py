@@ -202,8 +202,9 @@ class TwoPhaseScheme:
         self.approach_goal: np.ndarray | None = None
 
     def reset(self, platform_pose: Sequence[float] | np.ndarray,
-              arm: Sequence[float] | np.ndarray) -> None:
-        """Start a new run from the measured platform pose ``(x, y, z, theta)`` and arm ``q1..q5``."""
+              arm: Sequence[float] | np.ndarray, backwards: bool = False) -> None:
+        """Start a new run from the measured platform pose ``(x, y, z, theta)`` and arm
+        ``q1..q5``; ``backwards``: phase 2 starts backing up (``PostureRegulator.reset``)."""
         pose = _state(platform_pose, arm)[0]
         self.phase = "approach"
         self.plan_result = None
@@ -213,7 +214,7 @@ class TwoPhaseScheme:
         bearing = math.atan2(self.goal[1] - pose[1], self.goal[0] - pose[0])
         self.approach_goal = np.array([self.goal[0], self.goal[1], bearing])
         self.handover: dict[str, np.ndarray] | None = None
-        self._regulator.reset()
+        self._regulator.reset(backwards)
 
     def _default_planner(self, pose: np.ndarray, arm: np.ndarray) -> PlanResult:
         cfg = self.config

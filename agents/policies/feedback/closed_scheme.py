@@ -7,7 +7,8 @@ already bringing the tool to the goal's height); inside it the
 planner fixes the final configuration from the measured state, the posture law drives the
 platform to the planned pose and the lift and the arm track the plan; within ``near`` of the
 planned pose the arm closes the loop on the observed tool point. Planning at every step from
-the observed state replaces the staged scheme's stored hand-over state and its re-planning.
+the observed state replaces the staged scheme's stored hand-over state and its re-planning;
+the direction of the drive in comes from the observed speed.
 """
 
 from __future__ import annotations
@@ -20,7 +21,13 @@ from purl_gym_agents.control.two_phase import SchemeConfig, TwoPhaseScheme
 from purl_gym_agents.policies.planner import Body, Command, Measured
 from purl_gym_agents.policies.planner.scheme import Planner
 
-__all__ = ["closed_scheme"]
+__all__ = ["UNDER_WAY_SPEED", "closed_scheme"]
+
+UNDER_WAY_SPEED = 0.03
+"""Platform speed (m/s) above which a drive counts as under way: a platform backing up
+faster than this keeps backing up (the observed speed is the hysteresis of the
+bidirectional posture law's direction, which a scheme built afresh would otherwise choose
+from the goal's bearing alone, flipping where the goal lies abeam)."""
 
 
 def closed_scheme(body: Body, goal: np.ndarray, m: Measured, config: SchemeConfig,
@@ -55,7 +62,7 @@ def closed_scheme(body: Body, goal: np.ndarray, m: Measured, config: SchemeConfi
     """
     arm = np.clip(m.arm, body.lower[1:], body.upper[1:])
     scheme = TwoPhaseScheme(goal, body.params, config, planner)
-    scheme.reset(m.pose, arm)
+    scheme.reset(m.pose, arm, backwards=m.speed < -UNDER_WAY_SPEED)
     cmd = scheme.step(m.pose, arm, m.speed)
     plan = scheme.plan_result
     if cmd.phase == "failed":

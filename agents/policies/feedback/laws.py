@@ -27,7 +27,7 @@ from purl_gym.tasks.base import CUBE_SIZE, TABLE_SIZE
 from purl_gym_agents.control.plan_problem import PlanProblem
 from purl_gym_agents.control.planner import solve
 from purl_gym_agents.control.two_phase import SchemeConfig
-from purl_gym_agents.policies.feedback.closed_scheme import closed_scheme
+from purl_gym_agents.policies.feedback.closed_scheme import UNDER_WAY_SPEED, closed_scheme
 from purl_gym_agents.policies.feedback.observed import (
     ObjectPhase,
     carry_lift,
@@ -136,12 +136,18 @@ def _approach(body: Body, m: Measured) -> Stage:
 
 
 def _exit(body: Body, m: Measured) -> Stage:
-    """Along the pick table, forwards when the target lies ahead, while the lift rises."""
+    """Along the pick table, forwards when the target lies ahead, while the lift rises; a
+    platform already under way keeps its direction (a target abeam would otherwise flip it
+    at every step)."""
     theta = quarter_heading(float(m.pose[3]))
     heading = np.array([math.cos(theta), math.sin(theta)])
-    ahead = float((m.goal[:2] - m.pose[:2]) @ heading) >= 0
+    if abs(m.speed) > UNDER_WAY_SPEED:  # under way: the observed speed keeps the direction
+        ahead = m.speed > 0
+    else:
+        ahead = float((m.goal[:2] - m.pose[:2]) @ heading) >= 0
     aim = (*(m.pose[:2] + (1 if ahead else -1) * EXIT_LOOKAHEAD * heading), theta)
-    return Together(Regulate(aim, body, 0.0, 0.0, None, reverse=not ahead, carrying=True),
+    return Together(Regulate(aim, body, 0.0, 0.0, None, reverse=not ahead, carrying=True,
+                             compound_limits=False),
                     Posture(body, carry_lift(body.params), m.arm, None))
 
 

@@ -43,6 +43,11 @@ DESCEND_RADIUS = 0.012
 """Horizontal distance of the tool point from the grasp point (m) within which the open
 fingers descend onto the cube; twice that once below the pre-grasp height (the hysteresis of
 the descent)."""
+LOWERING_RATE = 0.01
+"""Lift speed (m/s) downwards above which a held cube is being lowered towards the target,
+not lifted off the pick table: the exit raises the lift, and the drive in that follows it
+lowers the lift while the arm leaves the grasp posture (the observed lift speed is the
+hysteresis between the two)."""
 _LIFT_MARGIN = 0.05
 """The carrying lift height lies this far below the lift's upper stop (m)."""
 
@@ -144,7 +149,8 @@ def _held_phase(m: Measured, params: RobotParameters) -> ObjectPhase:
     radius = LOWER_RADIUS if rise > TUNING.pre_height - 0.01 else 2 * LOWER_RADIUS
     if math.dist(m.cube[:2], m.goal[:2]) < radius and -0.01 < rise < TUNING.pre_height + 0.02:
         return ObjectPhase.LOWER
-    if transit_high(m, params) and m.pose[2] < carry_lift(params) - 0.01:
+    if (transit_high(m, params) and m.pose[2] < carry_lift(params) - 0.01
+            and m.lift_rate > -LOWERING_RATE):
         return ObjectPhase.EXIT
     return ObjectPhase.TRANSPORT
 

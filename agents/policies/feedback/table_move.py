@@ -24,7 +24,7 @@ import numpy as np
 from purl_gym.kinematics import wrap_angle
 from purl_gym_agents.control.plan_problem import PlanProblem
 from purl_gym_agents.control.two_phase import SchemeConfig
-from purl_gym_agents.policies.feedback.closed_scheme import closed_scheme
+from purl_gym_agents.policies.feedback.closed_scheme import UNDER_WAY_SPEED, closed_scheme
 from purl_gym_agents.policies.planner import TUNING, Command, Measured, TableMove, route_clear
 from purl_gym_agents.policies.planner.routing import nearest_heading
 from purl_gym_agents.policies.planner.stages import Regulate, Stage
@@ -41,8 +41,6 @@ LANE_HEADING = 0.4
 the posture law turns the platform on the way in."""
 
 
-UNDER_WAY_SPEED = 0.03
-"""Platform speed (m/s) above which a drive counts as under way (:func:`_under_way`)."""
 UNDER_WAY_HEADING = 0.2
 """Largest heading error (rad) from its leg at which a drive under way keeps driving."""
 
@@ -133,7 +131,8 @@ def _face(cand: Candidate) -> tuple[int, float]:
 
 DRIVE_IN = SchemeConfig(gains=TUNING.gains, handover_distance=math.inf, solver="fast",
                         position_tolerance=TUNING.drive_in_tolerance, heading_tolerance=0.02,
-                        turn_radius=TUNING.drive_in_tolerance, bidirectional=True)
+                        turn_radius=TUNING.drive_in_tolerance, bidirectional=True,
+                        turn_limit=1.0)
 """The drive-in scheme: plans at once, from the measured state, and backs up to a pose that
 lies behind."""
 
@@ -144,6 +143,8 @@ class FeedbackTableMove(TableMove):
     at which the arm rides with its posture kept during phase 1, or ``None``; ``cube_at``:
     where the held cube goes, or ``None``: the drive in closes the cube, not the tool point,
     on it, through the observed offset of the cube from the tool point)."""
+
+    compound_limits = False  # the legs scale the twist once, by the tighter carrying cap
 
     def __init__(self, *args, high_lift: float | None = None,
                  cube_at: np.ndarray | None = None, **kwargs) -> None:
@@ -195,7 +196,8 @@ class FeedbackTableMove(TableMove):
             reverse = abs(float(wrap_angle(bearing - m.pose[3]))) > math.pi / 2
             heading = nearest_heading(bearing + math.pi if reverse else bearing, m.pose[3])
             legs.insert(-1, Regulate((*cand.staging[:2], heading), self.body, tolerance, math.pi,
-                                     opening, reverse=reverse, carrying=carrying))
+                                     opening, reverse=reverse, carrying=carrying,
+                                     compound_limits=False))
         return legs
 
     def act(self, m: Measured) -> tuple[Command, bool]:

@@ -35,6 +35,8 @@ class Measured:
     cube, cube_yaw, cube_offset
         Cube centre, its yaw about the vertical (rad) and cube minus tool point (m); ``None``
         in tasks without the cube.
+    lift_rate
+        Lift speed (m/s), positive upwards.
     """
 
     pose: np.ndarray
@@ -47,6 +49,7 @@ class Measured:
     cube: np.ndarray | None = None
     cube_yaw: float | None = None
     cube_offset: np.ndarray | None = None
+    lift_rate: float = 0.0
 
     @property
     def elevation(self) -> float:
@@ -91,5 +94,6 @@ def measure(observation: Mapping[str, np.ndarray], task: str) -> Measured:
     return Measured(pose=np.array([x, y, z, math.atan2(s, c)]),
                     arm=f["arm_position"].astype(float), speed=float(f["platform_velocity"][0]),
                     yaw_rate=float(f["platform_velocity"][2]),
+                    lift_rate=float(f["platform_velocity"][1]),
                     gripper=float(f["gripper_opening"][0]),
                     ee=f["ee_position"].astype(float), goal=goal, **kw)

@@ -62,18 +62,21 @@ class Regulate(Stage):
     ``carrying``: the gripper holds the cube, swung round at the arm's reach, so the twist is
     capped at the measured speeds plus one step of :attr:`PlannerTuning.carry_acceleration`
     (the yaw rate at the same tangential acceleration at the arm's reach) and the yaw rate at
-    :attr:`PlannerTuning.carry_turn_rate`.
+    :attr:`PlannerTuning.carry_turn_rate`. ``compound_limits``: as in
+    :class:`~purl_gym_agents.control.posture.PostureRegulator` (the staged planner's: where
+    both caps bind, their scales multiply).
     """
 
 
     def __init__(self, goal: Sequence[float], body: Body, position_tolerance: float,
                  heading_tolerance: float, opening: float | None, final: bool = False,
                  reverse: bool = False, turn_radius: float | None = None,
-                 carrying: bool = False) -> None:
+                 carrying: bool = False, compound_limits: bool = True) -> None:
         self.goal, self.body = np.asarray(goal, dtype=float), body
         turn = position_tolerance / 2 if turn_radius is None else turn_radius
         self.regulator = PostureRegulator(TUNING.gains, body.params, position_tolerance,
-                                          heading_tolerance, turn)
+                                          heading_tolerance, turn,
+                                          compound_limits=compound_limits)
         self.opening, self.final, self.reverse = opening, final, reverse
         self.carrying = carrying
 

@@ -95,6 +95,9 @@ class TableMove(Stage):
         The gripper holds the cube: the transit limits its accelerations and yaw rate.
     """
 
+    compound_limits = True
+    """The legs' :class:`~purl_gym_agents.control.posture.PostureRegulator` option: where the
+    carrying caps on speed and yaw rate both bind, their scales multiply."""
 
     def __init__(self, body: Body, tool: np.ndarray, m: Measured,
                  tables: Sequence[Table], opening: float | None,
@@ -127,14 +130,16 @@ class TableMove(Stage):
         A turn's radius is twice the arrival tolerance of the drive before it, so that wheel
         slip while turning does not hand it back to the law.
         """
-        tolerance, legs = TUNING.point_tolerance, []
+        tolerance, legs, compound = TUNING.point_tolerance, [], self.compound_limits
         for at, point, heading, reverse in straight_legs(m.pose, cand.route):
             legs += [Regulate((*at, heading), self.body, 2 * tolerance, 0.15, opening,
-                              turn_radius=2 * tolerance, carrying=carrying),
+                              turn_radius=2 * tolerance, carrying=carrying,
+                              compound_limits=compound),
                      Regulate((*point, heading), self.body, tolerance, math.pi, opening,
-                              reverse=reverse, carrying=carrying)]
+                              reverse=reverse, carrying=carrying, compound_limits=compound)]
         legs.append(Regulate(cand.staging, self.body, 2 * tolerance, 0.03, opening,
-                             turn_radius=2 * tolerance, carrying=carrying))
+                             turn_radius=2 * tolerance, carrying=carrying,
+                             compound_limits=compound))
         return legs
 
     @property
