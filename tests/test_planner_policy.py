@@ -305,6 +305,25 @@ def test_regulator_reverse_bidirectional_and_limits():
     assert max(abs(tight.nu) / 0.1, abs(tight.omega) / 0.2) == pytest.approx(1.0)
 
 
+def test_a_carrying_turn_grows_from_the_measured_yaw_rate_or_from_its_floor():
+    from purl_gym_agents.policies.planner import TUNING, Body, Measured
+    from purl_gym_agents.policies.planner.stages import STAGED_CAPS, CarryCaps, Regulate
+
+    body = Body(get_parameters("purl2"), 0.04)
+    arm = np.radians([90.0, 60.0, 90.0, 0.0, 0.0])
+    pose = np.array([0.0, 0.0, 0.8, 0.0])
+    standing = Measured(pose, arm, 0.0, 0.02, 0.04, ee_pose(pose, arm, body.params)[0],
+                        np.zeros(3))
+    growth = TUNING.carry_acceleration * body.dt / body.params.arm_reach
+    turns = {}
+    for name, caps in (("staged", STAGED_CAPS), ("floor", CarryCaps(turn_floor=1.0))):
+        leg = Regulate((0.0, 0.0, math.pi / 2), body, 0.06, 0.15, None, turn_radius=0.06,
+                       carrying=True, caps=caps)
+        turns[name] = leg.act(standing)[0].omega  # a quarter turn on the spot
+    assert turns["staged"] == pytest.approx(0.02 + growth)  # the measured 0.02 rad/s, one step on
+    assert turns["floor"] == pytest.approx(1.0 + growth)
+
+
 def test_regulator_terminal_region_turns_then_arrives_with_hysteresis():
     reg = PostureRegulator(GAINS, "purl2", 0.02, 0.05, 0.02)
     cmd = reg((0.015, 0.0, 0.5), (0.0, 0.0, 0.0))

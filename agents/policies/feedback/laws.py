@@ -37,7 +37,7 @@ from purl_gym_agents.policies.feedback.observed import (
     quarter_heading,
     transit_high,
 )
-from purl_gym_agents.policies.feedback.table_move import FeedbackTableMove
+from purl_gym_agents.policies.feedback.table_move import OBSERVED_CAPS, FeedbackTableMove
 from purl_gym_agents.policies.planner import TUNING, Body, Command, Measured
 from purl_gym_agents.policies.planner.reach import robust_planner
 from purl_gym_agents.policies.planner.script import up
@@ -147,7 +147,7 @@ def _exit(body: Body, m: Measured) -> Stage:
         ahead = float((m.goal[:2] - m.pose[:2]) @ heading) >= 0
     aim = (*(m.pose[:2] + (1 if ahead else -1) * EXIT_LOOKAHEAD * heading), theta)
     return Together(Regulate(aim, body, 0.0, 0.0, None, reverse=not ahead, carrying=True,
-                             compound_limits=False),
+                             caps=OBSERVED_CAPS),
                     Posture(body, carry_lift(body.params), m.arm, None))
 
 

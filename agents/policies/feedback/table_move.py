@@ -27,7 +27,7 @@ from purl_gym_agents.control.two_phase import SchemeConfig
 from purl_gym_agents.policies.feedback.closed_scheme import UNDER_WAY_SPEED, closed_scheme
 from purl_gym_agents.policies.planner import TUNING, Command, Measured, TableMove, route_clear
 from purl_gym_agents.policies.planner.routing import nearest_heading
-from purl_gym_agents.policies.planner.stages import Regulate, Stage
+from purl_gym_agents.policies.planner.stages import CarryCaps, Regulate, Stage
 from purl_gym_agents.policies.planner.table_move import Candidate
 
 __all__ = ["FeedbackTableMove", "on_lane"]
@@ -79,6 +79,14 @@ def on_lane(m: Measured, cand: Candidate) -> bool:
             and (abs(m.speed) > UNDER_WAY_SPEED or abs(m.yaw_rate) < LANE_YAW_RATE)
             and _lane_position(m, cand))
 
+
+OBSERVED_CAPS = CarryCaps(compound=False, turn_floor=1.0)
+"""The carrying caps of legs built afresh from every observation: grown from the measured
+rates alone (the staged planner's caps), the yaw-rate cap stalled the wheeled platform's turns
+on the spot at the staging pose (a turn commanded at 0.15 rad/s that the wheels' friction
+held at 0.02 rad/s for 100 steps), and where both caps bound, their product held the
+platform at the speed it crept at; so the yaw-rate cap grows from 1 rad/s at least and the
+tighter cap alone scales the twist."""
 
 NEAR_STAGING = 0.3
 """Distance from a staging pose (m) within which the way there is the straight line."""
@@ -144,7 +152,7 @@ class FeedbackTableMove(TableMove):
     where the held cube goes, or ``None``: the drive in closes the cube, not the tool point,
     on it, through the observed offset of the cube from the tool point)."""
 
-    compound_limits = False  # the legs scale the twist once, by the tighter carrying cap
+    carry_caps = OBSERVED_CAPS
 
     def __init__(self, *args, high_lift: float | None = None,
                  cube_at: np.ndarray | None = None, **kwargs) -> None:
@@ -197,7 +205,7 @@ class FeedbackTableMove(TableMove):
             heading = nearest_heading(bearing + math.pi if reverse else bearing, m.pose[3])
             legs.insert(-1, Regulate((*cand.staging[:2], heading), self.body, tolerance, math.pi,
                                      opening, reverse=reverse, carrying=carrying,
-                                     compound_limits=False))
+                                     caps=OBSERVED_CAPS))
         return legs
 
     def act(self, m: Measured) -> tuple[Command, bool]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -22,7 +23,8 @@ from purl_gym_agents.policies.planner.measured import Measured
 from purl_gym_agents.policies.planner.postures import finger_roll
 from purl_gym_agents.policies.planner.tuning import TUNING
 
-__all__ = ["Gripper", "Hold", "Posture", "Regulate", "Stage", "Stand", "Together", "ToolMove"]
+__all__ = ["STAGED_CAPS", "CarryCaps", "Gripper", "Hold", "Posture", "Regulate", "Stage", "Stand",
+           "Together", "ToolMove"]
 
 
 class Stage(ABC):
@@ -56,37 +58,60 @@ class Stand:
         return TUNING.gains.k * float(wrap_angle(self.heading - m.pose[3]))
 
 
+@dataclass(frozen=True)
+class CarryCaps:
+    """How a carrying leg (:class:`Regulate` with ``carrying``) caps its twist: at the
+    measured speeds plus one step of the carrying accelerations.
+
+    Attributes
+    ----------
+    compound
+        Where the speed cap and the yaw-rate cap both bind, their scales multiply (the staged
+        planner's, kept so that its pinned actions and published results stand); ``False``:
+        the twist is scaled once, by the tighter cap
+        (:class:`~purl_gym_agents.control.posture.PostureRegulator`'s ``compound_limits``).
+    turn_floor
+        Yaw rate (rad/s) the yaw-rate cap grows from where the measured one is lower: a cap
+        that grows from the measured rate alone stalls where the wheels' friction holds a
+        slowly commanded turn on the spot.
+    """
+
+    compound: bool = True
+    turn_floor: float = 0.0
+
+
+STAGED_CAPS = CarryCaps()
+"""The staged planner's carrying caps."""
+
+
 class Regulate(Stage):
     """Drive the platform to a posture with the posture law; lift and arm hold still.
 
     ``carrying``: the gripper holds the cube, swung round at the arm's reach, so the twist is
     capped at the measured speeds plus one step of :attr:`PlannerTuning.carry_acceleration`
     (the yaw rate at the same tangential acceleration at the arm's reach) and the yaw rate at
-    :attr:`PlannerTuning.carry_turn_rate`. ``compound_limits``: as in
-    :class:`~purl_gym_agents.control.posture.PostureRegulator` (the staged planner's: where
-    both caps bind, their scales multiply).
+    :attr:`PlannerTuning.carry_turn_rate`, as ``caps`` says (:class:`CarryCaps`).
     """
 
 
     def __init__(self, goal: Sequence[float], body: Body, position_tolerance: float,
                  heading_tolerance: float, opening: float | None, final: bool = False,
                  reverse: bool = False, turn_radius: float | None = None,
-                 carrying: bool = False, compound_limits: bool = True) -> None:
+                 carrying: bool = False, caps: CarryCaps = STAGED_CAPS) -> None:
         self.goal, self.body = np.asarray(goal, dtype=float), body
         turn = position_tolerance / 2 if turn_radius is None else turn_radius
         self.regulator = PostureRegulator(TUNING.gains, body.params, position_tolerance,
-                                          heading_tolerance, turn,
-                                          compound_limits=compound_limits)
+                                          heading_tolerance, turn, compound_limits=caps.compound)
         self.opening, self.final, self.reverse = opening, final, reverse
-        self.carrying = carrying
+        self.carrying, self.caps = carrying, caps
 
     def act(self, m: Measured) -> tuple[Command, bool]:
         speed_limit = turn_limit = None
         if self.carrying:
             step = TUNING.carry_acceleration * self.body.dt
             speed_limit = abs(m.speed) + step
-            turn_limit = min(TUNING.carry_turn_rate,
-                             abs(m.yaw_rate) + step / self.body.params.arm_reach)
+            turn_limit = min(TUNING.carry_turn_rate, max(abs(m.yaw_rate), self.caps.turn_floor)
+                             + step / self.body.params.arm_reach)
         cmd = self.regulator(m.pose, self.goal, speed_limit, self.reverse, turn_limit)
         return Command(cmd.nu, cmd.omega, opening=self.opening), cmd.arrived and not self.final
 

@@ -31,7 +31,7 @@ from purl_gym_agents.policies.planner.measured import Measured
 from purl_gym_agents.policies.planner.postures import finger_roll, side_posture
 from purl_gym_agents.policies.planner.routing import Ways, nearest_heading, straight_legs
 from purl_gym_agents.policies.planner.scheme import Scheme
-from purl_gym_agents.policies.planner.stages import Regulate, Stage
+from purl_gym_agents.policies.planner.stages import STAGED_CAPS, CarryCaps, Regulate, Stage
 from purl_gym_agents.policies.planner.tables import (
     Table,
     chassis_half_width,
@@ -95,9 +95,8 @@ class TableMove(Stage):
         The gripper holds the cube: the transit limits its accelerations and yaw rate.
     """
 
-    compound_limits = True
-    """The legs' :class:`~purl_gym_agents.control.posture.PostureRegulator` option: where the
-    carrying caps on speed and yaw rate both bind, their scales multiply."""
+    carry_caps: CarryCaps = STAGED_CAPS
+    """How the legs cap their twist while carrying (:class:`~.stages.CarryCaps`)."""
 
     def __init__(self, body: Body, tool: np.ndarray, m: Measured,
                  tables: Sequence[Table], opening: float | None,
@@ -130,16 +129,16 @@ class TableMove(Stage):
         A turn's radius is twice the arrival tolerance of the drive before it, so that wheel
         slip while turning does not hand it back to the law.
         """
-        tolerance, legs, compound = TUNING.point_tolerance, [], self.compound_limits
+        tolerance, legs, caps = TUNING.point_tolerance, [], self.carry_caps
         for at, point, heading, reverse in straight_legs(m.pose, cand.route):
             legs += [Regulate((*at, heading), self.body, 2 * tolerance, 0.15, opening,
                               turn_radius=2 * tolerance, carrying=carrying,
-                              compound_limits=compound),
+                              caps=caps),
                      Regulate((*point, heading), self.body, tolerance, math.pi, opening,
-                              reverse=reverse, carrying=carrying, compound_limits=compound)]
+                              reverse=reverse, carrying=carrying, caps=caps)]
         legs.append(Regulate(cand.staging, self.body, 2 * tolerance, 0.03, opening,
                              turn_radius=2 * tolerance, carrying=carrying,
-                             compound_limits=compound))
+                             caps=caps))
         return legs
 
     @property
