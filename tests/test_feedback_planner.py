@@ -210,3 +210,15 @@ def test_a_copy_mid_episode_meets_the_same_events():
     assert info["disturbances"] == twin_info["disturbances"] and len(info["disturbances"]) == 2
     env.close()
     twin.close()
+
+
+def test_the_held_cube_swings_about_the_platform_no_faster_than_the_carrying_turn_cap():
+    from purl_gym_agents.policies.feedback.table_move import swing_capped
+    from purl_gym_agents.policies.planner import TUNING
+
+    cap = TUNING.carry_turn_rate
+    assert swing_capped(-cap, -1.5) == 0.0  # the platform at the cap: the waist waits
+    assert swing_capped(-1.0, -2.0) == pytest.approx(-(cap - 1.0))  # the rest of the cap
+    assert swing_capped(-1.0, 1.5) == 1.5  # against the turn: the swing slows the cube
+    assert swing_capped(0.5, 1.0) == 1.0  # within the cap: unchanged
+    assert swing_capped(3.0, -0.2) == -0.2  # never turned against its reference

@@ -30,7 +30,7 @@ from purl_gym_agents.policies.planner.routing import nearest_heading
 from purl_gym_agents.policies.planner.stages import CarryCaps, Regulate, Stage
 from purl_gym_agents.policies.planner.table_move import Candidate
 
-__all__ = ["FeedbackTableMove", "on_lane"]
+__all__ = ["OBSERVED_CAPS", "FeedbackTableMove", "on_lane", "swing_capped"]
 
 LANE_WIDTH = 0.1
 """Largest sideways offset of the platform from a drive-in lane (m), and how far behind its
@@ -87,6 +87,16 @@ on the spot at the staging pose (a turn commanded at 0.15 rad/s that the wheels'
 held at 0.02 rad/s for 100 steps), and where both caps bound, their product held the
 platform at the speed it crept at; so the yaw-rate cap grows from 1 rad/s at least and the
 tighter cap alone scales the twist."""
+
+def swing_capped(omega: float, waist_rate: float) -> float:
+    """The waist rate ``q1`` (rad/s) that keeps the held cube's yaw rate about the platform's
+    axis, ``omega + q1``, within :attr:`~purl_gym_agents.policies.planner.PlannerTuning.carry_turn_rate`
+    (the cap of the platform's own yaw rate while carrying): a platform turning on the spot at
+    that cap with the arm swinging the same way into its place posture shook the cube out of
+    the fingers. The waist never turns against its reference because of the cap."""
+    cap = TUNING.carry_turn_rate
+    return float(np.clip(waist_rate, min(0.0, -cap - omega), max(0.0, cap - omega)))
+
 
 NEAR_STAGING = 0.3
 """Distance from a staging pose (m) within which the way there is the straight line."""
@@ -157,6 +167,7 @@ class FeedbackTableMove(TableMove):
     def __init__(self, *args, high_lift: float | None = None,
                  cube_at: np.ndarray | None = None, **kwargs) -> None:
         self.high_lift, self.cube_at = high_lift, cube_at
+        self.carrying = bool(kwargs.get("carrying", False))
         super().__init__(*args, **kwargs)
 
     def _choose(self, m: Measured) -> Candidate | None:
@@ -230,6 +241,8 @@ class FeedbackTableMove(TableMove):
         else:
             lift, arm = cand.lift, cand.arm
         cmd.lift_rate, cmd.arm_rates = self.body.track(m, lift, arm)
+        if self.carrying:
+            cmd.arm_rates[0] = swing_capped(cmd.omega, float(cmd.arm_rates[0]))
         return cmd, False
 
     def _drive_in_command(self, m: Measured) -> Command:
