@@ -62,6 +62,11 @@ def test_the_exit_keeps_the_direction_it_drives_in_and_ends_when_the_lift_comes_
         assert math.copysign(1.0, nu) == math.copysign(1.0, speed)
     lowering = measure(_with(obs, "platform_velocity", 1, -0.05), "pick_and_place")
     assert object_phase(lowering, params, 0.0) is ObjectPhase.TRANSPORT  # the drive in lowers it
+    held_lift = _with(_with(obs, "platform_velocity", 1, 0.0), "platform_velocity", 0, 0.0)
+    turning = measure(_with(held_lift, "platform_velocity", 2, 1.0), "pick_and_place")
+    assert object_phase(turning, params, 0.0) is ObjectPhase.TRANSPORT  # a turn on the spot
+    standing = measure(_with(held_lift, "platform_velocity", 2, 0.0), "pick_and_place")
+    assert object_phase(standing, params, 0.0) is ObjectPhase.EXIT  # just grasped: it starts
     env.close()
 
 

@@ -22,6 +22,7 @@ import numpy as np
 
 from purl_gym.parameters import RobotParameters
 from purl_gym.tasks.base import CUBE_SIZE, TABLE_SIZE
+from purl_gym_agents.policies.feedback.closed_scheme import UNDER_WAY_SPEED
 from purl_gym_agents.policies.planner import TUNING, Measured, finger_roll
 from purl_gym_agents.policies.planner.routing import nearest_heading
 from purl_gym_agents.policies.planner.script import up
@@ -46,8 +47,22 @@ the descent)."""
 LOWERING_RATE = 0.01
 """Lift speed (m/s) downwards above which a held cube is being lowered towards the target,
 not lifted off the pick table: the exit raises the lift, and the drive in that follows it
-lowers the lift while the arm leaves the grasp posture (the observed lift speed is the
-hysteresis between the two)."""
+lowers the lift while the arm leaves the grasp posture."""
+RISING_RATE = 0.02
+"""Lift speed (m/s) upwards above which the exit is under way (the exit's lift rises faster
+than this until it is within 4 mm of the carrying height)."""
+STANDING_YAW_RATE = 0.1
+"""Largest yaw rate (rad/s) of a platform that stands (with its speed below
+:data:`~purl_gym_agents.policies.feedback.closed_scheme.UNDER_WAY_SPEED`)."""
+
+
+def _lifting(m: Measured) -> bool:
+    """Whether the exit is under way (the lift rising) or may start (the platform standing,
+    the lift not coming down): the observed lift speed and platform twist are the hysteresis
+    between the exit and the transport, whose turns on the spot swing a cube grasped near the
+    target across :data:`NEAR_TARGET` and whose drive in lowers the lift."""
+    standing = abs(m.speed) < UNDER_WAY_SPEED and abs(m.yaw_rate) < STANDING_YAW_RATE
+    return m.lift_rate > RISING_RATE or (standing and m.lift_rate > -LOWERING_RATE)
 _LIFT_MARGIN = 0.05
 """The carrying lift height lies this far below the lift's upper stop (m)."""
 
@@ -149,8 +164,7 @@ def _held_phase(m: Measured, params: RobotParameters) -> ObjectPhase:
     radius = LOWER_RADIUS if rise > TUNING.pre_height - 0.01 else 2 * LOWER_RADIUS
     if math.dist(m.cube[:2], m.goal[:2]) < radius and -0.01 < rise < TUNING.pre_height + 0.02:
         return ObjectPhase.LOWER
-    if (transit_high(m, params) and m.pose[2] < carry_lift(params) - 0.01
-            and m.lift_rate > -LOWERING_RATE):
+    if transit_high(m, params) and m.pose[2] < carry_lift(params) - 0.01 and _lifting(m):
         return ObjectPhase.EXIT
     return ObjectPhase.TRANSPORT
 
