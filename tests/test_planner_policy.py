@@ -398,3 +398,25 @@ def test_success_rate_over_100_seeded_episodes(env_id, base_model):
     summary = summarize(records)
     assert summary["success_rate"] >= TARGETS[env_id], summary
     assert summary["physics_failures"] == 0
+
+
+def test_route_clear_skips_far_tables_with_the_sampled_answer():
+    from purl_gym_agents.policies.planner.tables import Table, route_clear, sampled_route_clear
+
+    rng = np.random.default_rng(0)
+    agree = blocked = 0
+    for _ in range(3000):
+        tables = [Table(*rng.uniform(-1.5, 1.5, 2), rng.uniform(0.05, 0.2), 0.6)
+                  for _ in range(rng.integers(1, 4))]
+        start = rng.uniform(-2.0, 2.0, 2)
+        end = start if rng.random() < 0.2 else rng.uniform(-2.0, 2.0, 2)
+        width = rng.uniform(0.0, 0.6)
+        fast, reference = route_clear(start, end, tables, width), sampled_route_clear(
+            start, end, tables, width)
+        agree += fast == reference
+        blocked += not reference
+    assert agree == 3000 and 300 < blocked < 2700  # both answers occur
+    # a table just beyond the corridor along one axis is skipped, just inside it is not
+    table = Table(0.0, 0.0, 0.1, 0.6)
+    assert route_clear((-1.0, 0.35 + 1e-6), (1.0, 0.35 + 1e-6), [table], 0.25)
+    assert not route_clear((-1.0, 0.35 - 1e-6), (1.0, 0.35 - 1e-6), [table], 0.25)

@@ -63,16 +63,25 @@ class Ways:
                       and not route_clear(m.pose, m.pose, [t], self.sweep)]
         self.low = [t for t in others if t.top < lowest or t in self.above] + self.zones[:1]
         self.high = [t for t in others if t not in self.low]
+        self._lines: dict[tuple[float, ...], bool] = {}
+        self._turns: dict[tuple[float, ...], bool] = {}
 
     def line(self, a: np.ndarray, b: np.ndarray) -> bool:
-        """Whether the straight drive ``a -> b`` is clear."""
-        return (route_clear(a, b, self.low, self.chassis)
-                and route_clear(a, b, self.high, self.sweep))
+        """Whether the straight drive ``a -> b`` is clear (each drive tested once: the
+        detours of every task posture share their waypoints and their start)."""
+        key = (float(a[0]), float(a[1]), float(b[0]), float(b[1]))
+        if key not in self._lines:
+            self._lines[key] = (route_clear(a, b, self.low, self.chassis)
+                                and route_clear(a, b, self.high, self.sweep))
+        return self._lines[key]
 
     def turn(self, at: np.ndarray) -> bool:
-        """Whether a turn on the spot at ``at`` is clear."""
-        return (route_clear(at, at, self.low, self.diagonal)
-                and route_clear(at, at, self.high, self.turn_width))
+        """Whether a turn on the spot at ``at`` is clear (each point tested once)."""
+        key = (float(at[0]), float(at[1]))
+        if key not in self._turns:
+            self._turns[key] = (route_clear(at, at, self.low, self.diagonal)
+                                and route_clear(at, at, self.high, self.turn_width))
+        return self._turns[key]
 
     def route(self, start: np.ndarray, end: np.ndarray) -> list[np.ndarray] | None:
         """The straight line ``start -> end`` if it is clear, else the shortest clear detour

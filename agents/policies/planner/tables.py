@@ -12,7 +12,8 @@ from purl_gym.parameters import RobotParameters
 from purl_gym.tasks.base import CUBE_SIZE, TABLE_SIZE
 from purl_gym_agents.policies.planner.tuning import TUNING
 
-__all__ = ["Table", "chassis_half_width", "footprint_clear", "route_clear", "table_under"]
+__all__ = ["Table", "chassis_half_width", "footprint_clear", "route_clear", "sampled_route_clear",
+           "table_under"]
 
 
 class Table(NamedTuple):
@@ -85,6 +86,32 @@ def route_clear(start: Sequence[float], end: Sequence[float], tables: Sequence[T
     half_width
         Half the corridor's width (m).
     """
+    a, b = (float(start[0]), float(start[1])), (float(end[0]), float(end[1]))
+    near = [t for t in tables if not _apart(a, b, t, half_width)]
+    return not near or sampled_route_clear(start, end, near, half_width)
+
+
+_APART_MARGIN = 1e-9
+"""Extra separation (m) that :func:`_apart` asks for, far above the rounding of the sampled
+points (which lie between the segment's ends to within a few ulp)."""
+
+
+def _apart(a: tuple[float, float], b: tuple[float, float], table: Table,
+           half_width: float) -> bool:
+    """Whether the segment ``a -> b`` lies more than ``half_width`` from ``table`` along one
+    axis (its bounding box, grown by ``half_width``, misses the square): every point that
+    :func:`sampled_route_clear` tests then lies outside the corridor, so the table is skipped
+    without changing the answer."""
+    gap = table.half + half_width + _APART_MARGIN
+    return (min(a[0], b[0]) - table.x > gap or table.x - max(a[0], b[0]) > gap
+            or min(a[1], b[1]) - table.y > gap or table.y - max(a[1], b[1]) > gap)
+
+
+def sampled_route_clear(start: Sequence[float], end: Sequence[float], tables: Sequence[Table],
+                        half_width: float) -> bool:
+    """:func:`route_clear` by its definition, table by table: the distance of every point 2 cm
+    apart along the segment to the table (the reference the tests hold
+    :func:`route_clear`'s skip of far tables to)."""
     a, b = np.asarray(start, float)[:2], np.asarray(end, float)[:2]
     points = a + np.linspace(0.0, 1.0, max(2, int(np.linalg.norm(b - a) / 0.02) + 1))[:, None] * (b - a)
     for tx, ty, half, _ in tables:
