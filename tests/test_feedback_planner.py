@@ -227,3 +227,17 @@ def test_the_held_cube_swings_about_the_platform_no_faster_than_the_carrying_tur
     assert swing_capped(-1.0, 1.5) == 1.5  # against the turn: the swing slows the cube
     assert swing_capped(0.5, 1.0) == 1.0  # within the cap: unchanged
     assert swing_capped(3.0, -0.2) == -0.2  # never turned against its reference
+
+
+def test_a_standing_platform_squares_up_only_when_nearly_square():
+    from purl_gym_agents.policies.feedback.laws import SQUARE_HEADING, _standing
+    from purl_gym_agents.policies.planner import Measured
+    from purl_gym_agents.policies.planner.stages import Hold
+
+    def omega(theta):
+        m = Measured(np.array([0.0, 0.0, 0.8, theta]), np.zeros(5), 0.0, 0.0, 0.04,
+                     np.zeros(3), np.zeros(3))
+        return _standing(Hold(0.08), m).act(m)[0].omega
+
+    assert omega(math.pi + 0.05) < 0 and omega(0.5 * math.pi - 0.05) > 0  # turned back square
+    assert omega(math.pi - SQUARE_HEADING - 0.01) == 0.0  # farther off: stands as it is

@@ -23,6 +23,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from purl_gym.kinematics import wrap_angle
 from purl_gym.tasks.base import CUBE_SIZE, TABLE_SIZE
 from purl_gym_agents.control.plan_problem import PlanProblem
 from purl_gym_agents.control.planner import solve
@@ -118,9 +119,20 @@ def arm_reach(body: Body, m: Measured) -> np.ndarray | None:
     return np.array([plan.platform[2], *plan.arm])
 
 
+SQUARE_HEADING = 0.1
+"""Largest heading error (rad) from the nearest quarter heading that a standing platform is
+turned back from; farther off it stands at the heading it has."""
+
+
 def _standing(stage: Stage, m: Measured) -> Stage:
-    """``stage`` holding the platform at the nearest quarter heading (its stand's reference)."""
-    stage.stand.heading = quarter_heading(float(m.pose[3]))
+    """``stage`` holding the platform at the nearest quarter heading (its stand's reference),
+    or at the heading it has where that lies farther than :data:`SQUARE_HEADING` from it: a
+    drive in can end off the quarter headings (its plan from the measured state, or the wheels'
+    slip), and turning back there while the fingers lower the cube onto the stand or close on it
+    swung it away."""
+    theta = float(m.pose[3])
+    square = quarter_heading(theta)
+    stage.stand.heading = square if abs(float(wrap_angle(square - theta))) < SQUARE_HEADING else theta
     return stage
 
 
