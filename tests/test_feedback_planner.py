@@ -170,21 +170,34 @@ def test_push_in_the_wheels_world_is_an_impulse_of_about_its_size():
 
 
 # ---------------------------------------------------------------------- success rates (slow)
-UNDISTURBED = {"PurlReach-v0": 1.0, "PurlNavigate-v0": 1.0}
-"""The staged planner's success over the same 100 episodes, in both worlds (docs/planner.md)."""
-DISTURBED = {"kinematic": 0.95, "wheels": 0.80}
+def _target(env_id: str, disturbance: str, base_model: str) -> float:
+    """The success the feedback planner must reach over 100 seeded episodes: undisturbed at
+    least the staged planner's over the same episodes (docs/planner.md; wheeled PickAndPlace
+    95 %), disturbed 95 % (Reach, Navigate) or 90 % (Carry, PickAndPlace) kinematic, 80 %
+    wheeled."""
+    if not disturbance:
+        return {"PurlPickAndPlace-v0": {"kinematic": 0.98, "wheels": 0.95}}.get(
+            env_id, {}).get(base_model, 1.0)
+    if base_model == "wheels":
+        return 0.80
+    return 0.95 if env_id in ("PurlReach-v0", "PurlNavigate-v0") else 0.90
 
 
+CELLS = [(e, d, b) for e, ds in (("PurlReach-v0", ("", "push", "goal-move")),
+                                 ("PurlNavigate-v0", ("", "push", "goal-move")),
+                                 ("PurlCarry-v0", ("", "cube-drop", "goal-move")),
+                                 ("PurlPickAndPlace-v0", ("", "cube-shift", "cube-drop", "goal-move")))
+         for d in ds for b in ("kinematic", "wheels")]
+"""Every task in both worlds, undisturbed and with each disturbance the targets name."""
 SHORT = {("PurlReach-v0", "goal-move", "kinematic"): "92 % measured against the 95 % target: "
          "late, far goal moves that no drive finishes in the time left (docs/planner.md)"}
-"""The cells measured short of their target."""
+"""The cells measured short of their target, with the measured rate."""
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("env_id, disturbance, base_model", [
-    pytest.param(e, d, b, marks=[pytest.mark.xfail(reason=SHORT[e, d, b])] if (e, d, b) in SHORT
-                 else []) for e in UNDISTURBED for d in ("", "push", "goal-move")
-    for b in ("kinematic", "wheels")])
+    pytest.param(*cell, marks=[pytest.mark.xfail(reason=SHORT[cell])] if cell in SHORT else [])
+    for cell in CELLS])
 def test_feedback_success_over_100_seeded_episodes(env_id, disturbance, base_model):
     from purl_gym_agents.common.rollout import run_episodes, summarize
 
@@ -193,8 +206,7 @@ def test_feedback_success_over_100_seeded_episodes(env_id, disturbance, base_mod
     policy = load_policy("feedback-planner", env)
     env.close()
     summary = summarize(run_episodes(policy, env_id, 100, 0, kwargs, progress=False))
-    target = DISTURBED[base_model] if disturbance else UNDISTURBED[env_id]
-    assert summary["success_rate"] >= target, summary
+    assert summary["success_rate"] >= _target(env_id, disturbance, base_model), summary
     assert summary["physics_failures"] == 0
 
 
