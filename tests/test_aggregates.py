@@ -308,3 +308,15 @@ def test_evaluate_prints_and_returns_the_hand_summary(monkeypatch, capsys):
     assert "success_once_rate           0.6" in text
     assert "final_distance              0.8" in text
     assert "steps_to_success            29" in text
+
+
+def test_the_benchmark_records_the_commit_its_cells_ran_at(monkeypatch, tmp_path):
+    from purl_gym_agents.experiments import benchmark as bench
+
+    heads = iter(["before-the-cells", "after-the-cells"])
+    monkeypatch.setattr(bench, "_commit", lambda: next(heads))
+    monkeypatch.setattr(bench, "_run_cells", lambda *args: {
+        bench.Cell("PurlReach-v0", "kinematic", "random"): RECORDS})
+    report = bench.benchmark(["PurlReach-v0"], ["random"], 5, lambda names: tmp_path,
+                             base_models=("kinematic",))
+    assert report["commit"] == "before-the-cells"  # a commit made during a long run is not it

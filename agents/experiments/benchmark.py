@@ -345,8 +345,8 @@ def benchmark(env_ids: Sequence[str], policies: Sequence[str], episodes: int,
     the directory of the run to continue), run every cell, recording the finished chunks in
     the directory's :class:`~purl_gym_agents.experiments.journal.Journal`, and write the
     outputs; returns :func:`write_outputs`' report, whose ``command`` (the command line,
-    :func:`benchmark_command`), ``commit`` (None outside a git checkout) and ``wall_time_s``
-    (of this invocation) say how it was made. With ``resume``, only the chunks the
+    :func:`benchmark_command`), ``commit`` (when the cells started; None outside a git
+    checkout) and ``wall_time_s`` (of this invocation) say how it was made. With ``resume``, only the chunks the
     journal lacks run, and a finished run (its ``benchmark.json`` written) runs nothing and
     returns its report as written.
 
@@ -365,7 +365,7 @@ def benchmark(env_ids: Sequence[str], policies: Sequence[str], episodes: int,
                             "--disturbance": list(disturbances)}, resume)
     if resume and (out / REPORT_FILE).is_file():
         return json.loads((out / REPORT_FILE).read_text())
-    start = time.perf_counter()
+    start, commit = time.perf_counter(), _commit()  # the code the cells run, read before them
     results = _run_cells(env_ids, policies, episodes, seed, base_models, workers, executor,
                          address, True, disturbances, journal)
     meta = {"envs": list(env_ids), "policies": list(policies), "episodes": episodes,
@@ -373,5 +373,5 @@ def benchmark(env_ids: Sequence[str], policies: Sequence[str], episodes: int,
             "disturbances": list(disturbances),
             "command": benchmark_command(env_ids, policies, episodes, seed, base_models,
                                          disturbances, out),
-            "commit": _commit(), "wall_time_s": time.perf_counter() - start}
+            "commit": commit, "wall_time_s": time.perf_counter() - start}
     return write_outputs(results, out, meta)
