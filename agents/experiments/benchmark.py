@@ -346,9 +346,9 @@ def benchmark(env_ids: Sequence[str], policies: Sequence[str], episodes: int,
     the directory's :class:`~purl_gym_agents.experiments.journal.Journal`, and write the
     outputs; returns :func:`write_outputs`' report, whose ``command`` (the command line,
     :func:`benchmark_command`), ``commit`` (when the cells started; None outside a git
-    checkout) and ``wall_time_s`` (of this invocation) say how it was made. With ``resume``, only the chunks the
-    journal lacks run, and a finished run (its ``benchmark.json`` written) runs nothing and
-    returns its report as written.
+    checkout) and ``wall_time_s`` (of this invocation) say how it was made. With ``resume``,
+    only the chunks the journal lacks run, and a finished run (its ``benchmark.json``
+    written) runs nothing and returns its report as written.
 
     Raises
     ------
