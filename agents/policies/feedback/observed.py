@@ -63,6 +63,8 @@ def _lifting(m: Measured) -> bool:
     target across :data:`NEAR_TARGET` and whose drive in lowers the lift."""
     standing = abs(m.speed) < UNDER_WAY_SPEED and abs(m.yaw_rate) < STANDING_YAW_RATE
     return m.lift_rate > RISING_RATE or (standing and m.lift_rate > -LOWERING_RATE)
+
+
 _LIFT_MARGIN = 0.05
 """The carrying lift height lies this far below the lift's upper stop (m)."""
 

@@ -88,6 +88,7 @@ held at 0.02 rad/s for 100 steps), and where both caps bound, their product held
 platform at the speed it crept at; so the yaw-rate cap grows from 1 rad/s at least and the
 tighter cap alone scales the twist."""
 
+
 def swing_capped(omega: float, waist_rate: float) -> float:
     """The waist rate ``q1`` (rad/s) that keeps the held cube's yaw rate about the platform's
     axis, ``omega + q1``, within :attr:`~purl_gym_agents.policies.planner.PlannerTuning.carry_turn_rate`
