@@ -265,3 +265,48 @@ def test_a_standing_platform_squares_up_only_when_nearly_square():
 
     assert omega(math.pi + 0.05) < 0 and omega(0.5 * math.pi - 0.05) > 0  # turned back square
     assert omega(math.pi - SQUARE_HEADING - 0.01) == 0.0  # farther off: stands as it is
+
+
+def _held_out_state(lift: float, cube_from_grasp: np.ndarray, gripper: float):
+    """A measured PickAndPlace state: the platform standing, the arm reaching sideways, the
+    cube placed so that its grasp point lies ``cube_from_grasp`` from the tool point."""
+    from dataclasses import replace
+
+    from purl_gym.kinematics import ee_pose
+    from purl_gym.parameters import get_parameters
+    from purl_gym_agents.policies.feedback.observed import grasp_point
+    from purl_gym_agents.policies.planner import Measured
+
+    params = get_parameters("purl2")
+    pose, arm = np.array([0.0, 0.0, lift, 0.0]), np.radians([90.0, 20.0, 40.0, 60.0, 0.0])
+    ee = ee_pose(pose, arm, params)[0]
+    m = Measured(pose, arm, 0.0, 0.0, gripper, ee, np.array([2.0, 2.0, 0.9]), cube=ee.copy(),
+                 cube_yaw=0.0, cube_offset=np.zeros(3))
+    cube = ee + cube_from_grasp - (grasp_point(m) - m.cube)
+    return params, replace(m, cube=cube, cube_offset=cube - ee)
+
+
+def test_open_fingers_close_level_with_the_grasp_point_at_the_lifts_lower_stop():
+    from purl_gym_agents.policies.feedback.observed import ObjectPhase, object_phase
+
+    off = np.array([0.007, 0.0, 0.0])  # 7 mm short, level: as near as the arm gets
+    params, low = _held_out_state(0.6, off, 0.08)
+    assert params.lift_range[0] == 0.6  # purl2's lower stop
+    assert object_phase(low, params, 0.0) is ObjectPhase.CLOSE
+    params, higher = _held_out_state(0.65, off, 0.08)  # the lift can still go down: descend
+    assert object_phase(higher, params, 0.0) is ObjectPhase.DESCEND
+    params, above = _held_out_state(0.6, np.array([0.007, 0.0, 0.006]), 0.08)  # not level yet
+    assert object_phase(above, params, 0.0) is ObjectPhase.DESCEND
+
+
+def test_fingers_that_open_again_rise_with_the_lift():
+    from purl_gym.parameters import get_parameters
+    from purl_gym_agents.policies.feedback.laws import object_law
+    from purl_gym_agents.policies.feedback.observed import ObjectPhase, object_phase
+    from purl_gym_agents.policies.planner import Body
+
+    params, jammed = _held_out_state(0.8, np.array([0.15, 0.1, 0.0]), 0.064)  # far from the cube
+    assert object_phase(jammed, params, 0.0) is ObjectPhase.OPEN
+    cmd = object_law(Body(get_parameters("purl2"), 0.04), jammed, 0.0)
+    assert cmd.lift_rate > 0 and cmd.opening == pytest.approx(2 * params.finger_travel)
+    assert cmd.nu == 0.0 and not np.any(cmd.arm_rates)

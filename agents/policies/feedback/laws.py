@@ -119,6 +119,11 @@ def arm_reach(body: Body, m: Measured) -> np.ndarray | None:
     return np.array([plan.platform[2], *plan.arm])
 
 
+OPEN_RISE = 0.05
+"""How far above its height the lift is sent while the fingers open again (m): fingers
+pressed part-closed against a table on the way to the cube stayed jammed there, the platform
+standing, for the rest of the episode."""
+
 SQUARE_HEADING = 0.1
 """Largest heading error (rad) from the nearest quarter heading that a standing platform is
 turned back from; farther off it stands at the heading it has."""
@@ -188,8 +193,8 @@ def _object_stage(body: Body, m: Measured, phase: ObjectPhase) -> Stage:
                          m)
     if phase is ObjectPhase.CLOSE:
         return _standing(Gripper(None, 1), m)
-    if phase is ObjectPhase.OPEN:
-        return _standing(Gripper(opened, 1), m)
+    if phase is ObjectPhase.OPEN:  # the lift rises while the fingers open: it frees jammed ones
+        return _standing(Posture(body, m.pose[2] + OPEN_RISE, m.arm, opened), m)
     if phase is ObjectPhase.EXIT:
         return _exit(body, m)
     if phase is ObjectPhase.TRANSPORT:

@@ -44,6 +44,12 @@ DESCEND_RADIUS = 0.012
 """Horizontal distance of the tool point from the grasp point (m) within which the open
 fingers descend onto the cube; twice that once below the pre-grasp height (the hysteresis of
 the descent)."""
+CLOSING_ERROR = 0.012
+"""Largest distance of the tool point from the grasp point (m) at which closing fingers go on
+closing, and at which they close, level with the grasp point, where the lift stands at its
+lower stop (the arm at the grasp elevation it arrived with then stops short of the grasp
+point, 6-7 mm off on a low pick table, and the descent would wait there for the rest of the
+episode)."""
 LOWERING_RATE = 0.01
 """Lift speed (m/s) downwards above which a held cube is being lowered towards the target,
 not lifted off the pick table: the exit raises the lift, and the drive in that follows it
@@ -171,14 +177,20 @@ def _held_phase(m: Measured, params: RobotParameters) -> ObjectPhase:
     return ObjectPhase.TRANSPORT
 
 
+def _at_lower_stop(m: Measured, params: RobotParameters) -> bool:
+    """Whether the lift stands at its lower stop (within 2 mm)."""
+    return m.pose[2] < params.lift_range[0] + 0.002
+
+
 def _free_phase(m: Measured, params: RobotParameters, gripper_rate: float) -> ObjectPhase:
     grasp = grasp_point(m)
     error = float(np.linalg.norm(grasp - m.ee))
     if m.gripper < 0.9 * 2 * params.finger_travel:  # closing on the cube, or on nothing
-        closing = gripper_rate < 1e-3 and m.gripper > 0.5 * CUBE_SIZE and error < 0.012
+        closing = gripper_rate < 1e-3 and m.gripper > 0.5 * CUBE_SIZE and error < CLOSING_ERROR
         return ObjectPhase.CLOSE if closing else ObjectPhase.OPEN
-    if error < 0.005:
-        return ObjectPhase.CLOSE
+    if error < 0.005 or (_at_lower_stop(m, params) and error < CLOSING_ERROR
+                         and abs(float(m.ee[2] - grasp[2])) < 0.003):
+        return ObjectPhase.CLOSE  # at the grasp point, or level with it as near as the lift allows
     rise = float(m.ee[2] - grasp[2])
     radius = DESCEND_RADIUS if rise > TUNING.pre_grasp - 0.01 else 2 * DESCEND_RADIUS
     if math.dist(m.ee[:2], grasp[:2]) < radius and -0.01 < rise < TUNING.pre_grasp + 0.015:
