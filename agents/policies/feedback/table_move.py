@@ -168,7 +168,6 @@ class FeedbackTableMove(TableMove):
     def __init__(self, *args, high_lift: float | None = None,
                  cube_at: np.ndarray | None = None, **kwargs) -> None:
         self.high_lift, self.cube_at = high_lift, cube_at
-        self.carrying = bool(kwargs.get("carrying", False))
         super().__init__(*args, **kwargs)
 
     def _choose(self, m: Measured) -> Candidate | None:
@@ -217,7 +216,7 @@ class FeedbackTableMove(TableMove):
             heading = nearest_heading(bearing + math.pi if reverse else bearing, m.pose[3])
             legs.insert(-1, Regulate((*cand.staging[:2], heading), self.body, tolerance, math.pi,
                                      opening, reverse=reverse, carrying=carrying,
-                                     caps=OBSERVED_CAPS))
+                                     caps=self.carry_caps))
         return legs
 
     def act(self, m: Measured) -> tuple[Command, bool]:

@@ -105,6 +105,7 @@ class TableMove(Stage):
                  elevations: Sequence[float] = (TUNING.top_down,), carrying: bool = False) -> None:
         self.body, self.tool, self.opening = body, np.asarray(tool, float), opening
         self.tables, self.cube_yaw, self.low = list(tables), cube_yaw, low
+        self.carrying = carrying
         self.spread, self.elevations = spread, tuple(elevations)
         p = body.params
         self.reach = (reach if reach is not None
