@@ -106,7 +106,6 @@ class ChunkedPolicy:
             predicted = self.actor(stacked)[0].numpy()
         chunks = [(age + 1, c) for age, c in chunks if age + 1 < self.actor.chunk]
         chunks.append((0, predicted))
-        ages = np.array([age for age, _ in chunks], float)  # oldest first
-        weights = np.exp(-self.decay * np.arange(len(chunks)))
-        action = sum(w * c[int(a)] for w, a, (_, c) in zip(weights, ages, chunks, strict=True))
+        weights = np.exp(-self.decay * np.arange(len(chunks)))  # the oldest chunk first
+        action = sum(w * c[age] for w, (age, c) in zip(weights, chunks, strict=True))
         return (action / weights.sum()).astype(np.float32), (frames, chunks)

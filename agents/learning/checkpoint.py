@@ -34,6 +34,7 @@ import numpy as np
 import torch
 from stable_baselines3.common.buffers import BaseBuffer
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.save_util import recursive_getattr
 from stable_baselines3.common.utils import get_device
 from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -137,19 +138,14 @@ def restore_env(vec_env: DummyVecEnv, state: dict[str, Any]) -> None:
 def _torch_learner_state(model: Any) -> dict[str, Any]:
     _, variables = model._get_torch_save_params()
     return {"parameters": model.get_parameters(),
-            "variables": {name: _attribute(model, name).detach().clone() for name in variables}}
+            "variables": {name: recursive_getattr(model, name).detach().clone()
+                          for name in variables}}
 
 
 def _restore_torch_learner(model: Any, state: dict[str, Any]) -> None:
     model.set_parameters(state["parameters"], exact_match=True, device=get_device(model.device))
     for name, value in state["variables"].items():
-        _attribute(model, name).data.copy_(value)
-
-
-def _attribute(model: Any, dotted: str) -> Any:
-    for part in dotted.split("."):
-        model = getattr(model, part)
-    return model
+        recursive_getattr(model, name).data.copy_(value)
 
 
 def _space_generator(model: Any) -> Any:

@@ -124,7 +124,7 @@ class _Chunked:
             rng: np.random.Generator) -> float:
         inputs, targets, mask = windows(data, params["history"], params["chunk"])
         weights = goal_weights(data, params["near_goal_weight"])[:, None] * mask
-        frames = {k: torch.as_tensor(v) for k, v in data.observations.items()}
+        frames = data.tensors()
         return fit(lambda index: self.actor({k: v[inputs[index]] for k, v in frames.items()}),
                    torch.as_tensor(data.actions[targets]), torch.as_tensor(weights, dtype=torch.float32),
                    optimizer, params["epochs"], params["batch_size"], rng, params["loss"])

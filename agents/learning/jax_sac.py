@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import copy
 import functools
-import random
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -46,6 +45,7 @@ from sbx.common.policies import BaseJaxPolicy, SquashedGaussianActor, VectorCrit
 from sbx.common.type_aliases import ReplayBufferSamplesNp
 from sbx.sac.policies import SACPolicy
 
+from purl_gym_agents.learning.checkpoint import random_states, set_random_states
 from purl_gym_agents.learning.features import HEADING_SLICE
 
 __all__ = ["EgocentricSAC", "EgocentricSACPolicy", "egocentric_inputs", "from_sb3",
@@ -291,13 +291,11 @@ def _torch_twin(model: EgocentricSAC) -> Any:
 @contextmanager
 def _global_generators_kept() -> Iterator[None]:
     """Restore Python's, numpy's and torch's global generators on leaving (SB3 reseeds them)."""
-    states = random.getstate(), np.random.get_state(), torch.get_rng_state()  # noqa: NPY002
+    states = random_states()
     try:
         yield
     finally:
-        random.setstate(states[0])
-        np.random.set_state(states[1])  # noqa: NPY002
-        torch.set_rng_state(states[2])
+        set_random_states(states)
 
 
 def _dense_names(params: dict[str, Any]) -> list[str]:
