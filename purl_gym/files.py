@@ -35,13 +35,18 @@ def _temporary(path: Path) -> Path:
     return path.with_name(f".{path.stem}.tmp{path.suffix}")
 
 
-def sync_directory(directory: Path) -> None:
-    """Flush ``directory``'s entries (the rename) to disk."""
-    fd = os.open(directory, os.O_RDONLY)
+def _fsync(path: str | os.PathLike[str]) -> None:
+    """Flush the file or directory ``path`` to disk."""
+    fd = os.open(path, os.O_RDONLY)
     try:
         os.fsync(fd)
     finally:
         os.close(fd)
+
+
+def sync_directory(directory: Path) -> None:
+    """Flush ``directory``'s entries (the rename) to disk."""
+    _fsync(directory)
 
 
 def sync_tree(directory: str | os.PathLike[str]) -> None:
@@ -49,11 +54,7 @@ def sync_tree(directory: str | os.PathLike[str]) -> None:
     that another library wrote, before it is renamed into place."""
     for parent, _, files in os.walk(directory):
         for name in files:
-            fd = os.open(os.path.join(parent, name), os.O_RDONLY)
-            try:
-                os.fsync(fd)
-            finally:
-                os.close(fd)
+            _fsync(os.path.join(parent, name))
         sync_directory(Path(parent))
 
 
@@ -86,11 +87,7 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     tmp = _temporary(target)
     try:
         yield tmp
-        fd = os.open(tmp, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
+        _fsync(tmp)
         os.replace(tmp, target)
         sync_directory(target.parent)
     except OSError as exc:

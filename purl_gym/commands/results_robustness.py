@@ -8,6 +8,7 @@ import json
 from pathlib import Path
 
 from purl_gym.commands.arguments import existing_file
+from purl_gym.files import write_text
 from purl_gym_agents.experiments.robustness import (
     PAGES,
     ROBUSTNESS_FILE,
@@ -60,7 +61,7 @@ def run(args: argparse.Namespace) -> dict:
         return {"cells": len(summary["cells"])}
     if args.write and args.runs:
         args.file.parent.mkdir(parents=True, exist_ok=True)
-        args.file.write_text(json.dumps(summary, indent=1) + "\n")
+        write_text(args.file, json.dumps(summary, indent=1) + "\n")
         print(f"{args.file}: {len(summary['cells'])} cells from {len(args.runs)} benchmark runs")
     changed = []
     for page in args.page or PAGES:
@@ -69,7 +70,7 @@ def run(args: argparse.Namespace) -> dict:
         if wanted != text:
             changed.append(str(page))
             if args.write:
-                page.write_text(wanted)
+                write_text(page, wanted)
     if args.check and changed:
         raise ValueError(f"{', '.join(changed)}: the robustness table differs from "
                          f"{'--from' if args.runs else args.file}: run purl-gym results "

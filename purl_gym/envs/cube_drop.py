@@ -51,8 +51,9 @@ TARGET_GAP = 0.4
 MIN_FALL = 0.05
 """Least height of Carry's cube bottom above the stand it lands on (m)."""
 STAND_SHIFT = TABLE_SIZE / 2 - CUBE_SIZE / 2 - 0.03
-"""How far Carry's stand moves off centre under the cube before the cube moves with it (m):
-the cube stays 3 cm inside the top's edges."""
+"""How far a cube's centre may lie off the centre of the top it rests on with the cube 3 cm
+inside the top's edges (m): how far Carry's stand moves off centre under the cube before the
+cube moves with it, and how far from the pick table's centre PickAndPlace's cube lands."""
 MAX_SHIFT = 0.5
 """How far Carry's stand may move away from under the hand to clear the robot (m)."""
 STAND_CLEARANCE = 0.02
@@ -94,9 +95,8 @@ def in_transport(env: Any) -> bool:
 
 def _on_pick_place(env: Any, draw: np.ndarray, pick: tuple[float, float, float]):
     """Where PickAndPlace's cube lands: a seeded spot of its pick place, and its yaw."""
-    spread = TABLE_SIZE / 2 - CUBE_SIZE / 2 - 0.03
-    spot = np.array([pick[0] + spread * (2 * float(draw[0]) - 1),
-                     pick[1] + spread * (2 * float(draw[1]) - 1), pick[2] + CUBE_SIZE / 2])
+    spot = np.array([pick[0] + STAND_SHIFT * (2 * float(draw[0]) - 1),
+                     pick[1] + STAND_SHIFT * (2 * float(draw[1]) - 1), pick[2] + CUBE_SIZE / 2])
     if not placement_reachable(spot, env._episode.supports[0], env.params):
         spot = np.asarray(env._episode.object_pose[0], float) - (0.0, 0.0, _ABOVE)
     return spot, math.pi * (2 * float(draw[2]) - 1), None
