@@ -149,3 +149,64 @@ def test_robot_frame_features_do_not_change_when_the_world_moves_under_the_robot
     moved["observation"][0, :2] = moved["achieved_goal"][0, :2]
     np.testing.assert_allclose(extractor(moved).numpy(), extractor(batch).numpy(), atol=1e-5)
     assert extractor.features_dim == 7 + 4 + 6  # lift, arm, gripper; egocentric; polar
+
+
+@pytest.mark.parametrize("env_id", ["PurlCarry-v0", "PurlPickAndPlace-v0"])
+def test_object_frame_features_hold_the_cube_and_target_as_the_robot_sees_them(env_id):
+    from purl_gym_agents.learning.features import ObjectFrameExtractor, RobotFrameExtractor
+
+    env = gym.make(env_id)
+    obs, _ = env.reset(seed=5)
+    sim = env.unwrapped
+    theta = sim.robot.state().platform_pose[3]
+    cube, quaternion = (np.asarray(v) for v in sim.sim.body_state(sim.task.object)[:2])
+    ee = sim.robot.state().ee_position
+    extractor = ObjectFrameExtractor(env.observation_space)
+    env.close()
+    batch = {k: torch.as_tensor(v[None], dtype=torch.float64) for k, v in obs.items()}
+    got = extractor.raw(batch).numpy()[0]
+    robot = RobotFrameExtractor.raw(extractor, batch).numpy()[0]
+    c, s = math.cos(theta), math.sin(theta)
+    rotate = lambda v: np.r_[c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2:]]  # noqa: E731
+    platform = obs["observation"][:2]
+    goal = obs["desired_goal"]
+    yaw = math.atan2(2 * (quaternion[3] * quaternion[2] + quaternion[0] * quaternion[1]),
+                     1 - 2 * (quaternion[1] ** 2 + quaternion[2] ** 2))
+    want = np.r_[robot, rotate(cube - ee), rotate(np.r_[cube[:2] - platform, cube[2]]),
+                 rotate(goal[:2] - platform), goal[:2] - platform, goal[2], c, s,
+                 math.cos(4 * (yaw - theta)), math.sin(4 * (yaw - theta))]
+    np.testing.assert_allclose(got, want, atol=2e-5)
+    assert extractor.features_dim == want.size == 29
+
+
+def test_object_frame_features_do_not_change_when_the_world_shifts_under_the_robot():
+    from purl_gym_agents.learning.features import CUBE_FIELDS, ObjectFrameExtractor
+
+    env = gym.make("PurlPickAndPlace-v0")
+    obs, _ = env.reset(seed=1)
+    extractor = ObjectFrameExtractor(env.observation_space)
+    env.close()
+    batch = {k: torch.as_tensor(v[None], dtype=torch.float64) for k, v in obs.items()}
+    shift = torch.tensor([3.0, -1.5], dtype=torch.float64)
+    moved = {k: v.clone() for k, v in batch.items()}
+    for key in ("achieved_goal", "desired_goal"):
+        moved[key][0, :2] += shift
+    for where in (slice(0, 2), CUBE_FIELDS[1], slice(22, 25)):  # platform, cube, tool point
+        moved["observation"][0, where.start:where.start + 2] += shift
+    np.testing.assert_allclose(extractor.raw(moved).numpy(), extractor.raw(batch).numpy(),
+                               atol=1e-12)
+    turned = {k: v.clone() for k, v in batch.items()}
+    turned["observation"][0, HEADING_SLICE] = torch.tensor([0.0, 1.0], dtype=torch.float64)
+    assert not np.allclose(extractor.raw(turned).numpy(), extractor.raw(batch).numpy())
+
+
+def test_object_frame_extractor_refuses_an_env_without_the_cube():
+    from purl_gym_agents.learning.features import ObjectFrameExtractor
+
+    env = gym.make("PurlReach-v0")
+    space = env.observation_space
+    env.close()
+    with pytest.raises(ValueError, match=r"needs the observation of Carry or PickAndPlace "
+                                         r"\(44 entries, a 3-entry goal\), got an observation "
+                                         r"of 28 entries"):
+        ObjectFrameExtractor(space)

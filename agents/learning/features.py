@@ -18,9 +18,10 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from purl_gym.envs import observation_slices
 from purl_gym_agents.learning.residual import PLANNER_ACTION
 
-__all__ = ["HEADING_SLICE", "ROBOT_FIELDS", "EgocentricGoalExtractor", "PlannerActionExtractor",
-           "RobotFrameExtractor", "StandardisedEgocentricExtractor",
-           "egocentric_goal", "polar_goal", "posture_features"]
+__all__ = ["CUBE_FIELDS", "HEADING_SLICE", "ROBOT_FIELDS", "EgocentricGoalExtractor",
+           "ObjectFrameExtractor", "PlannerActionExtractor", "RobotFrameExtractor",
+           "StandardisedEgocentricExtractor", "egocentric_goal", "in_platform_frame",
+           "polar_goal", "posture_features"]
 
 HEADING_SLICE = observation_slices("reach")["heading_cos_sin"]
 """Where ``cos theta, sin theta`` of the platform sit in every task's ``observation`` (every
@@ -35,18 +36,25 @@ def egocentric_goal(observation: torch.Tensor, achieved_goal: torch.Tensor,
     as it is. A pose goal ``(x, y, cos, sin)`` gives ``(forward, left, cos, sin)`` of the
     remaining turn instead.
     """
-    heading = observation[:, HEADING_SLICE]
-    c, s = heading[:, :1], heading[:, 1:]
     d = desired_goal - achieved_goal
-    forward = c * d[:, :1] + s * d[:, 1:2]
-    left = -s * d[:, :1] + c * d[:, 1:2]
+    planar = in_platform_frame(observation[:, HEADING_SLICE], d[:, :2])
     if desired_goal.shape[1] == 4:  # platform pose: relative heading by the angle difference
         ca, sa = achieved_goal[:, 2:3], achieved_goal[:, 3:4]
         cg, sg = desired_goal[:, 2:3], desired_goal[:, 3:4]
         rest = torch.cat([cg * ca + sg * sa, sg * ca - cg * sa], dim=1)
     else:
         rest = d[:, 2:]
-    return torch.cat([forward, left, rest], dim=1)
+    return torch.cat([planar, rest], dim=1)
+
+
+def in_platform_frame(heading: torch.Tensor, vector: torch.Tensor) -> torch.Tensor:
+    """A world-frame vector (2 or 3 entries, batched) in the platform frame: its planar part
+    rotated by ``-theta`` (forward, left), a third entry (height) kept as it is; ``heading``
+    holds ``cos theta, sin theta``."""
+    c, s = heading[:, :1], heading[:, 1:]
+    forward = c * vector[:, :1] + s * vector[:, 1:2]
+    left = -s * vector[:, :1] + c * vector[:, 1:2]
+    return torch.cat([forward, left, vector[:, 2:]], dim=1)
 
 
 def polar_goal(egocentric: torch.Tensor) -> torch.Tensor:
@@ -171,6 +179,56 @@ class RobotFrameExtractor(StandardisedEgocentricExtractor):
         ego = egocentric_goal(obs, achieved, desired)
         polar = posture_features(achieved, desired) if desired.shape[1] == 4 else polar_goal(ego)
         return torch.cat([*(obs[:, s] for s in ROBOT_FIELDS), ego, polar], dim=1)
+
+
+_CARRY_SLICES = observation_slices("carry")
+CUBE_FIELDS = tuple(_CARRY_SLICES[name] for name in (
+    "platform_position", "object_position", "object_orientation", "object_relative_position"))
+"""Where the platform's position, the cube's centre, its orientation (``x, y, z, w``) and the
+cube minus the tool point sit in the ``observation`` of Carry and PickAndPlace (the cube's
+fields follow the robot's in both)."""
+
+
+class ObjectFrameExtractor(RobotFrameExtractor):
+    """:class:`RobotFrameExtractor`'s features plus the cube and its target as the robot sees
+    them, for Carry and PickAndPlace, standardised in the same way.
+
+    Beside the robot's own fields and the cube's way to the target in the platform frame
+    (``desired_goal - achieved_goal``, the cube being the achieved goal), the features hold:
+    the cube minus the tool point and the cube minus the platform, both in the platform frame
+    (whether the fingers hold it, how far away a free one lies); the target minus the
+    platform, in the platform frame and in the world's axes, and the target's height (where
+    the stand is, whose faces are square to the world's axes, as every table's are); the
+    heading ``cos theta, sin theta`` (the platform's turn against those faces); and the cube's
+    yaw against the heading as ``cos 4 phi, sin 4 phi`` (a cube looks the same after every
+    quarter turn). No world position enters, so the features are the same wherever in the
+    world the task is played. The rates stay out as in :class:`RobotFrameExtractor`.
+    """
+
+    def __init__(self, observation_space: gym.spaces.Dict) -> None:
+        spaces = observation_space.spaces if isinstance(observation_space, gym.spaces.Dict) \
+            else {}
+        size = spaces["observation"].shape[0] if "observation" in spaces else None
+        if size != _CARRY_SLICES["object_relative_position"].stop or \
+                spaces["desired_goal"].shape != (3,):
+            raise ValueError(f"ObjectFrameExtractor needs the observation of Carry or "
+                             f"PickAndPlace ({_CARRY_SLICES['object_relative_position'].stop} "
+                             f"entries, a 3-entry goal), got an observation of {size} entries")
+        super().__init__(observation_space)
+
+    def raw(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
+        obs, desired = observations["observation"], observations["desired_goal"]
+        heading = obs[:, HEADING_SLICE]
+        platform, cube, quaternion, to_cube = (obs[:, s] for s in CUBE_FIELDS)
+        qx, qy, qz, qw = quaternion.unbind(dim=1)
+        yaw = torch.atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))[:, None]
+        phi = 4 * (yaw - torch.atan2(heading[:, 1:], heading[:, :1]))
+        to_target = desired[:, :2] - platform
+        from_platform = torch.cat([cube[:, :2] - platform, cube[:, 2:]], dim=1)
+        return torch.cat([super().raw(observations), in_platform_frame(heading, to_cube),
+                          in_platform_frame(heading, from_platform),
+                          in_platform_frame(heading, to_target), to_target, desired[:, 2:],
+                          heading, torch.cos(phi), torch.sin(phi)], dim=1)
 
 
 class PlannerActionExtractor(EgocentricGoalExtractor):
