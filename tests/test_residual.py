@@ -196,3 +196,27 @@ def test_seeds_side_by_side_train_as_the_same_seeds_alone(tmp_path, capsys) -> N
     assert all(torch.equal(alone[k], side[k]) for k in alone)
     other = weights(tmp_path / "both" / "seed-0")
     assert not all(torch.equal(alone[k], other[k]) for k in alone)
+
+
+@pytest.mark.parametrize("env_id", ["PurlReach-v0", "PurlNavigate-v0", "PurlCarry-v0",
+                                    "PurlPickAndPlace-v0"])
+def test_a_pickled_residual_env_steps_on_as_the_original(env_id) -> None:
+    """A checkpoint pickles the residual learner's envs mid-episode, planner inside: the copy
+    must act on exactly as the original from there (``train --resume``)."""
+    import pickle
+
+    env = ResidualPlannerEnv(gym.make(env_id), scale=0.3)
+    env.reset(seed=1)
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        env.step(rng.uniform(-0.2, 0.2, env.action_space.shape))
+    copy = pickle.loads(pickle.dumps(env))
+    try:
+        for _ in range(60):
+            action = rng.uniform(-0.2, 0.2, env.action_space.shape)
+            first, second = env.step(action), copy.step(action)
+            assert all(np.array_equal(first[0][k], second[0][k]) for k in first[0])
+            assert first[1:4] == second[1:4]
+    finally:
+        env.close()
+        copy.close()

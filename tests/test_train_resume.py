@@ -45,15 +45,25 @@ TINY_BC = {"PurlReach-v0": {
                      "'purl_gym_agents.learning.features').StandardisedEgocentricExtractor, "
                      "net_arch=[16, 16])",
     "env_kwargs": {"base_model": "kinematic", "control_type": "twist"}}}
-RL = ["--timesteps", "500", "--eval-freq", "200", "--checkpoint-freq", "100", "--her"]
+TINY_RESIDUAL = {"PurlReach-v0": {
+    "policy": "MultiInputPolicy", "residual_scale": 0.5, "residual_penalty": 4.0,
+    "buffer_size": 2000, "batch_size": 32, "gamma": 0.99, "learning_rate": 1e-3,
+    "learning_starts": 150, "tau": 0.05,
+    "policy_kwargs": "dict(features_extractor_class=importlib.import_module("
+                     "'purl_gym_agents.learning.features').PlannerActionExtractor, "
+                     "net_arch=[16, 16])",
+    "env_kwargs": {"base_model": "kinematic", "control_type": "twist"}}}
+BUDGET = ["--timesteps", "500", "--eval-freq", "200", "--checkpoint-freq", "100"]
+RL = [*BUDGET, "--her"]
 COMMANDS = {
     "sac-her": (TINY_SAC, ["--algo", "sac", "--learner", "torch", *RL]),
     "jax": (TINY_SAC, ["--algo", "sac", "--learner", "jax", *RL]),
     "demos": (TINY_SAC, ["--algo", "sac", "--learner", "torch", "--demos", "2",
                          "--demo-ratio", "0.5", *RL]),
     "dagger": (TINY_BC, ["--algo", "bc"]),
+    "residual": (TINY_RESIDUAL, ["--algo", "residual", *BUDGET]),
 }
-CHECKPOINTS = {"sac-her": 6, "jax": 6, "demos": 6, "dagger": 5}
+CHECKPOINTS = {"sac-her": 6, "jax": 6, "demos": 6, "dagger": 5, "residual": 6}
 """Checkpoints a run writes: at steps 0, 100, ..., 500 (none at the end), or one per round."""
 CHECKPOINT = Path("checkpoints") / "checkpoint.pkl"
 
@@ -162,7 +172,7 @@ def _kill_and_resume(name: str, point: int, references, tmp_path: Path) -> None:
     _same_run(references(name), out)
 
 
-@pytest.mark.parametrize("name", ["sac-her", "dagger"])
+@pytest.mark.parametrize("name", ["sac-her", "dagger", "residual"])
 def test_a_killed_run_resumes_to_the_uninterrupted_result(name, references, tmp_path):
     _kill_and_resume(name, 0, references, tmp_path)
 
@@ -224,17 +234,13 @@ def test_resume_with_the_run_s_own_options_reaches_the_checkpoint(tmp_path, caps
     assert "not a checkpoint" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize(("config", "named"), [
-    ({"algo": "residual", "vec_env": "dummy"}, "runs of --algo residual"),
-    ({"algo": "sac", "vec_env": "subproc"}, "runs of --vec-env subproc"),
-])
-def test_resume_says_why_a_run_without_a_full_checkpoint_cannot_resume(tmp_path, capsys, config,
-                                                                        named):
+def test_resume_says_why_a_run_without_a_full_checkpoint_cannot_resume(tmp_path, capsys):
     from purl_gym.cli import main
 
-    (tmp_path / "config.yml").write_text(yaml.safe_dump({"env_id": "PurlReach-v0", **config}))
+    (tmp_path / "config.yml").write_text(yaml.safe_dump(
+        {"env_id": "PurlReach-v0", "algo": "sac", "vec_env": "subproc"}))
     assert main(["train", "--resume", str(tmp_path)]) == 2
-    assert f"{named} checkpoint their model only" in capsys.readouterr().err
+    assert "runs of --vec-env subproc checkpoint their model only" in capsys.readouterr().err
 
 
 def test_the_library_refuses_to_resume_a_run_with_other_arguments(references):

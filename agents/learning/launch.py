@@ -22,7 +22,7 @@ from purl_gym_agents.common.run_directory import (
 )
 from purl_gym_agents.learning.dagger import check_imitation_arguments, imitate, resume_imitation
 from purl_gym_agents.learning.hyperparams import DEMO_RATIO, load_hyperparams
-from purl_gym_agents.learning.registry import ALGORITHMS, IMITATION, algorithm
+from purl_gym_agents.learning.registry import IMITATION, algorithm
 from purl_gym_agents.learning.request import RL_ONLY, ClaimOut, TrainRequest
 from purl_gym_agents.learning.seeds import train_seeds
 from purl_gym_agents.learning.train import plan_training, resume_training, run_training
@@ -121,9 +121,6 @@ def _model_only(config: Any) -> str | None:
     """The option that makes a run checkpoint its model only, if it has one."""
     if not isinstance(config, dict):
         return None
-    algo = config.get("algo")
-    if algo in ALGORITHMS and algorithm(algo).residual:
-        return f"--algo {algo}"
     return "--vec-env subproc" if config.get("vec_env") == "subproc" else None
 
 

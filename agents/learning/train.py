@@ -213,9 +213,8 @@ def _callbacks(plan: TrainingPlan, model: Any, eval_env: VecEnv, out: Path,
         return capture(model, eval_env, {"evaluation": evaluation.state(),
                                          "checkpoint": checkpoint.last}, {"plan": recorded})
 
-    # the full state needs the envs in this process and picklable (the residual learner's
-    # planner is not); other runs checkpoint their model only
-    resumable = plan.vec_env == "dummy" and plan.residual_scale is None
+    # the full state needs the envs in this process; subproc runs checkpoint their model only
+    resumable = plan.vec_env == "dummy"
     checkpoint = ResumeCheckpoint(plan.checkpoint_freq, out, state if resumable else None)
     callbacks: list[BaseCallback] = [evaluation, checkpoint]
     if plan.progress:

@@ -66,8 +66,8 @@ def _checkpoint_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--resume", metavar="DIR",
                         help="continue the run in DIR from its last checkpoint (the run's "
                              "options are read from DIR/config.yml; any given here must agree "
-                             "with it; not runs of --algo residual or --vec-env subproc, whose "
-                             "checkpoints hold the model only; default: a new run in --out)")
+                             "with it; not runs of --vec-env subproc, whose checkpoints hold "
+                             "the model only; default: a new run in --out)")
     parser.add_argument("--checkpoint-freq", type=bounded_int(1), metavar="N", action=_Given,
                         default=RL_ONLY["checkpoint_freq"],
                         help="env steps between two checkpoints, the last one kept "

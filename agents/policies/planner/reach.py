@@ -13,7 +13,7 @@ from purl_gym_agents.policies.planner.scheme import Planner, Scheme
 from purl_gym_agents.policies.planner.script import TaskScript
 from purl_gym_agents.policies.planner.tuning import TUNING
 
-__all__ = ["ReachScript", "robust_planner"]
+__all__ = ["ReachScript", "RobustPlanner", "robust_planner"]
 
 
 class ReachScript(TaskScript):
@@ -33,12 +33,18 @@ class ReachScript(TaskScript):
                                   near_heading=0.2, final=True))
 
 
-def robust_planner(goal: np.ndarray, params: RobotParameters) -> Planner:
+class RobustPlanner:
     """The scheme's planner with a fallback: the fast solver, then scipy's L-BFGS-B when the
-    fast solver stops in a local minimum outside the lift range (the cost is non-convex)."""
+    fast solver stops in a local minimum outside the lift range (the cost is non-convex).
 
-    def planner(pose: np.ndarray, arm: np.ndarray) -> PlanResult:
-        problem = PlanProblem(pose, arm, goal, params)
+    A plain object (not a closure) so that a policy holding one pickles, as a checkpoint of
+    the residual learner's envs needs."""
+
+    def __init__(self, goal: np.ndarray, params: RobotParameters) -> None:
+        self.goal, self.params = goal, params
+
+    def __call__(self, pose: np.ndarray, arm: np.ndarray) -> PlanResult:
+        problem = PlanProblem(pose, arm, self.goal, self.params)
         result = solve(problem, "fast")
         if not result.converged:
             other = solve(problem, "scipy")
@@ -46,4 +52,7 @@ def robust_planner(goal: np.ndarray, params: RobotParameters) -> Planner:
                 return other
         return result
 
-    return planner
+
+def robust_planner(goal: np.ndarray, params: RobotParameters) -> Planner:
+    """A :class:`RobustPlanner` to ``goal``."""
+    return RobustPlanner(goal, params)
