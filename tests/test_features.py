@@ -156,7 +156,10 @@ def test_object_frame_features_hold_the_cube_and_target_as_the_robot_sees_them(e
     from purl_gym_agents.learning.features import ObjectFrameExtractor, RobotFrameExtractor
 
     env = gym.make(env_id)
-    obs, _ = env.reset(seed=5)
+    env.reset(seed=5)
+    env.action_space.seed(5)
+    for _ in range(3):  # under way: every rate non-zero
+        obs, *_ = env.step(env.action_space.sample())
     sim = env.unwrapped
     theta = sim.robot.state().platform_pose[3]
     cube, quaternion = (np.asarray(v) for v in sim.sim.body_state(sim.task.object)[:2])
@@ -174,9 +177,11 @@ def test_object_frame_features_hold_the_cube_and_target_as_the_robot_sees_them(e
                      1 - 2 * (quaternion[1] ** 2 + quaternion[2] ** 2))
     want = np.r_[robot, rotate(cube - ee), rotate(np.r_[cube[:2] - platform, cube[2]]),
                  rotate(goal[:2] - platform), goal[:2] - platform, goal[2], c, s,
-                 math.cos(4 * (yaw - theta)), math.sin(4 * (yaw - theta))]
+                 math.cos(4 * (yaw - theta)), math.sin(4 * (yaw - theta)),
+                 obs["observation"][5:8], obs["observation"][21]]  # speed, lift, yaw; fingers
     np.testing.assert_allclose(got, want, atol=2e-5)
-    assert extractor.features_dim == want.size == 29
+    assert np.all(got[-4:] != 0)
+    assert extractor.features_dim == want.size == 33
 
 
 def test_object_frame_features_do_not_change_when_the_world_shifts_under_the_robot():

@@ -18,7 +18,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from purl_gym.envs import observation_slices
 from purl_gym_agents.learning.residual import PLANNER_ACTION
 
-__all__ = ["CUBE_FIELDS", "HEADING_SLICE", "ROBOT_FIELDS", "EgocentricGoalExtractor",
+__all__ = ["CUBE_FIELDS", "EXPERT_RATES", "HEADING_SLICE", "ROBOT_FIELDS", "EgocentricGoalExtractor",
            "ObjectFrameExtractor", "PlannerActionExtractor", "RobotFrameExtractor",
            "StandardisedEgocentricExtractor", "egocentric_goal", "in_platform_frame",
            "polar_goal", "posture_features"]
@@ -187,6 +187,10 @@ CUBE_FIELDS = tuple(_CARRY_SLICES[name] for name in (
 """Where the platform's position, the cube's centre, its orientation (``x, y, z, w``) and the
 cube minus the tool point sit in the ``observation`` of Carry and PickAndPlace (the cube's
 fields follow the robot's in both)."""
+EXPERT_RATES = tuple(_CARRY_SLICES[name] for name in ("platform_velocity", "gripper_velocity"))
+"""The rates the feedback planner reads: the platform's forward speed, lift speed and yaw
+rate, and the finger opening's rate (its hysteresis between phases and the way a drive goes
+on; :mod:`purl_gym_agents.policies.feedback.observed`)."""
 
 
 class ObjectFrameExtractor(RobotFrameExtractor):
@@ -201,8 +205,10 @@ class ObjectFrameExtractor(RobotFrameExtractor):
     the stand is, whose faces are square to the world's axes, as every table's are); the
     heading ``cos theta, sin theta`` (the platform's turn against those faces); and the cube's
     yaw against the heading as ``cos 4 phi, sin 4 phi`` (a cube looks the same after every
-    quarter turn). No world position enters, so the features are the same wherever in the
-    world the task is played. The rates stay out as in :class:`RobotFrameExtractor`.
+    quarter turn); and the rates the feedback planner reads (:data:`EXPERT_RATES`), without
+    which the learner cannot tell what its expert does: which way a turn or a drive in goes
+    on, whether the fingers are closing. No world position enters, so the features are the
+    same wherever in the world the task is played.
     """
 
     def __init__(self, observation_space: gym.spaces.Dict) -> None:
@@ -228,7 +234,8 @@ class ObjectFrameExtractor(RobotFrameExtractor):
         return torch.cat([super().raw(observations), in_platform_frame(heading, to_cube),
                           in_platform_frame(heading, from_platform),
                           in_platform_frame(heading, to_target), to_target, desired[:, 2:],
-                          heading, torch.cos(phi), torch.sin(phi)], dim=1)
+                          heading, torch.cos(phi), torch.sin(phi),
+                          *(obs[:, s] for s in EXPERT_RATES)], dim=1)
 
 
 class PlannerActionExtractor(EgocentricGoalExtractor):
