@@ -45,6 +45,9 @@ TINY_BC = {"PurlReach-v0": {
                      "'purl_gym_agents.learning.features').StandardisedEgocentricExtractor, "
                      "net_arch=[16, 16])",
     "env_kwargs": {"base_model": "kinematic", "control_type": "twist"}}}
+TINY_FINETUNE = {"PurlReach-v0": {**TINY_BC["PurlReach-v0"], "dagger_rounds": 1,
+                                   "finetune_steps": 300, "finetune_algo": "sac",
+                                   "finetune_warmup": 100, "finetune_demos": 1}}
 TINY_RESIDUAL = {"PurlReach-v0": {
     "policy": "MultiInputPolicy", "residual_scale": 0.5, "residual_penalty": 4.0,
     "buffer_size": 2000, "batch_size": 32, "gamma": 0.99, "learning_rate": 1e-3,
@@ -62,9 +65,11 @@ COMMANDS = {
                          "--demo-ratio", "0.5", *RL]),
     "dagger": (TINY_BC, ["--algo", "bc"]),
     "residual": (TINY_RESIDUAL, ["--algo", "residual", *BUDGET]),
+    "finetune": (TINY_FINETUNE, ["--algo", "bc"]),
 }
-CHECKPOINTS = {"sac-her": 6, "jax": 6, "demos": 6, "dagger": 5, "residual": 6}
-"""Checkpoints a run writes: at steps 0, 100, ..., 500 (none at the end), or one per round."""
+CHECKPOINTS = {"sac-her": 6, "jax": 6, "demos": 6, "dagger": 5, "residual": 6, "finetune": 8}
+"""Checkpoints a run writes: at steps 0, 100, ..., 500 (none at the end), one per round, or
+one per round and per fine-tuning stage (the warm-up and 5 blocks)."""
 CHECKPOINT = Path("checkpoints") / "checkpoint.pkl"
 
 
@@ -172,9 +177,12 @@ def _kill_and_resume(name: str, point: int, references, tmp_path: Path) -> None:
     _same_run(references(name), out)
 
 
-@pytest.mark.parametrize("name", ["sac-her", "dagger", "residual"])
-def test_a_killed_run_resumes_to_the_uninterrupted_result(name, references, tmp_path):
-    _kill_and_resume(name, 0, references, tmp_path)
+@pytest.mark.parametrize(("name", "point"), [
+    ("sac-her", 0), ("dagger", 0), ("residual", 0),
+    ("finetune", 1),  # killed after the 4th checkpoint: resumes inside the fine-tuning
+])
+def test_a_killed_run_resumes_to_the_uninterrupted_result(name, point, references, tmp_path):
+    _kill_and_resume(name, point, references, tmp_path)
 
 
 @pytest.mark.slow

@@ -153,11 +153,12 @@ def _space_generator(model: Any) -> Any:
     return None if rng is None else rng.bit_generator.state
 
 
-def capture(model: Any, eval_env: DummyVecEnv, callbacks: dict[str, Any],
+def capture(model: Any, eval_env: DummyVecEnv | None, callbacks: dict[str, Any],
             run: dict[str, Any]) -> dict[str, Any]:
     """A reinforcement-learning run's whole state, between two iterations of SB3's loop.
 
-    ``callbacks`` are the callbacks' states by name, ``run`` what the run itself needs to
+    ``eval_env`` is the run's evaluation env (None for a run that evaluates in envs of its
+    own), ``callbacks`` the callbacks' states by name, ``run`` what the run itself needs to
     continue (its plan, its recorded options).
     """
     learner = model.learner_state() if hasattr(model, "learner_state") \
@@ -167,11 +168,12 @@ def capture(model: Any, eval_env: DummyVecEnv, callbacks: dict[str, Any],
             "action_space": _space_generator(model), "learner": learner,
             "replay_buffer": buffer_state(model.replay_buffer)
             if getattr(model, "replay_buffer", None) is not None else None,
-            "env": env_state(model.get_env()), "eval_env": env_state(eval_env),
+            "env": env_state(model.get_env()),
+            "eval_env": None if eval_env is None else env_state(eval_env),
             "callbacks": callbacks, "random": random_states()}
 
 
-def restore(model: Any, eval_env: DummyVecEnv, state: dict[str, Any]) -> None:
+def restore(model: Any, eval_env: DummyVecEnv | None, state: dict[str, Any]) -> None:
     """Put a freshly built model and its envs in the state :func:`capture` took (the
     callbacks are the caller's); the global generators last, as they were."""
     for name, value in state["model"].items():
@@ -185,7 +187,8 @@ def restore(model: Any, eval_env: DummyVecEnv, state: dict[str, Any]) -> None:
     if state["replay_buffer"] is not None:
         restore_buffer(model.replay_buffer, state["replay_buffer"])
     restore_env(model.get_env(), state["env"])
-    restore_env(eval_env, state["eval_env"])
+    if eval_env is not None:
+        restore_env(eval_env, state["eval_env"])
     set_random_states(state["random"])
 
 

@@ -169,9 +169,10 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
     the offsets of :mod:`~purl_gym_agents.common.run_directory`).
 
     A checkpoint is written after every round (``checkpoints/checkpoint.pkl``: the learner and
-    its optimiser, the data set, the evaluations, every generator); with ``resume`` the run in
-    ``out_dir`` continues from its last one, redoing the round it was killed in, and ends as
-    it would have uninterrupted, bit for bit.
+    its optimiser, the data set, the evaluations, every generator) and after every stage of
+    the fine-tuning (its model's whole state besides); with ``resume`` the run in ``out_dir``
+    continues from its last one, redoing the round or stage it was killed in, and ends as it
+    would have uninterrupted, bit for bit.
 
     Returns the run's :class:`~purl_gym_agents.common.run_directory.TrainResult`, whose
     ``timesteps`` counts the environment steps of all rounds.
@@ -219,8 +220,14 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
             rounds.history.add(rounds.steps + done, evaluation, time.perf_counter() - start)
             rounds.history.write(out)
 
-        learner.model, expert_steps = fine_tune(learner.model, env_id, params, seed, after,
-                                                FINETUNE_EVALUATIONS)
+        def save(tuning: dict[str, Any]) -> None:
+            write_checkpoint(out, {**rounds.state(params["dagger_rounds"],
+                                                  time.perf_counter() - start),
+                                   "finetune": tuning})
+
+        learner.model, expert_steps = fine_tune(
+            learner.model, env_id, params, seed, after, FINETUNE_EVALUATIONS, save,
+            None if state is None else state.get("finetune"))
         rounds.steps += params["finetune_steps"] + expert_steps
     wall = time.perf_counter() - start
     saved = {**rounds.saved, "timesteps": rounds.steps}

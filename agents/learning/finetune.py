@@ -12,6 +12,10 @@ weights; the critics' features extractors take the clone's standardisation. Then
 3. for ``finetune_warmup`` environment steps the actor is frozen (no gradient reaches it)
    while the critics learn from the expert's and the clone's own steps;
 4. then actor and critics learn together for the rest of ``finetune_steps``.
+
+The warm-up and each block of the rest end with an evaluation and a checkpoint of the
+fine-tuning model (:func:`~purl_gym_agents.learning.checkpoint.capture`: networks, optimisers,
+replay buffer, env, generators), from which a killed run redoes the stage it was killed in.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import math
 from collections.abc import Callable
 from typing import Any
 
+from purl_gym_agents.learning.checkpoint import capture, restore
 from purl_gym_agents.learning.demonstrations import add_demonstrations
 from purl_gym_agents.learning.hyperparams import load_hyperparams
 from purl_gym_agents.learning.learners import make_learner
@@ -80,12 +85,21 @@ def _start_from(model: Any, clone: Any, std: float) -> None:
     log_std.bias.data.fill_(math.log(std))
 
 
+def _stages(warmup: int, rest: int, blocks: int) -> list[int]:
+    """The env steps of each stage: the warm-up, then ``blocks`` near-equal blocks of the rest;
+    an empty stage is skipped (no learning, no evaluation)."""
+    return [warmup] + [rest * (b + 1) // blocks - rest * b // blocks for b in range(blocks)]
+
+
 def fine_tune(clone: Any, env_id: str, params: dict[str, Any], seed: int,
-              evaluate: Callable[[Any, int], None], blocks: int) -> tuple[Any, int]:
+              evaluate: Callable[[Any, int], None], blocks: int,
+              checkpoint: Callable[[dict[str, Any]], None] | None = None,
+              resumed: dict[str, Any] | None = None) -> tuple[Any, int]:
     """Fine-tune ``clone`` (the SAC model of the memoryless form) as the module docstring
     says; ``evaluate(model, steps)`` is called after the warm-up and after each of ``blocks``
-    equal blocks of the rest. Returns the trained model and the expert's steps put into its
-    buffer."""
+    equal blocks of the rest, and ``checkpoint(state)`` after each evaluation with the state
+    to continue from. ``resumed``, such a state, continues after its stage. Returns the
+    trained model and the expert's steps put into its buffer."""
     section = load_hyperparams(env_id, params["finetune_algo"])
     section.update(policy_kwargs=params.get("policy_kwargs"), learning_starts=0,
                    ent_coef=INITIAL_ENT_COEF)
@@ -97,24 +111,26 @@ def fine_tune(clone: Any, env_id: str, params: dict[str, Any], seed: int,
     env = make_vec_env(env_id, n_envs=1, seed=seed, env_kwargs=plan.env_kwargs)
     try:
         model = make_learner(plan.algo, plan.learner, env, seed, plan.params)
-        _start_from(model, clone, params["finetune_std"])
-        if params["finetune_demos"]:
-            add_demonstrations(model, env_id, params["finetune_demos"], seed, plan.env_kwargs,
-                               params["expert"])
-        expert_steps = model.replay_buffer.size()
         warmup = min(params["finetune_warmup"], plan.timesteps)
-        model.policy.actor.requires_grad_(False)
-        if warmup:
-            model.learn(warmup)
-            evaluate(model, warmup)
-        model.policy.actor.requires_grad_(True)
-        rest, done = plan.timesteps - warmup, warmup
-        for block in range(blocks):
-            size = rest * (block + 1) // blocks - rest * block // blocks
-            if size:
-                model.learn(size, reset_num_timesteps=False)
-                done += size
-                evaluate(model, done)
+        stages = _stages(warmup, plan.timesteps - warmup, blocks)
+        if resumed is None:
+            _start_from(model, clone, params["finetune_std"])
+            if params["finetune_demos"]:
+                add_demonstrations(model, env_id, params["finetune_demos"], seed,
+                                   plan.env_kwargs, params["expert"])
+            first, expert_steps = 0, model.replay_buffer.size()
+        else:
+            restore(model, None, resumed["model"])
+            first, expert_steps = resumed["stage"] + 1, resumed["expert_steps"]
+        for stage in range(first, len(stages)):
+            model.policy.actor.requires_grad_(stage > 0)  # frozen in the warm-up
+            if not stages[stage]:
+                continue
+            model.learn(stages[stage], reset_num_timesteps=stage == 0)
+            evaluate(model, sum(stages[:stage + 1]))
+            if checkpoint is not None:
+                checkpoint({"stage": stage, "expert_steps": expert_steps,
+                            "model": capture(model, None, {}, {})})
     finally:
         env.close()
     return model, expert_steps
