@@ -179,6 +179,53 @@ def test_dagger_labels_are_the_feedback_planners_actions_at_the_learners_states(
     assert not np.allclose(data.actions, np.stack(learner.actions))
 
 
+def test_the_mixture_acts_as_the_expert_with_probability_beta_and_labels_stay_the_experts():
+    from purl_gym_agents.policies.feedback import FeedbackPlannerPolicy
+
+    taken = []
+
+    class Taken(gym.Wrapper):
+        def step(self, action):
+            taken.append(np.array(action))
+            return self.env.step(action)
+
+    env = make_navigate()
+    expert = FeedbackPlannerPolicy(env.unwrapped)
+    learner = SeenStates(load_policy("random", env, seed=5))
+    data, records = label_episodes(learner, expert, lambda: Taken(make_navigate()), 2, 21,
+                                   beta=0.5)
+    fresh = FeedbackPlannerPolicy(env.unwrapped)
+    env.close()
+    # the learner was asked at every state; the labels are the expert's there
+    assert len(data) == len(learner.observations) == len(taken) == sum(r.steps for r in records)
+    np.testing.assert_array_equal(data.actions,
+                                  np.stack([fresh.predict(o)[0] for o in learner.observations]))
+    # each action taken is the expert's label where the seeded draw (one a step, across the
+    # episodes) says so, the learner's elsewhere
+    expert_acts = np.random.default_rng(21).random(len(data)) < 0.5
+    want = np.where(expert_acts[:, None], data.actions, np.stack(learner.actions))
+    np.testing.assert_array_equal(np.stack(taken), want)
+    assert 0.3 < expert_acts.mean() < 0.7 and not np.array_equal(want, np.stack(learner.actions))
+
+
+def test_a_mixture_of_beta_one_is_the_expert_and_of_beta_zero_the_learner() -> None:
+    from purl_gym_agents.learning.imitation import ExpertLabeller, ExpertMixture
+    from purl_gym_agents.policies.feedback import FeedbackPlannerPolicy
+
+    env = make_navigate()
+    obs, _ = env.reset(seed=3)
+    expert = FeedbackPlannerPolicy(env.unwrapped)
+    labeller = ExpertLabeller(expert)
+    labeller.reset(obs)
+    rng = np.random.default_rng(0)
+    mixed = [ExpertMixture(load_policy("random", env, seed=5), labeller, beta, rng)
+             .predict(obs)[0] for beta in (1.0, 0.0)]
+    want = [expert.predict(obs)[0], load_policy("random", env, seed=5).predict(obs)[0]]
+    env.close()
+    assert all(np.array_equal(a, b) for a, b in zip(mixed, want, strict=True))
+    assert not np.array_equal(*want)
+
+
 def test_windows_stay_inside_their_episode() -> None:
     from purl_gym_agents.learning.action_chunks import windows
 
@@ -198,7 +245,9 @@ def test_bc_recipe_keys_are_checked() -> None:
                               ("loss", "l3", "loss must be one of"),
                               ("history", 5, r"history must be an integer in \[1, 4\]"),
                               ("chunk", 0, "chunk must be"),
-                              ("near_goal_weight", -1, "near_goal_weight must be")):
+                              ("near_goal_weight", -1, "near_goal_weight must be"),
+                              ("dagger_beta", 1.0, r"dagger_beta must be a number in \[0, 1\)"),
+                              ("dagger_beta", True, "dagger_beta must be")):
         with pytest.raises(ValueError, match=message):
             check_imitation_arguments({**params, key: bad})
 
@@ -313,4 +362,6 @@ def test_a_recipe_name_tells_the_measured_recipes_apart() -> None:
     assert recipe_name(params) == ", feedback-planner, RobotFrameExtractor, l1"
     assert recipe_name({**params, "chunk": 4, "finetune_steps": 5000, "finetune_algo": "sac"}) \
         == ", feedback-planner, RobotFrameExtractor, l1, chunk 4, +5000 sac steps"
+    assert recipe_name({**params, "dagger_beta": 0.5}) \
+        == ", feedback-planner, RobotFrameExtractor, l1, beta 0.5^i"
     assert recipe_name({"demonstrations": 20}) == ""  # a section written before the keys

@@ -61,6 +61,8 @@ IMITATION_KEYS = {
     "demonstrations": "planner episodes of round 0 (behaviour cloning's data)",
     "dagger_rounds": "rounds after round 0 in which the learner acts and the planner labels",
     "dagger_episodes": "learner episodes per DAgger round",
+    "dagger_beta": "p of the mixture beta_i = p^i: the expert acts at a step of round i with "
+                   "probability beta_i",
     "epochs": "passes over the aggregated data after each round",
     "batch_size": "minibatch of the least-squares fit",
     "learning_rate": "Adam's step size",
@@ -151,7 +153,8 @@ def _round_episodes(round_: int, model: Any, expert: Any,
         return label_episodes(expert, expert, make_env, params["demonstrations"],
                               seed + DEMONSTRATION_SEED)
     first = seed + (round_ - 1) * params["dagger_episodes"]
-    return label_episodes(model, expert, make_env, params["dagger_episodes"], first)
+    return label_episodes(model, expert, make_env, params["dagger_episodes"], first,
+                          params["dagger_beta"] ** round_)
 
 
 def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int = 0,

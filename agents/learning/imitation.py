@@ -4,9 +4,13 @@ The planner policy (:mod:`purl_gym_agents.policies.planner`) is a closed-loop ex
 observation of its task it returns the action its scheme takes there. That makes DAgger
 (Ross, Gordon and Bagnell 2011) available: round 0 clones the planner's own episodes; every
 later round runs the *learner*, lets the planner label each state the learner visits, adds
-those pairs to the data set and fits the learner again on all of it (``beta_0 = 1``,
-``beta_i = 0`` afterwards, the mixing the paper reports working well). Plain behaviour cloning
-is DAgger with no further rounds.
+those pairs to the data set and fits the learner again on all of it. Round ``i`` may act
+with the paper's mixture ``beta_i pi* + (1 - beta_i) pi_i`` (:class:`ExpertMixture`,
+``beta_i = p^i`` with ``p`` the ``dagger_beta`` hyperparameter): by default ``p = 0``, so
+``beta_0 = 1`` and ``beta_i = 0`` afterwards, the mixing the paper reports working well; a
+``p > 0`` keeps the early rounds' episodes near the expert's, so that the learner's data
+reaches the later phases of a long task before it can get there alone. Plain behaviour
+cloning is DAgger with no further rounds.
 
 The learner is the actor of a stable-baselines3 SAC model (the egocentric features extractor,
 a tanh-squashed Gaussian whose mean is the action), fitted by least squares on the planner's
@@ -30,7 +34,8 @@ import torch
 
 from purl_gym_agents.common.rollout import run_episodes
 
-__all__ = ["HUBER_DELTA", "LOSSES", "NEAR_GOAL", "Demonstrations", "ExpertLabeller", "action_error",
+__all__ = ["HUBER_DELTA", "LOSSES", "NEAR_GOAL", "Demonstrations", "ExpertLabeller", "ExpertMixture",
+           "action_error",
            "fit", "fit_actor", "goal_weights", "label_episodes", "mean_action_error"]
 
 HUBER_DELTA = 0.05
@@ -118,16 +123,43 @@ class ExpertLabeller:
             self._label(obs, start=False)
 
 
+class ExpertMixture:
+    """DAgger's mixture policy: at each step the expert's action with probability ``beta``,
+    else ``actor``'s.
+
+    The expert's action is the one ``labeller`` (an :class:`ExpertLabeller`) has just given
+    the same observation, so the expert is asked once a step; ``actor`` is asked at every
+    step, so a policy with a memory of its own (temporal ensembling) sees every observation.
+    One draw of ``rng`` a step, whoever acts.
+    """
+
+    def __init__(self, actor: Any, labeller: ExpertLabeller, beta: float,
+                 rng: np.random.Generator) -> None:
+        self.actor, self.labeller, self.beta, self.rng = actor, labeller, float(beta), rng
+
+    def predict(self, observation: Mapping[str, np.ndarray], state: Any = None,
+                episode_start: Any = None, deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """The mixture's action for ``observation``."""
+        action, state = self.actor.predict(observation, state=state, episode_start=episode_start,
+                                           deterministic=deterministic)
+        if self.rng.random() < self.beta:
+            action = self.labeller.actions[-1]
+        return action, state
+
+
 def label_episodes(actor: Any, expert: Any, make_env: Callable[[], gym.Env], episodes: int,
-                   seed: int) -> tuple[Demonstrations, list[Any]]:
+                   seed: int, beta: float = 0.0) -> tuple[Demonstrations, list[Any]]:
     """Run ``episodes`` episodes of ``actor`` (reset with ``seed, seed + 1, ...``) and label
-    every visited state with ``expert``'s action.
+    every visited state with ``expert``'s action; with ``beta > 0`` the episodes are the
+    :class:`ExpertMixture`'s (its generator seeded with ``seed``).
 
     Returns the labelled steps and the episodes' records
     (:class:`~purl_gym_agents.common.rollout.EpisodeRecord`). With ``actor`` the expert itself this is
     behaviour cloning's data set.
     """
     labeller = ExpertLabeller(expert)
+    if beta > 0:
+        actor = ExpertMixture(actor, labeller, beta, np.random.default_rng(seed))
     records = run_episodes(actor, make_env, episodes, seed, progress=False, recorder=labeller)
     data = Demonstrations()
     data.extend(labeller.observations, labeller.actions, labeller.starts)

@@ -36,7 +36,8 @@ __all__ = ["RECIPE_DEFAULTS", "check_recipe", "load_chunked", "make_learner",
            "recipe_name"]
 
 RECIPE_DEFAULTS: dict[str, Any] = {"expert": "planner", "loss": "mse", "near_goal_weight": 0.0,
-                                   "history": 1, "chunk": 1, "ensemble_decay": 0.01}
+                                   "history": 1, "chunk": 1, "ensemble_decay": 0.01,
+                                   "dagger_beta": 0.0}
 """The optional keys of a ``bc.yml`` section and their defaults."""
 MAX_HISTORY, MAX_CHUNK = 4, 16
 
@@ -63,6 +64,10 @@ def check_recipe(params: dict[str, Any]) -> None:
         value = recipe[key]
         if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
             raise ValueError(f"bc hyperparameter {key} must be a number >= 0, got {value!r}")
+    beta = recipe["dagger_beta"]
+    if isinstance(beta, bool) or not isinstance(beta, int | float) or not 0 <= beta < 1:
+        raise ValueError(f"bc hyperparameter dagger_beta must be a number in [0, 1), "
+                         f"got {beta!r}")
 
 
 def recipe_name(params: dict[str, Any]) -> str:
@@ -77,6 +82,8 @@ def recipe_name(params: dict[str, Any]) -> str:
     parts += [f"{key} {params[key]}" for key in ("history", "chunk") if params.get(key, 1) > 1]
     if params.get("near_goal_weight"):
         parts.append(f"near-goal weight {params['near_goal_weight']:g}")
+    if params.get("dagger_beta"):
+        parts.append(f"beta {params['dagger_beta']:g}^i")
     if params.get("finetune_steps"):
         parts.append(f"+{params['finetune_steps']} {params['finetune_algo']} steps")
     return "".join(f", {p}" for p in parts if p)
