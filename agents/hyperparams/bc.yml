@@ -1,8 +1,8 @@
 # Behaviour cloning + DAgger from a planner policy (purl-gym train --algo bc), one section per
 # env id. Not an rl-baselines3-zoo algorithm: the keys are purl_gym_agents.learning.dagger.IMITATION_KEYS.
 # The learner is an SB3 SAC actor (policy_kwargs as in sac.yml) fitted to the `expert`'s
-# actions (planner: the staged scheme; feedback-planner: closed on the observation, Reach and
-# Navigate) with the `loss` (mse, l1, huber): round 0 on `demonstrations` expert episodes, then
+# actions (planner: the staged scheme; feedback-planner: closed on the observation, every
+# task) with the `loss` (mse, l1, huber): round 0 on `demonstrations` expert episodes, then
 # `dagger_rounds` rounds of `dagger_episodes` learner episodes labelled by the expert, `epochs`
 # passes after each. Optional keys (docs/learners.md): near_goal_weight, dagger_beta, history, chunk,
 # ensemble_decay, finetune_steps, finetune_algo, finetune_warmup, finetune_std, finetune_demos.
