@@ -205,7 +205,7 @@ class ObjectFrameExtractor(RobotFrameExtractor):
     the stand is, whose faces are square to the world's axes, as every table's are); the
     heading ``cos theta, sin theta`` (the platform's turn against those faces); and the cube's
     yaw against the heading as ``cos 4 phi, sin 4 phi`` (a cube looks the same after every
-    quarter turn); and the rates the feedback planner reads (:data:`EXPERT_RATES`), without
+    quarter turn); the rates the feedback planner reads (:data:`EXPERT_RATES`), without
     which the learner cannot tell what its expert does: which way a turn or a drive in goes
     on, whether the fingers are closing. No world position enters, so the features are the
     same wherever in the world the task is played.
@@ -215,8 +215,9 @@ class ObjectFrameExtractor(RobotFrameExtractor):
         spaces = observation_space.spaces if isinstance(observation_space, gym.spaces.Dict) \
             else {}
         size = spaces["observation"].shape[0] if "observation" in spaces else None
-        if size != _CARRY_SLICES["object_relative_position"].stop or \
-                spaces["desired_goal"].shape != (3,):
+        goal = spaces.get("desired_goal")
+        if size != _CARRY_SLICES["object_relative_position"].stop or goal is None or \
+                goal.shape != (3,):
             raise ValueError(f"ObjectFrameExtractor needs the observation of Carry or "
                              f"PickAndPlace ({_CARRY_SLICES['object_relative_position'].stop} "
                              f"entries, a 3-entry goal), got an observation of {size} entries")
