@@ -362,6 +362,8 @@ def test_a_recipe_name_tells_the_measured_recipes_apart() -> None:
     assert recipe_name(params) == ", feedback-planner, RobotFrameExtractor, l1"
     assert recipe_name({**params, "chunk": 4, "finetune_steps": 5000, "finetune_algo": "sac"}) \
         == ", feedback-planner, RobotFrameExtractor, l1, chunk 4, +5000 sac steps"
+    wide = {**params, "policy_kwargs": {**params["policy_kwargs"], "net_arch": [512, 512, 512]}}
+    assert recipe_name(wide) == ", feedback-planner, RobotFrameExtractor, l1, net 512x512x512"
     assert recipe_name({**params, "dagger_beta": 0.5}) \
         == ", feedback-planner, RobotFrameExtractor, l1, beta 0.5^i"
     assert recipe_name({"demonstrations": 20}) == ""  # a section written before the keys

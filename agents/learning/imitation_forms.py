@@ -40,6 +40,9 @@ RECIPE_DEFAULTS: dict[str, Any] = {"expert": "planner", "loss": "mse", "near_goa
                                    "dagger_beta": 0.0}
 """The optional keys of a ``bc.yml`` section and their defaults."""
 MAX_HISTORY, MAX_CHUNK = 4, 16
+DEFAULT_NET_ARCH = [256, 256]
+"""The hidden layers of the history and chunk form where ``policy_kwargs`` names none, and
+the network a recipe name leaves unsaid."""
 
 
 def check_recipe(params: dict[str, Any]) -> None:
@@ -72,13 +75,18 @@ def check_recipe(params: dict[str, Any]) -> None:
 
 def recipe_name(params: dict[str, Any]) -> str:
     """What tells one imitation recipe from another in a results table: the expert, the
-    features extractor, the loss, and the form and fine-tuning where they are not the
-    defaults (``, feedback-planner, RobotFrameExtractor, l1, chunk 4``); empty for a section
-    without an ``expert`` key (written before the recipe keys existed)."""
+    features extractor, the loss, and the network, the form and fine-tuning where they are not
+    the defaults (``, feedback-planner, RobotFrameExtractor, l1, chunk 4``; a ``net_arch``
+    other than [256, 256] as ``net 512x512x512``); empty for a section without an ``expert``
+    key (written before the recipe keys existed)."""
     if "expert" not in params:
         return ""
-    extractor = (params.get("policy_kwargs") or {}).get("features_extractor_class", "")
+    kwargs = params.get("policy_kwargs") or {}
+    extractor = kwargs.get("features_extractor_class", "")
     parts = [params["expert"], getattr(extractor, "__name__", str(extractor)), params["loss"]]
+    net = list(kwargs.get("net_arch", DEFAULT_NET_ARCH))
+    if net != DEFAULT_NET_ARCH:
+        parts.append("net " + "x".join(str(width) for width in net))
     parts += [f"{key} {params[key]}" for key in ("history", "chunk") if params.get(key, 1) > 1]
     if params.get("near_goal_weight"):
         parts.append(f"near-goal weight {params['near_goal_weight']:g}")
@@ -122,7 +130,7 @@ class _Chunked:
         kwargs = dict(params.get("policy_kwargs") or {})
         extractor_class = kwargs.get("features_extractor_class", StandardisedEgocentricExtractor)
         self.extractor = extractor_class(env.observation_space)
-        self.net_arch = list(kwargs.get("net_arch", [256, 256]))
+        self.net_arch = list(kwargs.get("net_arch", DEFAULT_NET_ARCH))
         self.actor = ChunkedActor(self.extractor, env.action_space.shape[0], params["history"],
                                   params["chunk"], self.net_arch)
         self.policy = ChunkedPolicy(self.actor, params["ensemble_decay"])
