@@ -217,21 +217,7 @@ def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int 
         rounds.history.write(out)
         write_checkpoint(out, rounds.state(round_, time.perf_counter() - start))
     if params["finetune_steps"]:
-        def after(tuned: Any, done: int) -> None:
-            evaluation = run_episodes(tuned, make_env, eval_episodes, seed + EVALUATION_SEED,
-                                      progress=False)
-            rounds.history.add(rounds.steps + done, evaluation, time.perf_counter() - start)
-            rounds.history.write(out)
-
-        def save(tuning: dict[str, Any]) -> None:
-            write_checkpoint(out, {**rounds.state(params["dagger_rounds"],
-                                                  time.perf_counter() - start),
-                                   "finetune": tuning})
-
-        learner.model, expert_steps = fine_tune(
-            learner.model, env_id, params, seed, after, FINETUNE_EVALUATIONS, save,
-            None if state is None else state.get("finetune"))
-        rounds.steps += params["finetune_steps"] + expert_steps
+        rounds.fine_tune(make_env, start, None if state is None else state.get("finetune"))
     wall = time.perf_counter() - start
     saved = {**rounds.saved, "timesteps": rounds.steps}
     write_config(out, saved)
@@ -294,6 +280,30 @@ class _Rounds:
             self.learner.extractor.standardise(self.data.tensors())  # frozen from here on
         self.steps += sum(r.steps for r in records)
         self.learner.fit(self.data, self.optimizer, self.params, self.rng)
+
+    def fine_tune(self, make_env: Callable[[], gym.Env], start: float,
+                  resumed: dict[str, Any] | None) -> None:
+        """Fine-tune the clone after the last round (:func:`~.finetune.fine_tune`), evaluated
+        after each stage as a round is and checkpointed after each (``resumed``: the
+        checkpoint's fine-tuning state to continue from); the learner's model becomes the
+        fine-tuned one."""
+        params, seed, episodes = self.params, self.run["seed"], self.run["eval_episodes"]
+
+        def after(tuned: Any, done: int) -> None:
+            evaluation = run_episodes(tuned, make_env, episodes, seed + EVALUATION_SEED,
+                                      progress=False)
+            self.history.add(self.steps + done, evaluation, time.perf_counter() - start)
+            self.history.write(self.out)
+
+        def save(tuning: dict[str, Any]) -> None:
+            write_checkpoint(self.out, {**self.state(params["dagger_rounds"],
+                                                     time.perf_counter() - start),
+                                        "finetune": tuning})
+
+        self.learner.model, expert_steps = fine_tune(
+            self.learner.model, self.run["env_id"], params, seed, after, FINETUNE_EVALUATIONS,
+            save, resumed)
+        self.steps += params["finetune_steps"] + expert_steps
 
     def state(self, round_: int, elapsed: float) -> dict[str, Any]:
         """The checkpoint after ``round_``."""
