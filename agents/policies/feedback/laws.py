@@ -40,7 +40,7 @@ from purl_gym_agents.policies.feedback.observed import (
 )
 from purl_gym_agents.policies.feedback.table_move import OBSERVED_CAPS, FeedbackTableMove
 from purl_gym_agents.policies.planner import TUNING, Body, Command, Measured
-from purl_gym_agents.policies.planner.reach import robust_planner
+from purl_gym_agents.policies.planner.reach import RobustPlanner
 from purl_gym_agents.policies.planner.script import up
 from purl_gym_agents.policies.planner.stages import (
     Gripper,
@@ -90,7 +90,7 @@ def reach_law(body: Body, m: Measured, gripper_rate: float) -> Command:
     if posture is not None:
         lift, rates = body.reach(m, m.goal - m.ee, posture=posture)
         return Command(0.0, 0.0, lift, rates, m.gripper)
-    cmd, _ = closed_scheme(body, m.goal, m, REACH, robust_planner(m.goal, body.params),
+    cmd, _ = closed_scheme(body, m.goal, m, REACH, RobustPlanner(m.goal, body.params),
                            m.gripper, near=0.1, near_heading=0.2, lift_ahead=True)
     return cmd
 

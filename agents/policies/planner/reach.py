@@ -9,11 +9,11 @@ from purl_gym_agents.control.plan_problem import PlanProblem
 from purl_gym_agents.control.planner import PlanResult, solve
 from purl_gym_agents.control.two_phase import SchemeConfig
 from purl_gym_agents.policies.planner.measured import Measured
-from purl_gym_agents.policies.planner.scheme import Planner, Scheme
+from purl_gym_agents.policies.planner.scheme import Scheme
 from purl_gym_agents.policies.planner.script import TaskScript
 from purl_gym_agents.policies.planner.tuning import TUNING
 
-__all__ = ["ReachScript", "RobustPlanner", "robust_planner"]
+__all__ = ["ReachScript", "RobustPlanner"]
 
 
 class ReachScript(TaskScript):
@@ -29,7 +29,7 @@ class ReachScript(TaskScript):
                               turn_limit=TUNING.turn_limit, position_tolerance=0.05,
                               heading_tolerance=0.08, turn_radius=0.05)
         self.stages.append(Scheme(self.body, m.goal, m, m.gripper, config,
-                                  robust_planner(m.goal, self.params), near=0.1,
+                                  RobustPlanner(m.goal, self.params), near=0.1,
                                   near_heading=0.2, final=True))
 
 
@@ -52,7 +52,3 @@ class RobustPlanner:
                 return other
         return result
 
-
-def robust_planner(goal: np.ndarray, params: RobotParameters) -> Planner:
-    """A :class:`RobustPlanner` to ``goal``."""
-    return RobustPlanner(goal, params)
