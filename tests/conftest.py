@@ -10,6 +10,10 @@ from pathlib import Path
 
 import pytest
 
+from purl_gym_agents.common.numerics import pin_numerics
+
+pin_numerics()  # before any test computes with torch: in-process runs match the CLI's numbers
+
 
 @pytest.fixture
 def tmpfs(tmp_path: Path) -> Iterator[Callable[[str], Path]]:

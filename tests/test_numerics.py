@@ -8,7 +8,9 @@ unless the reproducible kernels are pinned, which makes the two runs bitwise equ
 
 from __future__ import annotations
 
+import functools
 import os
+import platform
 import subprocess
 import sys
 from pathlib import Path
@@ -34,6 +36,7 @@ for _ in range(50):
     opt.zero_grad(); loss.backward(); opt.step()
 print(hashlib.sha256(b"".join(p.detach().numpy().tobytes() for p in net.parameters())).hexdigest())
 """
+CAPABILITY = "import torch; print(torch.backends.cpu.get_cpu_capability())"
 AVX2_MACHINE = {"MKL_ENABLE_INSTRUCTIONS": "AVX2", "ATEN_CPU_CAPABILITY": "avx2"}
 
 
@@ -53,12 +56,29 @@ def test_pinned_kernels_give_the_same_weights_on_another_instruction_set():
     assert _digest(pinned=True, emulate_avx2=False) == _digest(pinned=True, emulate_avx2=True)
 
 
+def _unpinned(script: str) -> str:
+    """The last word ``script`` prints in a fresh process without the pinned kernels."""
+    env = {k: v for k, v in os.environ.items() if k not in REPRODUCIBLE_NUMERICS}
+    out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True,
+                         text=True, check=True, timeout=120)
+    return out.stdout.split()[-1]
+
+
 def _intel_avx512() -> bool:
     """Whether MKL takes its AVX-512 kernels here unpinned: on an Intel processor with AVX-512.
-    On others (an AMD EPYC with AVX-512 among them) it runs its AVX2 kernels pinned or not."""
+    On others (an AMD EPYC with AVX-512 among them) it runs its AVX2 kernels pinned or not.
+    The capability is read in a fresh process: this one runs pinned (tests/conftest.py)."""
     cpuinfo = Path("/proc/cpuinfo")
     intel = cpuinfo.is_file() and "GenuineIntel" in cpuinfo.read_text()
-    return intel and torch.backends.cpu.get_cpu_capability() == "AVX512"
+    return intel and _native_capability() == "AVX512"
+
+
+@functools.cache
+def _native_capability() -> str:
+    """ATen's kernels here unpinned (``"not x86"`` off x86, where no AVX kernel is pinned)."""
+    if platform.machine().lower() not in ("x86_64", "amd64"):
+        return "not x86"
+    return _unpinned(CAPABILITY)
 
 
 @pytest.mark.skipif(not _intel_avx512(),
@@ -72,3 +92,29 @@ def test_pin_keeps_a_value_the_user_set(monkeypatch):
     monkeypatch.setenv("MKL_CBWR", "COMPATIBLE")
     monkeypatch.delenv("ATEN_CPU_CAPABILITY", raising=False)
     assert pin_numerics() == {"MKL_CBWR": "COMPATIBLE", "ATEN_CPU_CAPABILITY": "avx2"}
+
+
+@pytest.mark.skipif(_native_capability() in ("not x86", "DEFAULT", "NO AVX"),
+                    reason="a processor without AVX2 runs its own kernels pinned or not")
+def test_the_test_process_runs_the_pinned_kernels():
+    assert torch.backends.cpu.get_cpu_capability() == "AVX2"
+
+
+LATE = """
+import warnings, torch
+torch.ones(4).add(1)  # torch dispatches before the pin: its kernels are fixed from here on
+from purl_gym_agents.common.numerics import pin_numerics
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always")
+    pin_numerics()
+print(len(caught) and "late:" + str(caught[0].message).replace(" ", "_"))
+"""
+
+
+@pytest.mark.skipif(_native_capability() != "AVX512",
+                    reason="only where the native kernels are not the pinned ones does a late "
+                           "pin change anything")
+def test_a_pin_after_torch_computed_warns_that_the_run_will_not_reproduce():
+    said = _unpinned(LATE)
+    assert said.startswith("late:") and "will_not_reproduce" in said
+    assert _unpinned(LATE.replace("torch.ones(4).add(1)", "pass")) == "0"

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import os
 import platform
+import sys
+import warnings
 from typing import Any
 
 __all__ = ["REPRODUCIBLE_NUMERICS", "numerics_record", "pin_numerics"]
@@ -27,11 +29,24 @@ def pin_numerics() -> dict[str, str]:
 
     MKL reads ``MKL_CBWR`` at its first call and ATen ``ATEN_CPU_CAPABILITY`` at its first
     dispatch, so this must run before the process computes anything with torch (the
-    ``purl-gym`` command line calls it first thing).
+    ``purl-gym`` command line calls it first thing). Called too late, when torch has already
+    dispatched with other kernels, it warns: the run's numbers then differ from the same
+    command's in a fresh process.
     """
     for name, value in REPRODUCIBLE_NUMERICS.items():
         os.environ.setdefault(name, value)
-    return {name: os.environ[name] for name in REPRODUCIBLE_NUMERICS}
+    pinned = {name: os.environ[name] for name in REPRODUCIBLE_NUMERICS}
+    torch = sys.modules.get("torch")
+    if torch is not None and platform.machine().lower() in ("x86_64", "amd64"):
+        in_force = torch.backends.cpu.get_cpu_capability()
+        if in_force != pinned["ATEN_CPU_CAPABILITY"].upper():
+            warnings.warn(f"torch computed with its {in_force} kernels before the reproducible "
+                          f"ones (ATEN_CPU_CAPABILITY={pinned['ATEN_CPU_CAPABILITY']}) were "
+                          "pinned, so this process's training will not reproduce the same "
+                          "command run in a fresh one; call purl_gym_agents.common.numerics."
+                          "pin_numerics() before anything computes with torch",
+                          RuntimeWarning, stacklevel=2)
+    return pinned
 
 
 def numerics_record() -> dict[str, Any]:
