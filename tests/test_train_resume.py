@@ -4,8 +4,9 @@ uninterrupted run does, bit for bit, and no kill leaves a truncated file.
 Each command trains a tiny run uninterrupted once (the reference), then again in a child
 process killed at a seeded delay after its k-th checkpoint appears (k and the delay drawn from
 a seeded generator), and resumes it with ``purl-gym train --resume DIR``. The default suite
-kills the torch SAC + HER run and the DAgger run once each (some 30 s of CPU each); ``-m slow``
-kills every command (the JAX learner and the demonstration buffer too) at 20 points.
+kills the torch SAC + HER, DAgger, residual, fine-tuned and two-worker ``--vec-env subproc``
+runs once each (some 30 s of CPU each); ``-m slow`` kills every command (the JAX learner and
+the demonstration buffer too) at 20 points.
 """
 
 from __future__ import annotations
@@ -56,6 +57,8 @@ TINY_RESIDUAL = {"PurlReach-v0": {
                      "'purl_gym_agents.learning.features').PlannerActionExtractor, "
                      "net_arch=[16, 16])",
     "env_kwargs": {"base_model": "kinematic", "control_type": "twist"}}}
+TINY_SUBPROC = {"PurlReach-v0": {**TINY_SAC["PurlReach-v0"], "learning_starts": 320}}
+"""Two envs in worker processes: the first episodes (150 steps) end at step 300."""
 BUDGET = ["--timesteps", "500", "--eval-freq", "200", "--checkpoint-freq", "100"]
 RL = [*BUDGET, "--her"]
 COMMANDS = {
@@ -65,9 +68,12 @@ COMMANDS = {
                          "--demo-ratio", "0.5", *RL]),
     "dagger": (TINY_BC, ["--algo", "bc"]),
     "residual": (TINY_RESIDUAL, ["--algo", "residual", *BUDGET]),
+    "subproc": (TINY_SUBPROC, ["--algo", "sac", "--learner", "torch", "--vec-env", "subproc",
+                               "--n-envs", "2", "--timesteps", "600", *RL[2:]]),
     "finetune": (TINY_FINETUNE, ["--algo", "bc"]),
 }
-CHECKPOINTS = {"sac-her": 6, "jax": 6, "demos": 6, "dagger": 5, "residual": 6, "finetune": 8}
+CHECKPOINTS = {"sac-her": 6, "jax": 6, "demos": 6, "dagger": 5, "residual": 6, "subproc": 6,
+               "finetune": 8}
 """Checkpoints a run writes: at steps 0, 100, ..., 500 (none at the end), one per round, or
 one per round and per fine-tuning stage (the warm-up and 5 blocks)."""
 CHECKPOINT = Path("checkpoints") / "checkpoint.pkl"
@@ -178,7 +184,7 @@ def _kill_and_resume(name: str, point: int, references, tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize(("name", "point"), [
-    ("sac-her", 0), ("dagger", 0), ("residual", 0),
+    ("sac-her", 0), ("dagger", 0), ("residual", 0), ("subproc", 0),
     ("finetune", 1),  # killed after the 4th checkpoint: resumes inside the fine-tuning
 ])
 def test_a_killed_run_resumes_to_the_uninterrupted_result(name, point, references, tmp_path):
@@ -240,15 +246,6 @@ def test_resume_with_the_run_s_own_options_reaches_the_checkpoint(tmp_path, caps
     assert main(["train", "--resume", str(out), "--timesteps", "500", "--her", "--seed", "1",
                  "--learner", "auto", "--env", "PurlReach-v0"]) == 2
     assert "not a checkpoint" in capsys.readouterr().err
-
-
-def test_resume_says_why_a_run_without_a_full_checkpoint_cannot_resume(tmp_path, capsys):
-    from purl_gym.cli import main
-
-    (tmp_path / "config.yml").write_text(yaml.safe_dump(
-        {"env_id": "PurlReach-v0", "algo": "sac", "vec_env": "subproc"}))
-    assert main(["train", "--resume", str(tmp_path)]) == 2
-    assert "runs of --vec-env subproc checkpoint their model only" in capsys.readouterr().err
 
 
 def test_the_library_refuses_to_resume_a_run_with_other_arguments(references):

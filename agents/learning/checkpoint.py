@@ -11,10 +11,11 @@ and holds
   updates, the last observation, the episode statistics, the action space's generator);
 * the replay buffer, the demonstration buffer inside it included, cut to the transitions it
   holds (:func:`buffer_state`);
-* the training and evaluation environments in their current episodes: each env pickles as its
-  keyword arguments, its RNG states, the episode's start and the actions since, and is rebuilt
-  by replaying them (:mod:`purl_gym.envs.replay`; the simulation is deterministic, so the copy
-  is in the same state, bit for bit), with its wrappers' counters (time limit, monitor);
+* the training and evaluation environments in their current episodes, in this process or in
+  ``SubprocVecEnv`` workers (:mod:`~purl_gym_agents.learning.resumable_env`): each env pickles
+  as its keyword arguments, its RNG states, the episode's start and the actions since, and is
+  rebuilt by replaying them (:mod:`purl_gym.envs.replay`; the simulation is deterministic, so
+  the copy is in the same state, bit for bit), with its wrappers' counters (time limit, monitor);
 * Python's, numpy's and torch's global generators (:func:`random_states`);
 * the callbacks' state (evaluation history, wall clock, the checkpoints' own cadence).
 
@@ -27,6 +28,7 @@ from __future__ import annotations
 
 import pickle
 import random
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -36,7 +38,7 @@ from stable_baselines3.common.buffers import BaseBuffer
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.save_util import recursive_getattr
 from stable_baselines3.common.utils import get_device
-from stable_baselines3.common.vec_env import DummyVecEnv
+from stable_baselines3.common.vec_env import VecEnv
 
 from purl_gym.files import atomic_path
 from purl_gym_agents.common.run_directory import (
@@ -118,19 +120,19 @@ def restore_buffer(buffer: BaseBuffer, state: dict[str, Any]) -> None:
             setattr(buffer, name, value)
 
 
-def env_state(vec_env: DummyVecEnv) -> dict[str, Any]:
-    """A vectorised env's environments (pickled: rebuilt by replaying their episodes) and its
-    pending reset seeds and options."""
-    return {"envs": [pickle.dumps(env, protocol=5) for env in vec_env.envs],
+def env_state(vec_env: VecEnv) -> dict[str, Any]:
+    """A vectorised env's environments (pickled where they live: rebuilt by replaying their
+    episodes) and its pending reset seeds and options; its envs are
+    :class:`~purl_gym_agents.learning.resumable_env.Resumable`."""
+    return {"envs": vec_env.env_method("snapshot"),
             "seeds": list(vec_env._seeds), "options": list(vec_env._options),
             "reset_infos": list(vec_env.reset_infos)}
 
 
-def restore_env(vec_env: DummyVecEnv, state: dict[str, Any]) -> None:
+def restore_env(vec_env: VecEnv, state: dict[str, Any]) -> None:
     """Replace ``vec_env``'s environments by those of :func:`env_state` (the old ones closed)."""
-    for env in vec_env.envs:
-        env.close()
-    vec_env.envs = [pickle.loads(data) for data in state["envs"]]
+    for index, data in enumerate(state["envs"]):
+        vec_env.env_method("load_snapshot", data, indices=index)
     vec_env._seeds, vec_env._options = list(state["seeds"]), list(state["options"])
     vec_env.reset_infos = list(state["reset_infos"])
 
@@ -153,7 +155,7 @@ def _space_generator(model: Any) -> Any:
     return None if rng is None else rng.bit_generator.state
 
 
-def capture(model: Any, eval_env: DummyVecEnv | None, callbacks: dict[str, Any],
+def capture(model: Any, eval_env: VecEnv | None, callbacks: dict[str, Any],
             run: dict[str, Any]) -> dict[str, Any]:
     """A reinforcement-learning run's whole state, between two iterations of SB3's loop.
 
@@ -173,7 +175,7 @@ def capture(model: Any, eval_env: DummyVecEnv | None, callbacks: dict[str, Any],
             "callbacks": callbacks, "random": random_states()}
 
 
-def restore(model: Any, eval_env: DummyVecEnv | None, state: dict[str, Any]) -> None:
+def restore(model: Any, eval_env: VecEnv | None, state: dict[str, Any]) -> None:
     """Put a freshly built model and its envs in the state :func:`capture` took (the
     callbacks are the caller's); the global generators last, as they were."""
     for name, value in state["model"].items():
@@ -192,14 +194,13 @@ def restore(model: Any, eval_env: DummyVecEnv | None, state: dict[str, Any]) -> 
     set_random_states(state["random"])
 
 
-def write_checkpoint(out: Path, state: dict[str, Any] | None, model: Any | None = None) -> None:
-    """Write ``state`` as the run's checkpoint (atomically, over the earlier one; none if
-    None), then ``model`` beside it as a loadable SB3 zip (``checkpoints/model.zip``)."""
+def write_checkpoint(out: Path, state: dict[str, Any], model: Any | None = None) -> None:
+    """Write ``state`` as the run's checkpoint (atomically, over the earlier one), then
+    ``model`` beside it as a loadable SB3 zip (``checkpoints/model.zip``)."""
     path = out / CHECKPOINT_FILE
     path.parent.mkdir(parents=True, exist_ok=True)
-    if state is not None:
-        with atomic_path(path) as tmp, open(tmp, "wb") as f:
-            pickle.dump(state, f, protocol=5)
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        pickle.dump(state, f, protocol=5)
     if model is not None:
         with atomic_path(out / CHECKPOINT_MODEL_FILE) as tmp:
             model.save(tmp)
@@ -238,13 +239,12 @@ def read_checkpoint(out: Path) -> dict[str, Any]:
 class ResumeCheckpoint(BaseCallback):
     """Writes the run's checkpoint as a rollout starts once ``freq`` more environment steps
     have passed (and at the first rollout, so that a run killed early resumes after its
-    set-up and demonstrations); ``take`` gives the state (:func:`capture`), or is None for
-    a checkpoint of the model alone.
+    set-up and demonstrations); ``take`` gives the state (:func:`capture`).
 
     The rollout's start is the one point of SB3's loop where nothing of a step is pending.
     """
 
-    def __init__(self, freq: int, out: Path, take: Any) -> None:
+    def __init__(self, freq: int, out: Path, take: Callable[[], dict[str, Any]]) -> None:
         super().__init__()
         self.freq, self.out, self.take = freq, out, take
         self.last: int | None = None
@@ -253,7 +253,7 @@ class ResumeCheckpoint(BaseCallback):
         steps = self.model.num_timesteps
         if self.last is None or steps // self.freq > self.last // self.freq:
             self.last = steps
-            write_checkpoint(self.out, None if self.take is None else self.take(), self.model)
+            write_checkpoint(self.out, self.take(), self.model)
 
     def _on_step(self) -> bool:
         return True

@@ -29,6 +29,7 @@ from purl_gym_agents.learning.demonstrations import add_demonstrations
 from purl_gym_agents.learning.hyperparams import load_hyperparams
 from purl_gym_agents.learning.learners import make_learner
 from purl_gym_agents.learning.registry import ALGORITHMS, IMITATION, algorithm
+from purl_gym_agents.learning.resumable_env import resumable_vec_env
 from purl_gym_agents.learning.train import plan_training
 
 __all__ = ["FINETUNE_DEFAULTS", "INITIAL_ENT_COEF", "check_finetune", "fine_tune"]
@@ -106,9 +107,7 @@ def fine_tune(clone: Any, env_id: str, params: dict[str, Any], seed: int,
     plan = plan_training(env_id, params["finetune_algo"], params["finetune_steps"], seed,
                          hyperparams=section, env_kwargs=params.get("env_kwargs", {}),
                          learner="torch", progress=False)
-    from stable_baselines3.common.env_util import make_vec_env
-
-    env = make_vec_env(env_id, n_envs=1, seed=seed, env_kwargs=plan.env_kwargs)
+    env = resumable_vec_env(env_id, 1, seed, plan.env_kwargs)
     try:
         model = make_learner(plan.algo, plan.learner, env, seed, plan.params)
         warmup = min(params["finetune_warmup"], plan.timesteps)

@@ -117,13 +117,6 @@ def _option(name: str, value: Any) -> str:
     return f"--{name.replace('_', '-')} {value}"
 
 
-def _model_only(config: Any) -> str | None:
-    """The option that makes a run checkpoint its model only, if it has one."""
-    if not isinstance(config, dict):
-        return None
-    return "--vec-env subproc" if config.get("vec_env") == "subproc" else None
-
-
 def resume(out: Path, given: dict[str, Any]) -> TrainResult:
     """Continue the run in ``out`` from its checkpoint; ``given`` are the options of the
     command line besides ``--resume`` (by name: ``--n-envs`` is ``n_envs``), each of which
@@ -136,10 +129,7 @@ def resume(out: Path, given: dict[str, Any]) -> TrainResult:
         that a resumed run does not take, naming it.
     """
     if not (out / CHECKPOINT_FILE).is_file():
-        model_only = (out / CONFIG_FILE).is_file() and _model_only(read_config(out / CONFIG_FILE))
-        raise ValueError(f"--resume {out}: no checkpoint ({CHECKPOINT_FILE}) to resume from"
-                         + (f"; runs of {model_only} checkpoint their model only"
-                            if model_only else ""))
+        raise ValueError(f"--resume {out}: no checkpoint ({CHECKPOINT_FILE}) to resume from")
     config = read_config(out / CONFIG_FILE)
     for name, value in given.items():
         if name not in RECORDED:

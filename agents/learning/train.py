@@ -20,7 +20,6 @@ import gymnasium as gym
 import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
-from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
 import purl_gym
@@ -51,6 +50,7 @@ from purl_gym_agents.learning.hyperparams import (
 from purl_gym_agents.learning.learners import make_learner, resolve_learner
 from purl_gym_agents.learning.registry import algorithm, training_config
 from purl_gym_agents.learning.residual import ResidualPlannerEnv, zero_residual
+from purl_gym_agents.learning.resumable_env import resumable_vec_env
 
 __all__ = ["VEC_ENVS", "TrainingPlan", "evaluate_model", "plan_training", "resume_training",
            "run_training", "train"]
@@ -213,9 +213,7 @@ def _callbacks(plan: TrainingPlan, model: Any, eval_env: VecEnv, out: Path,
         return capture(model, eval_env, {"evaluation": evaluation.state(),
                                          "checkpoint": checkpoint.last}, {"plan": recorded})
 
-    # the full state needs the envs in this process; subproc runs checkpoint their model only
-    resumable = plan.vec_env == "dummy"
-    checkpoint = ResumeCheckpoint(plan.checkpoint_freq, out, state if resumable else None)
+    checkpoint = ResumeCheckpoint(plan.checkpoint_freq, out, state)
     callbacks: list[BaseCallback] = [evaluation, checkpoint]
     if plan.progress:
         callbacks.append(ProgressBar(plan.timesteps))
@@ -274,11 +272,10 @@ def _run(plan: TrainingPlan, out: Path, state: dict[str, Any] | None) -> TrainRe
     torch.set_num_threads(plan.torch_threads)
     out.mkdir(parents=True, exist_ok=True)
     wrapper = _env_wrapper(plan)
-    env = make_vec_env(plan.env_id, n_envs=plan.n_envs, seed=plan.seed,
-                       env_kwargs=plan.env_kwargs, vec_env_cls=VEC_ENVS[plan.vec_env],
-                       wrapper_class=wrapper)
-    eval_env = make_vec_env(plan.env_id, n_envs=1, seed=plan.seed + EVALUATION_SEED,
-                            env_kwargs=plan.env_kwargs, wrapper_class=wrapper)
+    env = resumable_vec_env(plan.env_id, plan.n_envs, plan.seed, plan.env_kwargs,
+                            VEC_ENVS[plan.vec_env], wrapper)
+    eval_env = resumable_vec_env(plan.env_id, 1, plan.seed + EVALUATION_SEED, plan.env_kwargs,
+                                 wrapper_class=wrapper)
     try:
         model = make_learner(plan.algo, plan.learner, env, plan.seed, plan.params,
                              str(out / TENSORBOARD_DIR))

@@ -66,8 +66,7 @@ def _checkpoint_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--resume", metavar="DIR",
                         help="continue the run in DIR from its last checkpoint (the run's "
                              "options are read from DIR/config.yml; any given here must agree "
-                             "with it; not runs of --vec-env subproc, whose checkpoints hold "
-                             "the model only; default: a new run in --out)")
+                             "with it; default: a new run in --out)")
     parser.add_argument("--checkpoint-freq", type=bounded_int(1), metavar="N", action=_Given,
                         default=RL_ONLY["checkpoint_freq"],
                         help="env steps between two checkpoints, the last one kept "
@@ -110,7 +109,7 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--vec-env", choices=("dummy", "subproc"), default=RL_ONLY["vec_env"],
                         action=_Given,
                         help="in-process (dummy) or one process per env (subproc; its "
-                             "checkpoints hold the model only, so it cannot --resume)")
+                             "checkpoints read the envs from their processes)")
     parser.add_argument("--torch-threads", type=bounded_int(1, 256), default=1, action=_Given,
                         help="torch intra-op threads")
     parser.add_argument("--eval-freq", type=bounded_int(1), default=RL_ONLY["eval_freq"],
