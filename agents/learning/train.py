@@ -275,7 +275,7 @@ def _run(plan: TrainingPlan, out: Path, state: dict[str, Any] | None) -> TrainRe
     env = resumable_vec_env(plan.env_id, plan.n_envs, plan.seed, plan.env_kwargs,
                             VEC_ENVS[plan.vec_env], wrapper)
     eval_env = resumable_vec_env(plan.env_id, 1, plan.seed + EVALUATION_SEED, plan.env_kwargs,
-                                 wrapper_class=wrapper)
+                                 VEC_ENVS[plan.vec_env], wrapper)  # SB3 warns on two kinds
     try:
         model = make_learner(plan.algo, plan.learner, env, plan.seed, plan.params,
                              str(out / TENSORBOARD_DIR))
