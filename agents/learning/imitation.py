@@ -34,9 +34,9 @@ import torch
 
 from purl_gym_agents.common.rollout import run_episodes
 
-__all__ = ["HUBER_DELTA", "LOSSES", "NEAR_GOAL", "Demonstrations", "ExpertLabeller", "ExpertMixture",
-           "action_error",
-           "fit", "fit_actor", "goal_weights", "label_episodes", "mean_action_error"]
+__all__ = ["HUBER_DELTA", "LOSSES", "NEAR_GOAL", "Demonstrations", "ExpertLabeller",
+           "ExpertMixture", "action_error", "fit", "fit_actor", "goal_weights", "label_episodes",
+           "mean_action_error"]
 
 HUBER_DELTA = 0.05
 """Where Huber's loss turns from quadratic to linear (normalised action units)."""
