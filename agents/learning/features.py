@@ -16,10 +16,11 @@ import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
 from purl_gym.envs import observation_slices
+from purl_gym.parameters import get_parameters
 from purl_gym_agents.learning.residual import PLANNER_ACTION
 
 __all__ = ["CUBE_FIELDS", "EXPERT_RATES", "HEADING_SLICE", "ROBOT_FIELDS", "EgocentricGoalExtractor",
-           "ObjectFrameExtractor", "PlannerActionExtractor", "RobotFrameExtractor",
+           "LiftStopExtractor", "ObjectFrameExtractor", "PlannerActionExtractor", "RobotFrameExtractor",
            "StandardisedEgocentricExtractor", "egocentric_goal", "in_platform_frame",
            "polar_goal", "posture_features"]
 
@@ -179,6 +180,28 @@ class RobotFrameExtractor(StandardisedEgocentricExtractor):
         ego = egocentric_goal(obs, achieved, desired)
         polar = posture_features(achieved, desired) if desired.shape[1] == 4 else polar_goal(ego)
         return torch.cat([*(obs[:, s] for s in ROBOT_FIELDS), ego, polar], dim=1)
+
+
+class LiftStopExtractor(RobotFrameExtractor):
+    """:class:`RobotFrameExtractor`'s features plus where the lift stands against its stops:
+    ``clip((z - z_min) / d, 0, 1)`` and ``clip((z_max - z) / d, 0, 1)`` with ``d`` =
+    :attr:`MARGIN`, 0 at a stop and 1 from ``d`` away (the stops of the default robot,
+    :func:`purl_gym.parameters.get_parameters`).
+
+    At the top of its travel the feedback planner's Reach law hands the height over from the
+    lift to the arm (lift command 0, the shoulder at full rate); the lift height alone,
+    standardised over the whole travel, puts that switch inside a small fraction of one unit,
+    where a memoryless network interpolates between the two sides and stalls with the lift at
+    its stop (docs/learners.md)."""
+
+    MARGIN = 0.01
+    LIFT = observation_slices("reach")["lift_height"]
+
+    def raw(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
+        z = observations["observation"][:, self.LIFT]
+        low, high = get_parameters().lift_range
+        stops = torch.cat([z - low, high - z], dim=1) / self.MARGIN
+        return torch.cat([super().raw(observations), stops.clamp(0.0, 1.0)], dim=1)
 
 
 _CARRY_SLICES = observation_slices("carry")

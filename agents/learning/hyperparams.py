@@ -29,8 +29,9 @@ DEMO_RATIO = "demo_ratio"
 """Key of an off-policy section (or ``--demo-ratio``): keep the ``--demos`` episodes in a buffer
 of their own and draw this share of every minibatch from it
 (:class:`~purl_gym_agents.learning.demo_replay.DemonstrationReplayBuffer`; HER only)."""
-_CLASSES = {"purl_gym_agents.learning.features": ("EgocentricGoalExtractor", "ObjectFrameExtractor",
-                                                   "PlannerActionExtractor", "RobotFrameExtractor",
+_CLASSES = {"purl_gym_agents.learning.features": ("EgocentricGoalExtractor", "LiftStopExtractor",
+                                                   "ObjectFrameExtractor", "PlannerActionExtractor",
+                                                   "RobotFrameExtractor",
                                                    "StandardisedEgocentricExtractor")}
 """The classes a hyperparameter expression may name, by module. The files name them as
 ``importlib.import_module('purl_gym_agents.learning.features').EgocentricGoalExtractor``, an
