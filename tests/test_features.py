@@ -215,3 +215,25 @@ def test_object_frame_extractor_refuses_an_env_without_the_cube():
                                          r"\(44 entries, a 3-entry goal\), got an observation "
                                          r"of 28 entries"):
         ObjectFrameExtractor(space)
+
+
+def test_lift_stop_features_are_zero_at_each_stop_and_one_a_centimetre_away():
+    from purl_gym.parameters import get_parameters
+    from purl_gym_agents.learning.features import LiftStopExtractor, RobotFrameExtractor
+
+    env = gym.make("PurlReach-v0")
+    space = env.observation_space
+    env.close()
+    stops, plain = LiftStopExtractor(space), RobotFrameExtractor(space)
+    assert stops.features_dim == plain.features_dim + 2
+    low, high = get_parameters().lift_range
+    heights = [low, low + 0.005, low + 0.01, 0.5 * (low + high), high - 0.0025, high]
+    obs = {k: torch.as_tensor(np.stack([s.sample()] * len(heights))) for k, s in
+           space.spaces.items()}
+    obs["observation"][:, LiftStopExtractor.LIFT] = torch.tensor(heights)[:, None]
+    features = stops.raw(obs)
+    torch.testing.assert_close(features[:, :-2], plain.raw(obs))
+    np.testing.assert_allclose(features[:, -2:].numpy(),
+                               [[0, 1], [0.5, 1], [1, 1], [1, 1], [1, 0.25], [1, 0]], atol=1e-4)
+    assert parse_zoo_value("dict(features_extractor_class=LiftStopExtractor)") == \
+        {"features_extractor_class": LiftStopExtractor}
