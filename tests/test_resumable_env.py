@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 from purl_gym_agents.learning.checkpoint import env_state, restore_env
@@ -42,5 +43,5 @@ def test_a_restored_vec_env_steps_on_as_the_one_captured(kind) -> None:
 def test_every_env_is_resumable_outermost() -> None:
     vec_env = resumable_vec_env("PurlReach-v0", 1, 0, KW)
     assert isinstance(vec_env.envs[0], Resumable)
-    assert vec_env.env_is_wrapped(__import__("stable_baselines3").common.monitor.Monitor) == [True]
+    assert vec_env.env_is_wrapped(Monitor) == [True]
     vec_env.close()
