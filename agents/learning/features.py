@@ -196,10 +196,11 @@ class LiftStopExtractor(RobotFrameExtractor):
 
     MARGIN = 0.01
     LIFT = observation_slices("reach")["lift_height"]
+    STOPS = get_parameters().lift_range
 
     def raw(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
         z = observations["observation"][:, self.LIFT]
-        low, high = get_parameters().lift_range
+        low, high = self.STOPS
         stops = torch.cat([z - low, high - z], dim=1) / self.MARGIN
         return torch.cat([super().raw(observations), stops.clamp(0.0, 1.0)], dim=1)
 
