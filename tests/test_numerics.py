@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 import torch
 
-from purl_gym_agents.common.numerics import REPRODUCIBLE_NUMERICS, pin_numerics
+from purl_gym_agents.common.numerics import REPRODUCIBLE_NUMERICS, X86_MACHINES, pin_numerics
 
 UPDATES = """
 import hashlib, torch
@@ -76,7 +76,7 @@ def _intel_avx512() -> bool:
 @functools.cache
 def _native_capability() -> str:
     """ATen's kernels here unpinned (``"not x86"`` off x86, where no AVX kernel is pinned)."""
-    if platform.machine().lower() not in ("x86_64", "amd64"):
+    if platform.machine().lower() not in X86_MACHINES:
         return "not x86"
     return _unpinned(CAPABILITY)
 

@@ -18,10 +18,12 @@ import sys
 import warnings
 from typing import Any
 
-__all__ = ["REPRODUCIBLE_NUMERICS", "numerics_record", "pin_numerics"]
+__all__ = ["REPRODUCIBLE_NUMERICS", "X86_MACHINES", "numerics_record", "pin_numerics"]
 
 REPRODUCIBLE_NUMERICS: dict[str, str] = {"MKL_CBWR": "AVX2", "ATEN_CPU_CAPABILITY": "avx2"}
 """Environment variables of the reproducible kernels; a value the user set already wins."""
+X86_MACHINES = ("x86_64", "amd64")
+"""``platform.machine()`` of the processors (lower case) whose kernels the pin fixes to AVX2."""
 
 
 def pin_numerics() -> dict[str, str]:
@@ -37,7 +39,7 @@ def pin_numerics() -> dict[str, str]:
         os.environ.setdefault(name, value)
     pinned = {name: os.environ[name] for name in REPRODUCIBLE_NUMERICS}
     torch = sys.modules.get("torch")
-    if torch is not None and platform.machine().lower() in ("x86_64", "amd64"):
+    if torch is not None and platform.machine().lower() in X86_MACHINES:
         in_force = torch.backends.cpu.get_cpu_capability()
         if in_force != pinned["ATEN_CPU_CAPABILITY"].upper():
             warnings.warn(f"torch computed with its {in_force} kernels before the reproducible "
