@@ -26,6 +26,7 @@ from purl_gym_agents.control.two_phase import SchemeConfig, TwoPhaseScheme
 from purl_gym_agents.loading.policies import load_policy
 from purl_gym_agents.policies.planner import (
     GAINS,
+    TUNING,
     PlannerPolicy,
     Table,
     finger_roll,
@@ -420,3 +421,85 @@ def test_route_clear_skips_far_tables_with_the_sampled_answer():
     table = Table(0.0, 0.0, 0.1, 0.6)
     assert route_clear((-1.0, 0.35 + 1e-6), (1.0, 0.35 + 1e-6), [table], 0.25)
     assert not route_clear((-1.0, 0.35 - 1e-6), (1.0, 0.35 - 1e-6), [table], 0.25)
+
+
+def test_route_clear_at_the_corridor_edge_keeps_the_sampled_answer():
+    """Widths within 2 cm of the segment's exact distance to a table, where the exact
+    distance cannot settle what the points 2 cm apart show: the answer is still theirs."""
+    from purl_gym_agents.policies.planner.tables import _segment_distance, sampled_route_clear
+
+    rng = np.random.default_rng(1)
+    blocked = 0
+    for _ in range(3000):
+        table = Table(*rng.uniform(-1.0, 1.0, 2), rng.uniform(0.05, 0.3), 0.6)
+        start = rng.uniform(-2.0, 2.0, 2)
+        end = start + rng.normal(0.0, rng.choice([0.02, 0.5]), 2)
+        width = max(_segment_distance(tuple(start), tuple(end), table)
+                    + rng.uniform(-0.02, 0.02), 0.0)
+        reference = sampled_route_clear(start, end, [table], width)
+        assert route_clear(start, end, [table], width) == reference
+        blocked += not reference
+    assert 300 < blocked < 2700
+    # a 3.9 cm drive past a corner, 5 cm from it at its middle: its two sampled points (its
+    # ends, 5.37 cm from the corner) clear a 5.2 cm corridor, though the segment does not
+    table, out = Table(0.0, 0.0, 0.1, 0.6), 0.05 / math.sqrt(2)
+    middle, along = np.array([0.1 + out, 0.1 + out]), 0.0195 * np.array([1.0, -1.0]) / math.sqrt(2)
+    start, end = middle - along, middle + along
+    assert _segment_distance(tuple(start), tuple(end), table) == pytest.approx(0.05)
+    assert route_clear(start, end, [table], 0.052) and sampled_route_clear(start, end, [table], 0.052)
+
+
+def test_segment_distance_to_a_table_is_the_least_over_its_points():
+    from purl_gym_agents.policies.planner.tables import _segment_distance
+
+    rng = np.random.default_rng(2)
+    for _ in range(300):
+        table = Table(*rng.uniform(-1.0, 1.0, 2), rng.uniform(0.05, 0.3), 0.6)
+        start = rng.uniform(-2.0, 2.0, 2)
+        end = start if rng.random() < 0.1 else start + rng.normal(0.0, 0.7, 2)
+        points = start + np.linspace(0.0, 1.0, 20001)[:, None] * (end - start)
+        outside = np.maximum(np.abs(points - (table.x, table.y)) - table.half, 0.0)
+        dense = float(np.min(np.hypot(outside[:, 0], outside[:, 1])))
+        assert _segment_distance(tuple(start), tuple(end), table) == pytest.approx(dense, abs=1e-6)
+
+
+def test_ways_route_is_the_shortest_clear_detour_the_first_of_equal_ones():
+    """The route against its definition: every waypoint's detour length, in order, the
+    shortest clear one kept (a later one of equal length does not replace it)."""
+    from purl_gym_agents.policies.planner.routing import Ways
+
+    env = gym.make("PurlPickAndPlace-v0")
+    obs, _ = env.reset(seed=0)
+    env.close()
+    m, p = measure(obs, "pick_and_place"), get_parameters("purl2")
+    rng = np.random.default_rng(3)
+    detours = 0
+    for _ in range(200):
+        tables = [Table(*rng.uniform(-1.5, 1.5, 2), 0.2, rng.uniform(0.3, 0.9))
+                  for _ in range(rng.integers(1, 4))]
+        ways = Ways(p, tables, np.array([*tables[0][:2], 0.7]), 0.5, 0.05, m)
+        start, end = rng.uniform(-2.5, 2.5, 2), rng.uniform(-2.5, 2.5, 2)
+        expected, length = ([end], 0.0) if ways.line(start, end) else (None, math.inf)
+        for w in ways.waypoints if expected is None else []:
+            total = float(np.linalg.norm(w - start) + np.linalg.norm(end - w))
+            if total < length and ways.turn(w) and ways.line(start, w) and ways.line(w, end):
+                expected, length = [w, end], total
+        route = ways.route(start, end)
+        assert (route is None) == (expected is None)
+        if route is not None:
+            assert all(np.array_equal(a, b) for a, b in zip(route, expected, strict=True))
+            detours += len(route) == 2
+    assert detours > 20
+
+
+def test_task_posture_is_remembered_as_a_fresh_array():
+    from purl_gym_agents.policies.planner.postures import task_posture
+
+    p = get_parameters("purl2")
+    first = task_posture(0.7, 1, p, 0.4, 0.3, 0.6, (TUNING.top_down,))
+    first[1][:] = 99.0  # a caller's change does not reach what is remembered
+    lift, arm, elevation = task_posture(0.7, 1, p, 0.4, 0.3, 0.6, (TUNING.top_down,))
+    expected = side_posture((0.0, 0.0, 0.7), 1, p, 0.4, 0.3, 0.6)
+    assert lift == expected[0] and np.array_equal(arm, expected[1])
+    assert elevation == TUNING.top_down
+    assert task_posture(3.0, 1, p, 0.4, 0.0, None, (TUNING.top_down,)) is None

@@ -178,21 +178,20 @@ class FeedbackTableMove(TableMove):
         differs in its last bit may move it across) and then turned by whole turns to the
         platform's heading."""
         p = self.body.params
-        try:
-            problem = PlanProblem(m.pose, np.clip(m.arm, *p.arm_limits), self.tool, p)
+        try:  # the staged refusal of a goal height no lift height and arm posture reaches
+            PlanProblem(m.pose, np.clip(m.arm, *p.arm_limits), self.tool, p)
         except ValueError:
             return None
         ranked = [_turned_to(c, float(m.pose[3])) for k in range(4) for side in (1, -1)
-                  if (c := self._candidate(m, problem, k * math.pi / 2, side)) is not None]
+                  if (c := self._candidate(m, k * math.pi / 2, side)) is not None]
         pool = [c for c in ranked if on_lane(m, c)] or ranked
         return min(pool, key=lambda c: (c.rank == 3, to_go(m, c), _face(c))) if pool else None
 
-    def _candidate(self, m: Measured, problem: PlanProblem, theta: float, side: int
-                   ) -> Candidate | None:
+    def _candidate(self, m: Measured, theta: float, side: int) -> Candidate | None:
         """The staged task posture, with a straight way to a staging pose the platform
         stands within :data:`NEAR_STAGING` of: the corridor tested from the platform's own
         position touches the table it is about to drive beside."""
-        cand = super()._candidate(m, problem, theta, side)
+        cand = super()._candidate(m, theta, side)
         if cand is not None and cand.rank >= 2 \
                 and math.dist(m.pose[:2], cand.staging[:2]) < NEAR_STAGING:
             return replace(cand, rank=0, route=[cand.staging[:2]])

@@ -3,16 +3,17 @@ the cube."""
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 
 import numpy as np
 
-from purl_gym.kinematics import arm_inverse_kinematics
+from purl_gym.kinematics import arm_inverse_kinematics, arm_position
 from purl_gym.parameters import RobotParameters
 from purl_gym_agents.policies.planner.tuning import TUNING
 
-__all__ = ["finger_roll", "side_posture"]
+__all__ = ["finger_roll", "side_posture", "task_posture"]
 
 
 def side_posture(tool: Sequence[float], side: int, params: RobotParameters, reach: float,
@@ -44,6 +45,35 @@ def side_posture(tool: Sequence[float], side: int, params: RobotParameters, reac
     if np.any(arm < lo) or np.any(arm > hi):
         return None
     return lift, arm
+
+
+def task_posture(height: float, side: int, params: RobotParameters, reach: float, roll: float,
+                 low: float | None, elevations: Sequence[float]
+                 ) -> tuple[float, np.ndarray, float] | None:
+    """Lift, arm and approach elevation of the :func:`side_posture` for a tool point at
+    ``height`` with the first of ``elevations`` whose tool reaches ``reach`` from the yaw axis,
+    else the last; ``None`` where the arm cannot take it.
+
+    A side posture reads the tool point's height alone, so a table move builds the same eight
+    postures at every step while its goal stands: they are computed once (a pure function of
+    its arguments, memoised; the arm comes back as a fresh array).
+    """
+    found = _task_posture(float(height), int(side), params, float(reach), float(roll),
+                          None if low is None else float(low), tuple(map(float, elevations)))
+    return None if found is None else (found[0], np.array(found[1]), found[2])
+
+
+@functools.lru_cache(maxsize=1024)
+def _task_posture(height: float, side: int, params: RobotParameters, reach: float, roll: float,
+                  low: float | None, elevations: tuple[float, ...]
+                  ) -> tuple[float, tuple[float, ...], float] | None:
+    """:func:`task_posture` with hashable arguments and result."""
+    for elevation in elevations:
+        posture = side_posture((0.0, 0.0, height), side, params, reach, roll, low, elevation)
+        if posture is not None and \
+                math.hypot(*arm_position(posture[1], params)[:2]) >= reach - 1e-6:
+            break
+    return None if posture is None else (posture[0], tuple(posture[1]), elevation)
 
 
 def finger_roll(beta: float, yaw: float) -> float:

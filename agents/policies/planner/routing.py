@@ -3,6 +3,7 @@ straight legs through a route."""
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 
@@ -65,6 +66,7 @@ class Ways:
         self.high = [t for t in others if t not in self.low]
         self._lines: dict[tuple[float, ...], bool] = {}
         self._turns: dict[tuple[float, ...], bool] = {}
+        self._from: dict[tuple[float, float], list[np.floating]] = {}
 
     def line(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether the straight drive ``a -> b`` is clear (each drive tested once: the
@@ -83,22 +85,33 @@ class Ways:
                                 and route_clear(at, at, self.high, self.turn_width))
         return self._turns[key]
 
+    @functools.cached_property
+    def waypoints(self) -> list[np.ndarray]:
+        """The detours' waypoints: eight points on a circle round each table, far enough out
+        for a turn on the spot."""
+        points = []
+        for tx, ty, half, _ in self.tables:
+            radius = half * math.sqrt(2) + self.turn_width
+            points += [np.array([tx + radius * math.cos(k * math.pi / 4),
+                                 ty + radius * math.sin(k * math.pi / 4)]) for k in range(8)]
+        return points
+
     def route(self, start: np.ndarray, end: np.ndarray) -> list[np.ndarray] | None:
         """The straight line ``start -> end`` if it is clear, else the shortest clear detour
-        through one waypoint around a table (eight points on a circle round each), else
+        through one of the :attr:`waypoints` (the first of equally short ones), else
         ``None``."""
         if self.line(start, end):
             return [end]
-        best, length = None, math.inf
-        for tx, ty, half, _ in self.tables:
-            radius = half * math.sqrt(2) + self.turn_width
-            for k in range(8):
-                w = np.array([tx + radius * math.cos(k * math.pi / 4),
-                              ty + radius * math.sin(k * math.pi / 4)])
-                total = float(np.linalg.norm(w - start) + np.linalg.norm(end - w))
-                if total < length and self.turn(w) and self.line(start, w) and self.line(w, end):
-                    best, length = [w, end], total
-        return best
+        key = (float(start[0]), float(start[1]))
+        if key not in self._from:  # the routes to every staging pose share their start
+            self._from[key] = [np.linalg.norm(w - start) for w in self.waypoints]
+        totals = [float(first + np.linalg.norm(end - w))
+                  for first, w in zip(self._from[key], self.waypoints, strict=True)]
+        for i in sorted(range(len(totals)), key=totals.__getitem__):  # stable: ties keep order
+            w = self.waypoints[i]
+            if self.turn(w) and self.line(start, w) and self.line(w, end):
+                return [w, end]
+        return None
 
 
 def straight_legs(pose: np.ndarray, route: Sequence[np.ndarray]) -> list[Leg]:

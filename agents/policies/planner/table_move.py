@@ -28,7 +28,7 @@ from purl_gym_agents.control.planner import PlanResult, solve
 from purl_gym_agents.control.two_phase import SchemeConfig
 from purl_gym_agents.policies.planner.body import Body, Command
 from purl_gym_agents.policies.planner.measured import Measured
-from purl_gym_agents.policies.planner.postures import finger_roll, side_posture
+from purl_gym_agents.policies.planner.postures import finger_roll, task_posture
 from purl_gym_agents.policies.planner.routing import Ways, nearest_heading, straight_legs
 from purl_gym_agents.policies.planner.scheme import Scheme
 from purl_gym_agents.policies.planner.stages import STAGED_CAPS, CarryCaps, Regulate, Stage
@@ -46,13 +46,12 @@ __all__ = ["Candidate", "TableMove"]
 @dataclass(frozen=True)
 class Candidate:
     """A task posture beside a table: final platform pose, lift, arm, staging pose, and the
-    cost (29) of moving there from the state the move started in."""
+    way there."""
 
     pose: np.ndarray
     lift: float
     arm: np.ndarray
     staging: np.ndarray
-    cost: float
     rank: int
     shift: np.ndarray
     """Offset of the tool point from the move's point (the grasp shift, zero otherwise)."""
@@ -168,10 +167,14 @@ class TableMove(Stage):
             problem = PlanProblem(m.pose, np.clip(m.arm, *p.arm_limits), self.tool, p)
         except ValueError:  # a goal height no lift height and arm posture reaches
             return None
-        candidates = [self._candidate(m, problem, nearest_heading(k * math.pi / 2, m.pose[3]), side)
+        candidates = [self._candidate(m, nearest_heading(k * math.pi / 2, m.pose[3]), side)
                       for k in range(4) for side in (1, -1)]
-        ranked = [c for c in candidates if c is not None]
-        return min(ranked, key=lambda c: (c.rank, c.cost)) if ranked else None
+
+        def cost(c: Candidate) -> float:  # (29)
+            return float(problem.cost(np.array([c.pose[3], *c.arm])))
+
+        return min((c for c in candidates if c is not None), key=lambda c: (c.rank, cost(c)),
+                   default=None)
 
     def _grasp_roll_and_shift(self, beta: float) -> tuple[float, np.ndarray]:
         """Roll of the fingers square to the cube's faces for an arm at world bearing ``beta``,
@@ -184,18 +187,6 @@ class TableMove(Stage):
         return roll, -TUNING.grasp_shift * np.array([math.cos(beta - roll),
                                                       math.sin(beta - roll), 0.0])
 
-    def _posture(self, tool: np.ndarray, side: int, roll: float
-                 ) -> tuple[float, np.ndarray, float] | None:
-        """Lift, arm and elevation of the side posture with the first elevation that reaches
-        far enough, else the last; ``None`` where the arm cannot take it."""
-        p = self.body.params
-        for elevation in self.elevations:
-            posture = side_posture(tool, side, p, self.reach, roll, self.low, elevation)
-            if posture is not None and \
-                    math.hypot(*arm_position(posture[1], p)[:2]) >= self.reach - 1e-6:
-                break
-        return None if posture is None else (*posture, elevation)
-
     def _staging(self, xy: np.ndarray, theta: float) -> np.ndarray | None:
         """The staging pose behind ``xy`` at heading ``theta`` with the shortest lead-in that
         leaves room to turn on the spot, else ``None``."""
@@ -207,15 +198,14 @@ class TableMove(Stage):
                 return staging
         return None
 
-    def _candidate(self, m: Measured, problem: PlanProblem, theta: float, side: int
-                   ) -> Candidate | None:
+    def _candidate(self, m: Measured, theta: float, side: int) -> Candidate | None:
         """The task posture at heading ``theta`` with the tool on the left (``side = 1``) or
         right: ``None`` where the arm cannot take it or the chassis would touch a table."""
         p = self.body.params
         c, s = math.cos(theta), math.sin(theta)
         roll, shift = self._grasp_roll_and_shift(theta + side * math.pi / 2)  # the arm's bearing
         tool = self.tool + shift
-        posture = self._posture(tool, side, roll)
+        posture = task_posture(tool[2], side, p, self.reach, roll, self.low, self.elevations)
         if posture is None:
             return None
         lift, arm, elevation = posture
@@ -236,8 +226,7 @@ class TableMove(Stage):
             rank = 2
         else:
             rank = 0 if abs(float(wrap_angle(theta - arrival))) <= math.pi / 2 else 1
-        cost = float(problem.cost(np.array([theta, *arm])))  # (29)
-        return Candidate(pose, lift, arm, staging, cost, rank, shift, route, elevation)
+        return Candidate(pose, lift, arm, staging, rank, shift, route, elevation)
 
     def _planner(self, pose: np.ndarray, arm: np.ndarray) -> PlanResult:
         """The planner at the hand-over: (29) with the weights (30) and the task posture as the

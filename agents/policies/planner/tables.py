@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import NamedTuple
@@ -77,6 +78,10 @@ def route_clear(start: Sequence[float], end: Sequence[float], tables: Sequence[T
     """Whether a corridor of ``half_width`` around the segment ``start -> end`` misses every
     table (checked every 2 cm along the segment).
 
+    A pure function of its arguments, memoised: a table move built afresh at every step tests
+    the same drives between its waypoints and staging points, and the same turns there, while
+    the tables stand.
+
     Parameters
     ----------
     start, end
@@ -86,14 +91,66 @@ def route_clear(start: Sequence[float], end: Sequence[float], tables: Sequence[T
     half_width
         Half the corridor's width (m).
     """
-    a, b = (float(start[0]), float(start[1])), (float(end[0]), float(end[1]))
-    near = [t for t in tables if not _apart(a, b, t, half_width)]
-    return not near or sampled_route_clear(start, end, near, half_width)
+    return _route_clear((float(start[0]), float(start[1])), (float(end[0]), float(end[1])),
+                        tuple(tables), float(half_width))
+
+
+@functools.lru_cache(maxsize=4096)
+def _route_clear(a: tuple[float, float], b: tuple[float, float], tables: tuple[Table, ...],
+                 half_width: float) -> bool:
+    """:func:`route_clear` with hashable arguments: each table that :func:`_apart` does not
+    skip is decided by the segment's exact distance to it (:func:`_segment_distance`) where
+    that settles what the sampled points show, else by the sampled points."""
+    # the nearest sampled point lies at most half their spacing (at most 4 cm) from any point
+    half_spacing = min(math.dist(a, b), 0.04) / 2
+    for table in tables:
+        if _apart(a, b, table, half_width):
+            continue
+        distance = _segment_distance(a, b, table)
+        if distance > half_width + _APART_MARGIN:  # every sampled point lies farther
+            continue
+        if distance + half_spacing < half_width - _APART_MARGIN:  # (distances are 1-Lipschitz)
+            return False
+        if not sampled_route_clear(a, b, [table], half_width):
+            return False
+    return True
 
 
 _APART_MARGIN = 1e-9
-"""Extra separation (m) that :func:`_apart` asks for, far above the rounding of the sampled
-points (which lie between the segment's ends to within a few ulp)."""
+"""Extra separation (m) that :func:`_apart` and the exact distance ask for, far above the
+rounding of the sampled points (which lie between the segment's ends to within a few ulp)."""
+
+
+def _square_distance(point: tuple[float, float], table: Table) -> float:
+    """Distance (m) from ``point`` to ``table``'s square (zero inside)."""
+    return math.hypot(max(abs(point[0] - table.x) - table.half, 0.0),
+                      max(abs(point[1] - table.y) - table.half, 0.0))
+
+
+def _segment_distance(a: tuple[float, float], b: tuple[float, float], table: Table) -> float:
+    """Distance (m) from the segment ``a -> b`` to ``table``'s square: zero where it crosses
+    the square (Liang-Barsky clipping), else the least of its ends' distances to the square
+    and the square's corners' distances to the segment."""
+    t0, t1 = 0.0, 1.0
+    for k, centre in enumerate((table.x, table.y)):
+        d = b[k] - a[k]
+        lo, hi = centre - table.half - a[k], centre + table.half - a[k]
+        if d == 0.0:
+            if not lo <= 0.0 <= hi:
+                t0 = math.inf
+        else:
+            t0, t1 = max(t0, min(lo / d, hi / d)), min(t1, max(lo / d, hi / d))
+    if t0 <= t1:
+        return 0.0
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    best = min(_square_distance(a, table), _square_distance(b, table))
+    for cx in (table.x - table.half, table.x + table.half):
+        for cy in (table.y - table.half, table.y + table.half):
+            t = 0.0 if length2 == 0.0 else min(max(((cx - a[0]) * dx + (cy - a[1]) * dy)
+                                                   / length2, 0.0), 1.0)
+            best = min(best, math.hypot(cx - a[0] - t * dx, cy - a[1] - t * dy))
+    return best
 
 
 def _apart(a: tuple[float, float], b: tuple[float, float], table: Table,
