@@ -100,6 +100,10 @@ def test_bench_planner_one_run(capsys):
     assert set(out["feedback_planner_ms_per_action"]) == {"PurlReach-v0", "PurlNavigate-v0",
                                                           "PurlCarry-v0", "PurlPickAndPlace-v0"}
     assert all(ms > 0 for ms in out["feedback_planner_ms_per_action"].values())
+    assert out["feedback_planner_episode_ms_per_action"].keys() == \
+        out["feedback_planner_ms_per_action"].keys()
+    corridor = out["corridor_tests"]
+    assert corridor["agree"] and corridor["calls"] > 1000 and corridor["speedup"] > 0
 
 
 def test_figures_writes_pngs(tmp_path, capsys, monkeypatch):

@@ -26,6 +26,8 @@ from purl_gym_agents.control.plan_problem import PlanProblem
 from purl_gym_agents.control.planner import solve
 from purl_gym_agents.control.two_phase import SchemeConfig, run_scheme
 from purl_gym_agents.loading.policies import load_policy
+from purl_gym_agents.policies.planner import postures as planner_postures
+from purl_gym_agents.policies.planner import tables as planner_tables
 
 TARGET = 5.0
 """Least speed-up of the fast solver over scipy's minimize."""
@@ -60,9 +62,18 @@ def problems() -> dict[str, PlanProblem]:
     }
 
 
-def feedback_action_ms(repeat: int, steps: int = 100) -> dict[str, float]:
-    """The feedback planner's mean time per action (ms) on each task: the median
-    over ``repeat`` passes over the first ``steps`` observations of the seed-0 episode."""
+def _forget() -> None:
+    """Empty the planner's memos (task postures, corridor tests), so that a pass over an
+    episode's observations meets them as the episode's own steps did, not filled by an
+    earlier pass over the same observations."""
+    planner_postures._task_posture.cache_clear()
+    planner_tables._route_clear.cache_clear()
+
+
+def _first_observations(env_id: str, steps: int) -> tuple[Any, list, float]:
+    """The feedback planner on ``env_id`` (kinematic world), the first ``steps``
+    observations of its seed-0 episode, and its mean time per action over the whole
+    episode (ms; the memos emptied before it)."""
     class Seen:
         def __init__(self) -> None:
             self.observations: list = []
@@ -74,20 +85,65 @@ def feedback_action_ms(repeat: int, steps: int = 100) -> dict[str, float]:
             if len(self.observations) < steps:
                 self.observations.append(obs)
 
-    times = {}
+    env = gym.make(env_id)
+    policy, seen = load_policy("feedback-planner", env), Seen()
+    _forget()
+    record = run_episode(policy, env, 0, recorder=seen)
+    env.close()
+    return policy, seen.observations, 1e3 * record.compute_time_per_action
+
+
+def feedback_action_ms(repeat: int, steps: int = 100
+                       ) -> tuple[dict[str, float], dict[str, float]]:
+    """The feedback planner's mean time per action (ms) on each task: the median over
+    ``repeat`` passes over the first ``steps`` observations of the seed-0 episode (the
+    memos emptied before each), and over the whole episode (one run)."""
+    first, episode = {}, {}
     for env_id in (i for i in ENV_IDS if i.startswith("Purl") and "Dense" not in i):
-        env = gym.make(env_id)
-        policy, seen = load_policy("feedback-planner", env), Seen()
-        run_episode(policy, env, 0, recorder=seen)
-        env.close()
-        times[env_id] = _pass_ms(policy, seen.observations, repeat)
-    return times
+        policy, observations, episode[env_id] = _first_observations(env_id, steps)
+        first[env_id] = _pass_ms(policy, observations, repeat)
+    return first, episode
+
+
+def corridor_tests(repeat: int, env_id: str = "PurlPickAndPlace-v0", steps: int = 100
+                   ) -> dict[str, float]:
+    """:func:`~purl_gym_agents.policies.planner.tables.route_clear` (its memo and the exact
+    segment distance) against its definition,
+    :func:`~purl_gym_agents.policies.planner.tables.sampled_route_clear`, on the corridor
+    tests that the feedback planner's first ``steps`` actions on ``env_id`` ask, in their
+    order, the memo emptied before each pass: ``calls``, ``fast_ms`` and ``sampled_ms`` (the
+    median pass), ``speedup`` and ``agree`` (both give every answer alike)."""
+    policy, observations, _ = _first_observations(env_id, steps)
+    asked, fast = [], planner_tables._route_clear
+
+    def record(*args: Any) -> bool:
+        asked.append(args)
+        return fast(*args)
+
+    planner_tables._route_clear = record
+    try:
+        for obs in observations:
+            policy.predict(obs)
+    finally:
+        planner_tables._route_clear = fast
+
+    def fast_pass() -> list[bool]:
+        fast.cache_clear()
+        return [fast(*args) for args in asked]
+
+    def sampled_pass() -> list[bool]:
+        return [planner_tables.sampled_route_clear(*args) for args in asked]
+
+    fast_ms, sampled_ms = _median_ms(fast_pass, repeat), _median_ms(sampled_pass, repeat)
+    return {"calls": len(asked), "fast_ms": fast_ms, "sampled_ms": sampled_ms,
+            "speedup": sampled_ms / fast_ms, "agree": fast_pass() == sampled_pass()}
 
 
 def _pass_ms(policy: object, observations: list, repeat: int) -> float:
     """Median over ``repeat`` passes of the mean ``predict`` time over ``observations`` (ms)."""
     passes = []
     for _ in range(repeat):
+        _forget()
         start = time.perf_counter()
         for obs in observations:
             policy.predict(obs)
@@ -149,13 +205,16 @@ def bench_planner(repeat: int) -> dict[str, Any]:
     dict
         ``problems`` (problem -> solver -> row of :func:`_solver_rows`), ``speedups``
         (``"<problem>: fast vs <reference>"`` -> the reference's time over fast's), ``target``,
-        ``target_met``, ``feedback_planner_ms_per_action`` (env id -> ms) and
-        ``action_target_ms``.
+        ``target_met``, ``feedback_planner_ms_per_action`` (env id -> ms, the first
+        observations), ``feedback_planner_episode_ms_per_action`` (env id -> ms, the whole
+        episode), ``action_target_ms`` and ``corridor_tests`` (:func:`corridor_tests`).
     """
     results = {name: _solver_rows(problem, repeat) for name, problem in problems().items()}
     verdict = {f"{name}: fast vs {ref}": rows[ref]["time_vs_fast"]
                for name, rows in results.items() for ref in SCIPY_REFERENCES}
+    first, episode = feedback_action_ms(repeat)
     return {"problems": results, "speedups": verdict, "target": TARGET,
             "target_met": {k: v >= TARGET for k, v in verdict.items()},
-            "feedback_planner_ms_per_action": feedback_action_ms(repeat),
-            "action_target_ms": ACTION_TARGET_MS}
+            "feedback_planner_ms_per_action": first,
+            "feedback_planner_episode_ms_per_action": episode,
+            "action_target_ms": ACTION_TARGET_MS, "corridor_tests": corridor_tests(repeat)}

@@ -22,7 +22,13 @@ the fast solver. Target: fast >= 5x faster than scipy's minimize.
 
 Then the feedback planner's time per action (it plans from every observation): the mean
 predict time over the first 100 observations of the seed-0 episode of each task it drives
-(kinematic world), the median of --repeat passes. Target: at most 2 ms per action."""
+(kinematic world; on Carry and PickAndPlace the drive past the tables, its dearest part), the
+median of --repeat passes, its memos emptied before each; and the mean over that whole
+episode (one run). Target: at most 2 ms per action.
+
+Last, the corridor tests those actions ask on PickAndPlace (route_clear: a memo and the
+segment's exact distance to each table) against their definition, sampled_route_clear (the
+points 2 cm apart), in the order asked, the memo emptied before each pass."""
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -45,8 +51,15 @@ def run(args: argparse.Namespace) -> dict:
             met = "met" if ratio >= target else "NOT met"
             print(f"{name}: fast is {ratio:.1f}x faster than scipy {ref} "
                   f"(target {target:g}x: {met})")
+    episode = result["feedback_planner_episode_ms_per_action"]
     for env_id, ms in result["feedback_planner_ms_per_action"].items():
-        met = "met" if ms <= action_target else "NOT met"
-        print(f"feedback-planner on {env_id}: {ms:.3f} ms per action "
-              f"(target <= {action_target:g} ms: {met})")
+        for window, value in (("first 100 actions", ms), ("whole episode", episode[env_id])):
+            met = "met" if value <= action_target else "NOT met"
+            print(f"feedback-planner on {env_id}, {window}: {value:.3f} ms per action "
+                  f"(target <= {action_target:g} ms: {met})")
+    corridor = result["corridor_tests"]
+    print(f"corridor tests of those actions on PurlPickAndPlace-v0: {corridor['calls']} calls, "
+          f"route_clear {corridor['fast_ms']:.2f} ms, sampled_route_clear "
+          f"{corridor['sampled_ms']:.2f} ms: {corridor['speedup']:.1f}x, answers "
+          f"{'alike' if corridor['agree'] else 'DIFFERENT'}")
     return result
