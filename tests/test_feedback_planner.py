@@ -29,6 +29,51 @@ def test_rebuilt_every_step_acts_as_one_kept(env_id, base_model):
     env.close()
 
 
+@pytest.mark.parametrize("env_id", ["PurlPickAndPlace-v0", "PurlCarry-v0"])
+def test_the_table_move_chooses_as_if_every_posture_had_its_detour(env_id, monkeypatch):
+    """The choice that skips the detours no shorter way can come from, against the choice
+    among all eight postures with their detours, at every table move of three episodes."""
+    from purl_gym_agents.policies.feedback.table_move import (
+        FeedbackTableMove,
+        _face,
+        _turned_to,
+        on_lane,
+        to_go,
+    )
+
+    choose, seen = FeedbackTableMove._choose, {"moves": 0, "detours": 0}
+
+    def checked(move, m):
+        got = choose(move, m)
+        heading = float(m.pose[3])
+        every = [_turned_to(c, heading) for k in range(4) for side in (1, -1)
+                 if (c := move._candidate(m, k * math.pi / 2, side)) is not None]
+        pool = [c for c in every if on_lane(m, c)] or every
+        expected = min(pool, key=lambda c: (c.rank == 3, to_go(m, c), _face(c)), default=None)
+        assert (got is None) == (expected is None)
+        if got is not None:
+            assert got.rank == expected.rank
+            for field in ("pose", "arm", "staging", "shift"):
+                assert np.array_equal(getattr(got, field), getattr(expected, field))
+            assert all(np.array_equal(a, b)
+                       for a, b in zip(got.route, expected.route, strict=True))
+            seen["moves"] += 1
+            seen["detours"] += any(c.rank == 2 for c in pool)
+        return got
+
+    monkeypatch.setattr(FeedbackTableMove, "_choose", checked)
+    env = gym.make(env_id)
+    policy = load_policy("feedback-planner", env)
+    for seed in range(3):
+        obs, _ = env.reset(seed=seed)
+        for _ in range(env.spec.max_episode_steps):
+            obs, _, terminated, truncated, _ = env.step(policy.predict(obs)[0])
+            if terminated or truncated:
+                break
+    env.close()
+    assert seen["moves"] > 100 and seen["detours"] > 10, seen
+
+
 def _exit_observation():
     """An observation of PickAndPlace seed 4 at step 120: the cube just grasped, the lift
     raising it (the exit phase)."""

@@ -492,14 +492,31 @@ def test_ways_route_is_the_shortest_clear_detour_the_first_of_equal_ones():
     assert detours > 20
 
 
-def test_task_posture_is_remembered_as_a_fresh_array():
+def test_task_posture_is_the_first_side_posture_that_reaches_as_a_fresh_array():
+    """The remembered posture against its definition (the side posture of each elevation in
+    turn, with the roll as ``q5``), rolls beyond their limits included."""
     from purl_gym_agents.policies.planner.postures import task_posture
 
-    p = get_parameters("purl2")
-    first = task_posture(0.7, 1, p, 0.4, 0.3, 0.6, (TUNING.top_down,))
-    first[1][:] = 99.0  # a caller's change does not reach what is remembered
-    lift, arm, elevation = task_posture(0.7, 1, p, 0.4, 0.3, 0.6, (TUNING.top_down,))
-    expected = side_posture((0.0, 0.0, 0.7), 1, p, 0.4, 0.3, 0.6)
-    assert lift == expected[0] and np.array_equal(arm, expected[1])
-    assert elevation == TUNING.top_down
-    assert task_posture(3.0, 1, p, 0.4, 0.0, None, (TUNING.top_down,)) is None
+    p, rng = get_parameters("purl2"), np.random.default_rng(4)
+    lo, hi = p.arm_limits
+    found = 0
+    for _ in range(2000):
+        height, side, reach = rng.uniform(0.2, 1.4), int(rng.choice([1, -1])), rng.uniform(0.2, 0.9)
+        roll = float(rng.uniform(lo[4] - 0.5, hi[4] + 0.5))
+        low = None if rng.random() < 0.3 else height - rng.uniform(0.0, 0.3)
+        elevations = tuple(rng.choice([TUNING.top_down, -1.4, -1.2], size=rng.integers(1, 3)))
+        for elevation in elevations:
+            expected = side_posture((0.0, 0.0, height), side, p, reach, roll, low, elevation)
+            if expected is not None and \
+                    math.hypot(*arm_position(expected[1], p)[:2]) >= reach - 1e-6:
+                break
+        got = task_posture(height, side, p, reach, roll, low, elevations)
+        assert (got is None) == (expected is None)
+        if got is not None:
+            found += 1
+            assert got[0] == expected[0] and np.array_equal(got[1], expected[1])
+            assert got[2] == elevation
+            got[1][:] = 99.0  # a caller's change does not reach what is remembered
+            assert np.array_equal(task_posture(height, side, p, reach, roll, low, elevations)[1],
+                                  expected[1])
+    assert 400 < found < 1600

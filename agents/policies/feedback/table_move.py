@@ -18,6 +18,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import replace
+from typing import TypeVar
 
 import numpy as np
 
@@ -28,9 +29,9 @@ from purl_gym_agents.policies.feedback.closed_scheme import UNDER_WAY_SPEED, clo
 from purl_gym_agents.policies.planner import TUNING, Command, Measured, TableMove, route_clear
 from purl_gym_agents.policies.planner.routing import nearest_heading
 from purl_gym_agents.policies.planner.stages import CarryCaps, Regulate, Stage
-from purl_gym_agents.policies.planner.table_move import Candidate
+from purl_gym_agents.policies.planner.table_move import Candidate, Placement
 
-__all__ = ["OBSERVED_CAPS", "FeedbackTableMove", "on_lane", "swing_capped"]
+__all__ = ["OBSERVED_CAPS", "FeedbackTableMove", "on_lane", "swing_capped", "to_go", "to_go_bound"]
 
 LANE_WIDTH = 0.1
 """Largest sideways offset of the platform from a drive-in lane (m), and how far behind its
@@ -60,7 +61,7 @@ LANE_YAW_RATE = 1.0
 turns on the spot at a staging pose sweeps across the lanes of the other postures."""
 
 
-def _lane_position(m: Measured, cand: Candidate) -> bool:
+def _lane_position(m: Measured, cand: Placement) -> bool:
     """Whether the platform's position lies in ``cand``'s drive-in lane: from its staging
     pose to its table pose (and 0.1 m beyond), within :data:`LANE_WIDTH` aside."""
     theta = float(cand.pose[3])
@@ -71,7 +72,7 @@ def _lane_position(m: Measured, cand: Candidate) -> bool:
     return abs(aside) < LANE_WIDTH and -LANE_WIDTH < along < length + 0.1
 
 
-def on_lane(m: Measured, cand: Candidate) -> bool:
+def on_lane(m: Measured, cand: Placement) -> bool:
     """Whether the platform drives in along ``cand``'s lane: in it
     (:func:`_lane_position`), square to the table within :data:`LANE_HEADING`, and moving
     (:data:`UNDER_WAY_SPEED`) or not turning on the spot (:data:`LANE_YAW_RATE`)."""
@@ -134,7 +135,18 @@ def to_go(m: Measured, cand: Candidate) -> float:
     return cost
 
 
-def _turned_to(cand: Candidate, heading: float) -> Candidate:
+PlacementT = TypeVar("PlacementT", bound=Placement)
+
+
+def to_go_bound(m: Measured, place: Placement) -> float:
+    """The least :func:`to_go` of any way to ``place``: the straight distance to its staging
+    point less the two legs of a detour that :func:`to_go` leaves out (0.1 m at most each),
+    no turns, and the drive in."""
+    return (max(0.0, math.dist(m.pose[:2], place.staging[:2]) - 0.2)
+            + math.dist(place.staging[:2], place.pose[:2]) - 1e-9)
+
+
+def _turned_to(cand: PlacementT, heading: float) -> PlacementT:
     """``cand`` with its headings shifted by whole turns to lie within half a turn of
     ``heading``."""
     turn = nearest_heading(float(cand.pose[3]), heading) - float(cand.pose[3])
@@ -176,24 +188,46 @@ class FeedbackTableMove(TableMove):
         platform is on keeps it. The postures are built at the headings ``k pi / 2`` exactly
         (a side posture's chassis touches its table's clearance margin, so a heading that
         differs in its last bit may move it across) and then turned by whole turns to the
-        platform's heading."""
-        p = self.body.params
+        platform's heading.
+
+        A posture whose straight way is blocked gets its detour only while the least way a
+        detour could have (:func:`to_go_bound`) is shorter than the best way found: the
+        choice is the one that the detours of all eight would give."""
+        p, heading = self.body.params, float(m.pose[3])
         try:  # the staged refusal of a goal height no lift height and arm posture reaches
             PlanProblem(m.pose, np.clip(m.arm, *p.arm_limits), self.tool, p)
         except ValueError:
             return None
-        ranked = [_turned_to(c, float(m.pose[3])) for k in range(4) for side in (1, -1)
-                  if (c := self._candidate(m, k * math.pi / 2, side)) is not None]
-        pool = [c for c in ranked if on_lane(m, c)] or ranked
-        return min(pool, key=lambda c: (c.rank == 3, to_go(m, c), _face(c))) if pool else None
+        places = [place for k in range(4) for side in (1, -1)
+                  if (place := self._placement(k * math.pi / 2, side)) is not None]
+        pool = [q for q in places if on_lane(m, _turned_to(q, heading))] or places
+        here, ways, blocked = m.pose[:2], [], []
+        for q in pool:
+            if self.ways.line(here, q.staging[:2]):
+                ways.append(_turned_to(self._way(m, q, [q.staging[:2]]), heading))
+            elif math.dist(here, q.staging[:2]) < NEAR_STAGING:  # straight in, detour or not
+                ways.append(_turned_to(self._way(m, q, None), heading))
+            else:
+                blocked.append(q)
 
-    def _candidate(self, m: Measured, theta: float, side: int) -> Candidate | None:
-        """The staged task posture, with a straight way to a staging pose the platform
-        stands within :data:`NEAR_STAGING` of: the corridor tested from the platform's own
-        position touches the table it is about to drive beside."""
-        cand = super()._candidate(m, theta, side)
-        if cand is not None and cand.rank >= 2 \
-                and math.dist(m.pose[:2], cand.staging[:2]) < NEAR_STAGING:
+        def key(c: Candidate) -> tuple[bool, float, tuple[int, float]]:
+            return c.rank == 3, to_go(m, c), _face(c)
+
+        best = min(ways, key=key, default=None)
+        for bound, q in sorted(((to_go_bound(m, q), q) for q in blocked), key=lambda b: b[0]):
+            if best is not None and best.rank != 3 and bound > to_go(m, best):
+                break  # no detour from here on can be shorter
+            cand = _turned_to(self._way(m, q, self.ways.route(here, q.staging[:2])), heading)
+            best = cand if best is None or key(cand) < key(best) else best
+        return best
+
+    def _way(self, m: Measured, place: Placement, route: list[np.ndarray] | None
+             ) -> Candidate:
+        """The staged way, with a straight way to a staging pose the platform stands within
+        :data:`NEAR_STAGING` of: the corridor tested from the platform's own position touches
+        the table it is about to drive beside."""
+        cand = super()._way(m, place, route)
+        if cand.rank >= 2 and math.dist(m.pose[:2], cand.staging[:2]) < NEAR_STAGING:
             return replace(cand, rank=0, route=[cand.staging[:2]])
         return cand
 

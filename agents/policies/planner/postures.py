@@ -54,26 +54,34 @@ def task_posture(height: float, side: int, params: RobotParameters, reach: float
     ``height`` with the first of ``elevations`` whose tool reaches ``reach`` from the yaw axis,
     else the last; ``None`` where the arm cannot take it.
 
-    A side posture reads the tool point's height alone, so a table move builds the same eight
-    postures at every step while its goal stands: they are computed once (a pure function of
-    its arguments, memoised; the arm comes back as a fresh array).
+    A side posture reads the tool point's height alone, and the roll ``q5`` moves neither the
+    tool point nor the other joints: a table move builds the same postures at every step
+    while its goal stands, so their ``q1..q4`` and lift are computed once (a pure function of
+    the other arguments, memoised) and the roll, checked against its limits, completes the
+    arm (a fresh array).
     """
-    found = _task_posture(float(height), int(side), params, float(reach), float(roll),
+    lo, hi = params.arm_limits
+    if not lo[4] <= roll <= hi[4]:
+        return None
+    found = _task_posture(float(height), int(side), params, float(reach),
                           None if low is None else float(low), tuple(map(float, elevations)))
-    return None if found is None else (found[0], np.array(found[1]), found[2])
+    return None if found is None else (found[0], np.array([*found[1], roll]), found[2])
 
 
 @functools.lru_cache(maxsize=1024)
-def _task_posture(height: float, side: int, params: RobotParameters, reach: float, roll: float,
+def _task_posture(height: float, side: int, params: RobotParameters, reach: float,
                   low: float | None, elevations: tuple[float, ...]
                   ) -> tuple[float, tuple[float, ...], float] | None:
-    """:func:`task_posture` with hashable arguments and result."""
+    """:func:`task_posture` with hashable arguments and ``q1..q4`` for a result, at the
+    middle of the roll's range."""
+    lo, hi = params.arm_limits
+    roll = 0.5 * (lo[4] + hi[4])
     for elevation in elevations:
         posture = side_posture((0.0, 0.0, height), side, params, reach, roll, low, elevation)
         if posture is not None and \
                 math.hypot(*arm_position(posture[1], params)[:2]) >= reach - 1e-6:
             break
-    return None if posture is None else (posture[0], tuple(posture[1]), elevation)
+    return None if posture is None else (posture[0], tuple(posture[1][:4]), elevation)
 
 
 def finger_roll(beta: float, yaw: float) -> float:

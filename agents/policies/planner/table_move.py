@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -40,25 +40,32 @@ from purl_gym_agents.policies.planner.tables import (
 )
 from purl_gym_agents.policies.planner.tuning import TUNING
 
-__all__ = ["Candidate", "TableMove"]
+__all__ = ["Candidate", "Placement", "TableMove"]
 
 
 @dataclass(frozen=True)
-class Candidate:
-    """A task posture beside a table: final platform pose, lift, arm, staging pose, and the
-    way there."""
+class Placement:
+    """A task posture beside a table: final platform pose, lift, arm and staging pose."""
 
     pose: np.ndarray
     lift: float
     arm: np.ndarray
     staging: np.ndarray
-    rank: int
     shift: np.ndarray
     """Offset of the tool point from the move's point (the grasp shift, zero otherwise)."""
-    route: list[np.ndarray]
-    """Points the platform drives through in straight lines, the staging point last."""
     elevation: float
     """Approach elevation of the tool (rad)."""
+
+
+@dataclass(frozen=True)
+class Candidate(Placement):
+    """A :class:`Placement` and the way there from the state the move started in."""
+
+    rank: int
+    """0: a straight line with at most a quarter turn at the staging pose; 1: with a longer
+    turn; 2: a detour through one waypoint; 3: no clear way."""
+    route: list[np.ndarray]
+    """Points the platform drives through in straight lines, the staging point last."""
 
 
 class TableMove(Stage):
@@ -200,6 +207,13 @@ class TableMove(Stage):
 
     def _candidate(self, m: Measured, theta: float, side: int) -> Candidate | None:
         """The task posture at heading ``theta`` with the tool on the left (``side = 1``) or
+        right (:meth:`_placement`) and its way (:meth:`_way`)."""
+        place = self._placement(theta, side)
+        return None if place is None else self._way(m, place, self.ways.route(
+            m.pose[:2], place.staging[:2]))
+
+    def _placement(self, theta: float, side: int) -> Placement | None:
+        """The task posture at heading ``theta`` with the tool on the left (``side = 1``) or
         right: ``None`` where the arm cannot take it or the chassis would touch a table."""
         p = self.body.params
         c, s = math.cos(theta), math.sin(theta)
@@ -215,9 +229,13 @@ class TableMove(Stage):
         if not footprint_clear(pose[[0, 1, 3]], p, self.tables):
             return None
         staging = self._staging(xy, theta)
-        if staging is None:
-            return None
-        route = self.ways.route(m.pose[:2], staging[:2])
+        return None if staging is None else Placement(pose, lift, arm, staging, shift, elevation)
+
+    def _way(self, m: Measured, place: Placement, route: list[np.ndarray] | None
+             ) -> Candidate:
+        """``place`` with the way there along ``route`` (``None``: no clear way) and its
+        rank (:attr:`Candidate.rank`)."""
+        staging = place.staging
         legs = straight_legs(m.pose, route or [staging[:2]])
         arrival = legs[-1][2] if legs else m.pose[3]  # heading at the staging point
         if route is None:
@@ -225,8 +243,9 @@ class TableMove(Stage):
         elif len(route) > 1:
             rank = 2
         else:
-            rank = 0 if abs(float(wrap_angle(theta - arrival))) <= math.pi / 2 else 1
-        return Candidate(pose, lift, arm, staging, rank, shift, route, elevation)
+            rank = 0 if abs(float(wrap_angle(place.pose[3] - arrival))) <= math.pi / 2 else 1
+        return Candidate(**{f.name: getattr(place, f.name) for f in fields(place)},
+                         rank=rank, route=route)
 
     def _planner(self, pose: np.ndarray, arm: np.ndarray) -> PlanResult:
         """The planner at the hand-over: (29) with the weights (30) and the task posture as the
