@@ -26,7 +26,9 @@ ENV_IDS = {"PurlReach-v0", "PurlReachDense-v0", "PurlCarry-v0", "PurlCarryDense-
 SHIPPED_DATA = {  # source folder -> the data files the installed package must hold
     "envs_assets": ["*.urdf"],
     "agents": ["hyperparams/*.yml", "pretrained/*/*/model.zip", "pretrained/*/*/config.yml",
-               "pretrained/*/*/source.yml"],
+               "pretrained/*/*/source.yml", "pretrained/planner-residual/*/*/model.zip",
+               "pretrained/planner-residual/*/*/config.yml",
+               "pretrained/planner-residual/*/*/source.yml"],
 }
 
 INSPECT = textwrap.dedent("""

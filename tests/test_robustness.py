@@ -47,14 +47,16 @@ def test_a_row_per_world_and_disturbance_a_column_per_policy():
         _cell("random", rate=0.0), _cell("planner"), _cell("planner", "cube-drop", 0.5, DROPPED),
         _cell("pretrained:PurlCarry-v0/wheels", rate=0.5),  # trained in the other world
         _cell("pretrained:PurlCarry-v0/wheels", rate=0.5, base="wheels"),
-        _cell("pretrained:PurlCarry-v0", "cube-drop", 0.0, DROPPED)])
+        _cell("pretrained:PurlCarry-v0", "cube-drop", 0.0, DROPPED),
+        _cell("planner-residual:PurlCarry-v0/wheels", rate=0.75, base="wheels")])
     table = robustness_table(summary_of([report]))
     rows = [line for line in table.splitlines() if line.startswith("| `")]
+    assert "| planner | feedback-planner | pretrained | planner-residual | random |" in table
     assert rows == [
-        "| `PurlCarry-v0` | kinematic | none | 100 % (50-100) | - | - | 0 % (0-100) |",
+        "| `PurlCarry-v0` | kinematic | none | 100 % (50-100) | - | - | - | 0 % (0-100) |",
         "| `PurlCarry-v0` | kinematic | cube-drop | 50 % (25-100), 1 without | - | "
-        "0 % (0-100), 1 without | - |",
-        "| `PurlCarry-v0` | wheels | none | - | - | 50 % (25-100) | - |"]
+        "0 % (0-100), 1 without | - | - |",
+        "| `PurlCarry-v0` | wheels | none | - | - | 50 % (25-100) | 75 % (38-100) | - |"]
     assert "2 episodes per cell (seeds 3-4), commit 0123456" in table
     assert "purl-gym benchmark --envs PurlCarry-v0 ... --out r" in table
 

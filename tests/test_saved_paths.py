@@ -23,9 +23,9 @@ OLD = "purl_gym_agents.features"
 
 
 def _saved_by_0_1(model: Path, out: Path) -> Path:
-    """A copy of ``model`` whose pickled ``policy_kwargs`` name the extractor as purl-gym
-    0.1.0 did, ``purl_gym_agents.features.EgocentricGoalExtractor`` (pickled for real, with
-    the class standing at its old path while it is pickled)."""
+    """A copy of ``model`` whose pickled ``policy_kwargs`` name its extractor at purl-gym
+    0.1.0's module path, ``purl_gym_agents.features.<class>`` (pickled for real, with the
+    class standing at its old path while it is pickled)."""
     import cloudpickle
 
     with zipfile.ZipFile(model) as archive:
@@ -33,7 +33,7 @@ def _saved_by_0_1(model: Path, out: Path) -> Path:
     data = json.loads(members["data"])
     kwargs = cloudpickle.loads(base64.b64decode(data["policy_kwargs"][":serialized:"]))
     cls = kwargs["features_extractor_class"]
-    assert cls is features.EgocentricGoalExtractor
+    assert getattr(features, cls.__name__) is cls
     sys.modules[OLD], cls.__module__ = features, OLD
     try:
         blob = cloudpickle.dumps(kwargs)

@@ -16,8 +16,8 @@ __all__ = ["evaluate_policy", "evaluation_lines", "model_spec"]
 
 
 def model_spec(model: str) -> str:
-    """The policy spec of a model named as ``ALGO:PATH``, ``pretrained:ID`` or a bare path (a
-    model of a training run, ``model:PATH``).
+    """The policy spec of a model named as ``ALGO:PATH``, ``pretrained:ID``,
+    ``planner-residual:ID`` or a bare path (a model of a training run, ``model:PATH``).
 
     Raises
     ------

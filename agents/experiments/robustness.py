@@ -9,8 +9,10 @@ from it, which :func:`render_robustness` writes between :data:`TABLE_MARKERS` in
 ``purl-gym results robustness --check`` and the tests check it.
 
 A column per policy of :data:`POLICY_COLUMNS`: ``planner``, ``feedback-planner``,
-``pretrained`` (a shipped learner, ``pretrained:ID[/WORLD]``, shown in the world it was
-trained in only) and ``random``; ``-`` where a cell was not run.
+``pretrained`` (the shipped planner-free learner, ``pretrained:ID[/WORLD]``),
+``planner-residual`` (the shipped residual learner, which runs the planner,
+``planner-residual:ID[/WORLD]``), each shipped model shown in the world it was trained in only,
+and ``random``; ``-`` where a cell was not run.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from typing import Any
 from purl_gym.envs.disturbances import DISTURBANCES
 from purl_gym_agents.experiments.benchmark import REPORT_FILE
 from purl_gym_agents.experiments.results import replace_block
+from purl_gym_agents.loading.pretrained import DEFAULT_WORLD, SHIPPED_KINDS
 
 __all__ = ["PAGES", "POLICY_COLUMNS", "ROBUSTNESS_FILE", "TABLE_MARKERS", "load_report",
            "render_robustness", "robustness_table", "summary_of"]
@@ -33,7 +36,7 @@ PAGES = (Path("docs/robustness.md"), Path("README.md"))
 """The pages that show the table."""
 TABLE_MARKERS = ("<!-- robustness table: generated from results/robustness.json -->",
                  "<!-- end of robustness table -->")
-POLICY_COLUMNS = ("planner", "feedback-planner", "pretrained", "random")
+POLICY_COLUMNS = ("planner", "feedback-planner", *SHIPPED_KINDS, "random")
 """The table's policy columns, in order."""
 
 
@@ -92,8 +95,8 @@ def summary_of(reports: Sequence[dict[str, Any]]) -> dict[str, Any]:
 def column_of(policy: str) -> tuple[str, str | None]:
     """The table column of a policy spec, and the world a shipped learner was trained in."""
     kind, _, rest = policy.partition(":")
-    if kind == "pretrained":
-        return "pretrained", rest.partition("/")[2] or "kinematic"
+    if kind in SHIPPED_KINDS:
+        return kind, rest.partition("/")[2] or DEFAULT_WORLD
     return policy, None
 
 

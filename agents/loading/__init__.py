@@ -1,2 +1,2 @@
-"""Policies from spec strings (``planner``, ``sac:PATH``, ``pretrained:ID``, ...) and the
-models shipped with the package."""
+"""Policies from spec strings (``planner``, ``sac:PATH``, ``pretrained:ID``,
+``planner-residual:ID``, ...) and the models shipped with the package."""

@@ -19,8 +19,10 @@
     a learned correction on the planner's action (:mod:`purl_gym_agents.learning.residual`),
     with the scale its ``config.yml`` records;
 ``pretrained:ID[/WORLD]``
-    a model shipped with the package (:mod:`purl_gym_agents.loading.pretrained`), trained in
-    ``WORLD`` (default ``kinematic``).
+    the planner-free model shipped with the package for the task, trained in ``WORLD``
+    (default ``kinematic``; :mod:`purl_gym_agents.loading.pretrained`);
+``planner-residual:ID[/WORLD]``
+    a shipped residual model, which runs the planner at every step.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ import gymnasium as gym
 from purl_gym_agents.common.policy import Policy
 from purl_gym_agents.common.run_directory import CHUNKED_MODEL_FILE
 from purl_gym_agents.learning.registry import ALGORITHMS, IMITATION, training_config
-from purl_gym_agents.loading.pretrained import pretrained_model
+from purl_gym_agents.loading.pretrained import SHIPPED_KINDS, pretrained_model
 from purl_gym_agents.policies.feedback import FeedbackPlannerPolicy
 from purl_gym_agents.policies.planner import PlannerPolicy
 from purl_gym_agents.policies.random import RandomPolicy
@@ -43,14 +45,15 @@ __all__ = ["BUILT_IN", "POLICY_KINDS", "TRAINED_WITH", "load_policy", "parse_pol
 
 BUILT_IN = ("random", "planner", "feedback-planner")
 """The policies that need no model."""
-POLICY_KINDS = (*BUILT_IN, *ALGORITHMS, "model", "pretrained")
+POLICY_KINDS = (*BUILT_IN, *ALGORITHMS, "model", *SHIPPED_KINDS)
 """What a spec may start with: a built-in policy, an algorithm of saved models, ``model``
-(the algorithm its ``config.yml`` names) or ``pretrained``."""
+(the algorithm its ``config.yml`` names) or a kind of shipped model (``pretrained``,
+``planner-residual``)."""
 
 
 def parse_policy_spec(spec: str) -> tuple[str, Path | None]:
     """Split a policy spec into its kind and model path, checking both; a shipped model
-    (``pretrained:NAME``) is returned as ``("model", its path)``.
+    (``pretrained:NAME``, ``planner-residual:NAME``) is returned as ``("model", its path)``.
 
     Raises
     ------
@@ -61,10 +64,11 @@ def parse_policy_spec(spec: str) -> tuple[str, Path | None]:
     """
     kind, _, arg = spec.partition(":")
     if kind not in POLICY_KINDS:
-        kinds = [*BUILT_IN, *(f"{k}:PATH" for k in (*ALGORITHMS, "model")), "pretrained:ID[/WORLD]"]
+        kinds = [*BUILT_IN, *(f"{k}:PATH" for k in (*ALGORITHMS, "model")),
+                 *(f"{k}:ID[/WORLD]" for k in SHIPPED_KINDS)]
         raise ValueError(f"unknown policy {spec!r}; expected one of {', '.join(kinds)}")
-    if kind == "pretrained":
-        return "model", pretrained_model(arg)
+    if kind in SHIPPED_KINDS:
+        return "model", pretrained_model(arg, kind)
     needs_path = kind not in BUILT_IN
     if needs_path and not arg:
         raise ValueError(f"policy {kind!r} needs a path: {kind}:PATH")

@@ -49,8 +49,9 @@ Policies: planner, feedback-planner (the planner closed on the observation, Reac
 Navigate), random, and trained models as sac:PATH, td3:PATH, ddpg:PATH, ppo:PATH,
 tqc:PATH (sb3-contrib's TQC), bc:PATH (a planner clone of train --algo bc), residual:PATH (a
 correction learned on the planner, train --algo residual), model:PATH (a model written by
-purl-gym train), or pretrained:ID[/WORLD] (a model shipped with purl-gym, trained in WORLD,
-default kinematic).
+purl-gym train), pretrained:ID[/WORLD] (the planner-free model shipped with purl-gym for
+the task, trained in WORLD, default kinematic) or planner-residual:ID[/WORLD] (a shipped
+residual model, which runs the planner).
 
 Example:
   purl-gym benchmark --envs PurlReach-v0,PurlNavigate-v0 --policies planner,random \\

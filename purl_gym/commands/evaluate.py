@@ -29,8 +29,10 @@ def configure(parser: argparse.ArgumentParser) -> None:
     who.add_argument("--model", metavar="PATH",
                      help="a model saved by purl-gym train (its config.yml names the algorithm), "
                           "ALGO:PATH for any SB3 .zip (ALGO sac, td3, ddpg, ppo, tqc, bc "
-                          "or residual), or pretrained:ID[/WORLD] for a model "
-                          "shipped with purl-gym (no default: give --policy or --model)")
+                          "or residual), pretrained:ID[/WORLD] for the planner-free model "
+                          "shipped with purl-gym or planner-residual:ID[/WORLD] for a shipped "
+                          "residual one, which runs the planner (no default: give --policy "
+                          "or --model)")
     parser.add_argument("--env", required=True, metavar="ID", help="environment id (purl-gym list)")
     parser.add_argument("--episodes", type=bounded_int(1), default=100,
                         help="number of episodes (default 100)")

@@ -1,39 +1,47 @@
 env_id: PurlReach-v0
 algo: sac
+method: bc+dagger
 seed: 0
-timesteps: 60000
-n_envs: 1
-her: true
 env_kwargs:
   base_model: kinematic
   control_type: twist
 torch_threads: 1
-demonstrations: 0
-backend: torch
+eval_episodes: 10
 hyperparams:
-  buffer_size: 300000
+  expert: feedback-planner
+  loss: l1
+  near_goal_weight: 0.0
+  history: 1
+  chunk: 1
+  ensemble_decay: 0.01
+  dagger_beta: 0.0
+  finetune_steps: 0
+  finetune_algo: null
+  finetune_warmup: 5000
+  finetune_std: 0.1
+  finetune_demos: 50
+  demonstrations: 50
+  dagger_rounds: 16
+  dagger_episodes: 20
+  epochs: 10
   batch_size: 256
-  gamma: 0.98
   learning_rate: 0.001
-  learning_starts: 1000
-  tau: 0.05
-  replay_buffer_class: HerReplayBuffer
-  replay_buffer_kwargs:
-    goal_selection_strategy: future
-    n_sampled_goal: 4
   policy_kwargs:
-    features_extractor_class: EgocentricGoalExtractor
+    features_extractor_class: LiftStopExtractor
     net_arch:
-    - 64
-    - 64
-    optimizer_kwargs:
-      fused: true
-    use_sde: false
-policy: MultiInputPolicy
+    - 256
+    - 256
+  env_kwargs:
+    base_model: kinematic
+    control_type: twist
 versions:
   purl-gym: 0.1.0
   stable-baselines3: 2.9.2
+  sb3-contrib: 2.9.2
   torch: 2.13.0+cpu
+  numpy: 2.4.6
+  gymnasium: 1.4.0
+  pybullet: 3.2.7
 numerics:
   MKL_CBWR: AVX2
   ATEN_CPU_CAPABILITY: avx2
@@ -41,4 +49,6 @@ numerics:
   torch_cpu_capability: AVX2
   torch_threads: 1
   machine: x86_64
-  processor: Intel(R) Xeon(R) Processor @ 2.00GHz
+  processor: AMD EPYC
+demonstration_success: 1.0
+timesteps: 55500

@@ -1,14 +1,16 @@
-run: reach-60k-s0
+run: bc-reach-mlp-lift-stops-l1-16-rounds-s0
 model: final
-commit: '4219752'
+commit: 21f5090
 seed: 0
-method: sac+her
-timesteps: 60000
-train_command: purl-gym train --env PurlReach-v0 --algo sac --her --timesteps 60000
-  --seed 0 --learner torch --out runs/reach-60k-s0
-evaluate_command: purl-gym evaluate --model runs/reach-60k-s0/model.zip --env PurlReach-v0
-  --episodes 100 --seed 0
-success_rate: 0.9
+method: bc+dagger, feedback-planner, LiftStopExtractor, l1
+timesteps: 55500
+train_command: purl-gym train --env PurlReach-v0 --algo bc --hyperparams results/bc/reach-mlp-lift-stops-l1-16-rounds.yml
+  --eval-episodes 10 --seed 0 --out runs/bc-reach-mlp-lift-stops-l1-16-rounds-s0
+evaluate_command: purl-gym evaluate --model runs/bc-reach-mlp-lift-stops-l1-16-rounds-s0/model.zip
+  --env PurlReach-v0 --episodes 100 --seed 0
+success_rate: 0.97
 success_ci95:
-- 0.8256
-- 0.9448
+- 0.9155
+- 0.9897
+steps_to_success: 72.1
+final_distance_m: 0.013
