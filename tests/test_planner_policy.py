@@ -360,6 +360,58 @@ def test_scheme_waits_at_the_handover_and_plans_with_the_given_planner():
     assert scheme.phase == "converge" and len(calls) == 1
 
 
+def test_approach_range_steers_to_the_point_that_far_on_the_way_and_hands_over_by_the_goal():
+    goal = (3.0, 4.0, 0.9)  # 5 m from the start
+    arm = np.radians([0.0, 60.0, 90.0, 0.0, 0.0])
+    start = (0.0, 0.0, 0.8, 1.2)
+    plain = TwoPhaseScheme(goal, "purl2", SchemeConfig(gains=GAINS))
+    ranged = TwoPhaseScheme(goal, "purl2", SchemeConfig(gains=GAINS, approach_range=1.0))
+    carrot = TwoPhaseScheme((0.6, 0.8, 0.9), "purl2", SchemeConfig(gains=GAINS))
+    for scheme in (plain, ranged, carrot):
+        scheme.reset(start, arm)
+    carrot.approach_goal = plain.approach_goal.copy()  # the same heading, 1 m along the way
+    carrot.approach_goal[:2] = (0.6, 0.8)
+    far, near, at_one = (s.step(start, arm) for s in (plain, ranged, carrot))
+    assert far.phase == near.phase == "approach" and near.e == pytest.approx(5.0)
+    assert (near.nu, near.omega) == pytest.approx((at_one.nu, at_one.omega))
+    assert abs(near.omega / near.nu) > 2 * abs(far.omega / far.nu)  # a sharper turn
+    inside = (2.6, 3.5, 0.8, 0.9)  # 0.5 m from the goal: the goal itself
+    a, b = ranged.step(inside, arm), plain.step(inside, arm)
+    assert (a.nu, a.omega, a.e, a.V) == (b.nu, b.omega, b.e, b.V)
+    handover = (2.8, 3.7, 0.8, 0.9)  # 0.36 m: inside the hand-over distance
+    assert ranged.step(handover, arm).phase == "converge"
+    with pytest.raises(ValueError, match="approach_range must be positive"):
+        SchemeConfig(approach_range=0.0)
+
+
+def test_the_feedback_reach_takes_the_handover_posture_while_it_drives():
+    from purl_gym_agents.policies.feedback.closed_scheme import closed_scheme, handover_pose
+    from purl_gym_agents.policies.feedback.laws import REACH
+    from purl_gym_agents.policies.planner import Body, Measured
+    from purl_gym_agents.policies.planner.reach import RobustPlanner
+
+    params = get_parameters("purl2")
+    body = Body(params, 0.04)
+    goal = np.array([-2.0, 0.5, 1.1])  # behind the platform
+    pose, arm = np.array([0.0, 0.0, 0.8, 0.0]), np.radians([0.0, 60.0, 90.0, 0.0, 0.0])
+    m = Measured(pose, arm, 0.0, 0.0, 0.04, ee_pose(pose, arm, params)[0], goal)
+    planner = RobustPlanner(goal, params)
+    args = (body, goal, m, REACH, planner, m.gripper)
+    cmd, plan = closed_scheme(*args, posture_ahead=True)
+    standing, _ = closed_scheme(*args)
+    assert plan is None and not np.any(standing.arm_rates) and standing.lift_rate == 0.0
+    scheme = TwoPhaseScheme(goal, params, REACH, planner)
+    scheme.reset(pose, arm)
+    at = handover_pose(scheme, m)
+    assert math.dist(at[:2], goal[:2]) == pytest.approx(scheme.handover_distance)
+    assert at[3] == pytest.approx(math.atan2(0.5, -2.0))
+    coming = planner(at, arm)
+    assert coming.converged
+    lift_rate, rates = body.track(m, coming.platform[2], coming.arm)
+    assert cmd.lift_rate == lift_rate and np.array_equal(cmd.arm_rates, rates)
+    assert np.max(np.abs(rates)) > 0.1 and lift_rate > 0.0  # both already under way
+
+
 def test_a_scheme_replans_when_the_platform_is_pushed_off_its_way():
     from purl_gym_agents.policies.planner import Body, Measured, Scheme
 

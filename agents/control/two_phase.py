@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -74,6 +74,12 @@ class SchemeConfig:
         With a value (m/s^2), phase 1 caps the forward speed at
         ``sqrt(2 a (e - handover distance)) + handover_speed / 2`` (scaling ``(nu, omega)``
         together), so the platform arrives at the hand-over nearly at rest.
+    approach_range
+        With a value (m), phase 1 steers to the point of the segment from the platform to the
+        goal this far from the platform, while the goal lies farther: the law (35) with the
+        distance ``e`` held at this value, so that far from the goal the platform turns
+        towards it on a path whose curvature does not shrink as ``1 / e`` (the forward speed
+        is saturated there anyway). ``None``: the goal itself, as the paper's phase 1.
     weights, reference_arm, arm_weights, planned_joints, lift_limits, solver
         Passed to the planner (:class:`~purl_gym_agents.control.plan_problem.PlanProblem`,
         :func:`~purl_gym_agents.control.planner.solve`).
@@ -98,6 +104,7 @@ class SchemeConfig:
     handover_distance: float | None = None
     handover_speed: float | None = None
     approach_deceleration: float | None = None
+    approach_range: float | None = None
     weights: WeightsLike = "mobility"
     reference_arm: tuple[float, ...] | None = None
     arm_weights: float | tuple[float, ...] | None = None
@@ -117,7 +124,7 @@ class SchemeConfig:
             raise ValueError(f"handover_fraction must be positive, got {self.handover_fraction}")
         if self.handover_distance is not None and not self.handover_distance > 0:
             raise ValueError(f"handover_distance must be positive, got {self.handover_distance}")
-        for name in ("handover_speed", "approach_deceleration", "turn_limit"):
+        for name in ("handover_speed", "approach_deceleration", "approach_range", "turn_limit"):
             value = getattr(self, name)
             if value is not None and not value > 0:
                 raise ValueError(f"{name} must be positive, got {value}")
@@ -257,7 +264,10 @@ class TwoPhaseScheme:
                 limit = (math.sqrt(2 * cfg.approach_deceleration
                                    * max(e - self.handover_distance, 0.0))
                          + 0.5 * (cfg.handover_speed or 0.0))
-            cmd = self._approach(pose, self.approach_goal, limit, turn_limit=cfg.turn_limit)
+            cmd = self._approach(pose, self._steering_goal(pose), limit,
+                                 turn_limit=cfg.turn_limit)
+            if cfg.approach_range is not None:  # the distance of the goal itself
+                cmd = replace(cmd, e=float(posture_errors(pose, self.approach_goal)[0]))
             if cmd.e >= self.handover_distance:
                 return self._command(cmd, self._start_lift, self._start_arm)
             if cfg.handover_speed is not None:
@@ -288,6 +298,16 @@ class TwoPhaseScheme:
         lift = (1 - s) * self.handover["platform"][2] + s * plan.platform[2]
         ref_arm = (1 - s) * self.handover["arm"] + s * plan.arm
         return self._command(cmd, lift, ref_arm)
+
+    def _steering_goal(self, pose: np.ndarray) -> np.ndarray:
+        """The goal pose phase 1 steers to: the approach goal or, while it lies farther than
+        :attr:`SchemeConfig.approach_range`, the point that far on the way to it."""
+        goal, reach = self.approach_goal, self.config.approach_range
+        offset = goal[:2] - pose[:2]
+        e = math.hypot(offset[0], offset[1])
+        if reach is None or e <= reach:
+            return goal
+        return np.array([*(pose[:2] + reach / e * offset), goal[2]])
 
     def _command(self, cmd: PostureCommand, lift: float, arm: np.ndarray) -> SchemeCommand:
         return SchemeCommand(self.phase, cmd.nu, cmd.omega, float(lift), np.array(arm),

@@ -53,7 +53,7 @@ from purl_gym_agents.policies.planner.stages import (
 )
 from purl_gym_agents.policies.planner.tables import chassis_half_width, table_under
 
-__all__ = ["EXIT_LOOKAHEAD", "LAWS", "arm_reach", "navigate_law", "object_law", "reach_law"]
+__all__ = ["APPROACH_RANGE", "EXIT_LOOKAHEAD", "LAWS", "arm_reach", "navigate_law", "object_law", "reach_law"]
 
 EXIT_LOOKAHEAD = 0.12
 """How far ahead of the platform the exit along the pick table aims (m): the posture law
@@ -67,10 +67,17 @@ the higher the posture and the longer its reach."""
 STAND_SLACK = 0.002
 """How far beyond the chassis' clearance margin from the stand the place posture reaches (m)."""
 
+APPROACH_RANGE = 1.0
+"""How far ahead the Reach drive steers (m, :attr:`SchemeConfig.approach_range`): a goal
+moved 2-3 m behind a platform under way was reached on a wide arc that the time left did not
+finish (1.0 m: 96 % of the kinematic ``goal-move`` episodes of seeds 0-99; 0.6 m: 95 %)."""
+
 REACH = SchemeConfig(gains=TUNING.gains, solver="fast",
                      approach_deceleration=TUNING.deceleration, turn_limit=TUNING.turn_limit,
-                     position_tolerance=0.05, heading_tolerance=0.08, turn_radius=0.05)
-"""The Reach scheme: the staged one's settings, without the wait at the hand-over."""
+                     position_tolerance=0.05, heading_tolerance=0.08, turn_radius=0.05,
+                     approach_range=APPROACH_RANGE)
+"""The Reach scheme: the staged one's settings, without the wait at the hand-over, steering
+within :data:`APPROACH_RANGE`."""
 
 
 def navigate_law(body: Body, m: Measured, gripper_rate: float) -> Command:
@@ -91,7 +98,7 @@ def reach_law(body: Body, m: Measured, gripper_rate: float) -> Command:
         lift, rates = body.reach(m, m.goal - m.ee, posture=posture)
         return Command(0.0, 0.0, lift, rates, m.gripper)
     cmd, _ = closed_scheme(body, m.goal, m, REACH, RobustPlanner(m.goal, body.params),
-                           m.gripper, near=0.1, near_heading=0.2, lift_ahead=True)
+                           m.gripper, near=0.1, near_heading=0.2, posture_ahead=True)
     return cmd
 
 
