@@ -351,3 +351,51 @@ def test_fingers_that_open_again_rise_with_the_lift():
     cmd = object_law(Body(get_parameters("purl2"), 0.04), jammed, 0.0)
     assert cmd.lift_rate > 0 and cmd.opening == pytest.approx(2 * params.finger_travel)
     assert cmd.nu == 0.0 and not np.any(cmd.arm_rates)
+
+
+def test_a_grasp_at_the_tilted_elevation_is_carried_high_whatever_its_reach():
+    """A cube picked up from a top low enough that straight down does not reach (the lift at
+    its lower stop) is grasped at the tilted elevation and a shorter reach: it still counts
+    as just grasped (its exit lifts it off the top before the transport turns), a
+    straight-down posture of that reach (a place posture on the way) does not."""
+    from purl_gym.kinematics import ee_pose
+    from purl_gym.parameters import get_parameters
+    from purl_gym.tasks.base import TABLE_SIZE
+    from purl_gym_agents.policies.feedback.observed import grasp_posture
+    from purl_gym_agents.policies.planner import TUNING, Measured
+    from purl_gym_agents.policies.planner.postures import side_posture
+    from purl_gym_agents.policies.planner.tables import chassis_half_width
+
+    params = get_parameters("purl2")
+    reach = chassis_half_width(params) + TABLE_SIZE / 2 + TUNING.clearance + 0.01
+    for elevation, grasped in ((TUNING.grasp_elevations[-1], True), (TUNING.top_down, False)):
+        lift, arm = side_posture((0.0, 0.0, 0.45), 1, params, reach, elevation=elevation)
+        pose = np.array([0.0, 0.0, lift, 0.0])
+        ee = ee_pose(pose, arm, params)[0]
+        m = Measured(pose, arm, 0.0, 0.0, 0.041, ee, np.array([2.0, 2.0, 0.9]), cube=ee.copy(),
+                     cube_yaw=0.0, cube_offset=np.zeros(3))
+        assert math.dist(ee[:2], pose[:2]) == pytest.approx(reach, abs=1e-6)  # short of a grasp's
+        assert grasp_posture(m, params) is grasped
+
+
+def test_the_exit_stands_while_the_lift_rises_where_its_drive_would_bring_the_cube_near_the_target():
+    from dataclasses import replace
+
+    from purl_gym_agents.policies.feedback.laws import EXIT_LOOKAHEAD, exit_drives, object_law
+    from purl_gym_agents.policies.feedback.observed import NEAR_TARGET, ObjectPhase, object_phase
+    from purl_gym_agents.policies.planner import measure
+
+    env, policy, obs = _exit_observation()
+    params, body = env.unwrapped.params, policy.body
+    m = replace(measure(obs, "pick_and_place"), speed=0.0, yaw_rate=0.0)  # standing, lifting
+    theta = round(m.pose[3] / (math.pi / 2)) * math.pi / 2
+    ahead, abeam = np.array([math.cos(theta), math.sin(theta)]), np.array([-math.sin(theta), math.cos(theta)])
+    for direction, gap, drives in ((ahead, 0.9 * EXIT_LOOKAHEAD, False),
+                                   (ahead, 1.1 * EXIT_LOOKAHEAD, True), (abeam, 0.05, True)):
+        goal = m.cube + np.array([*((NEAR_TARGET + gap) * direction), 0.2])
+        moved = replace(m, goal=goal)
+        assert object_phase(moved, params, 0.0) is ObjectPhase.EXIT
+        assert exit_drives(moved) is drives
+        cmd = object_law(body, moved, 0.0)
+        assert cmd.lift_rate > 0 and (abs(cmd.nu) > 0.01) is drives
+    env.close()

@@ -30,6 +30,7 @@ from purl_gym_agents.control.planner import solve
 from purl_gym_agents.control.two_phase import SchemeConfig
 from purl_gym_agents.policies.feedback.closed_scheme import UNDER_WAY_SPEED, closed_scheme
 from purl_gym_agents.policies.feedback.observed import (
+    NEAR_TARGET,
     ObjectPhase,
     carry_lift,
     grasp_elevation,
@@ -53,7 +54,8 @@ from purl_gym_agents.policies.planner.stages import (
 )
 from purl_gym_agents.policies.planner.tables import chassis_half_width, table_under
 
-__all__ = ["APPROACH_RANGE", "EXIT_LOOKAHEAD", "LAWS", "arm_reach", "navigate_law", "object_law", "reach_law"]
+__all__ = ["APPROACH_RANGE", "EXIT_LOOKAHEAD", "LAWS", "arm_reach", "exit_drives", "navigate_law",
+           "object_law", "reach_law"]
 
 EXIT_LOOKAHEAD = 0.12
 """How far ahead of the platform the exit along the pick table aims (m): the posture law
@@ -159,20 +161,40 @@ def _approach(body: Body, m: Measured) -> Stage:
                              low=grasp[2], spread=spread, elevations=TUNING.grasp_elevations)
 
 
-def _exit(body: Body, m: Measured) -> Stage:
-    """Along the pick table, forwards when the target lies ahead, while the lift rises; a
-    platform already under way keeps its direction (a target abeam would otherwise flip it
-    at every step)."""
+def _exit_way(m: Measured) -> tuple[float, np.ndarray, bool]:
+    """The exit's heading (the nearest quarter heading), its unit vector, and whether it
+    drives forwards: when the target lies ahead, or as the platform already drives (the
+    observed speed keeps the direction: a target abeam would otherwise flip it at every
+    step)."""
     theta = quarter_heading(float(m.pose[3]))
     heading = np.array([math.cos(theta), math.sin(theta)])
-    if abs(m.speed) > UNDER_WAY_SPEED:  # under way: the observed speed keeps the direction
-        ahead = m.speed > 0
-    else:
-        ahead = float((m.goal[:2] - m.pose[:2]) @ heading) >= 0
+    if abs(m.speed) > UNDER_WAY_SPEED:
+        return theta, heading, m.speed > 0
+    return theta, heading, float((m.goal[:2] - m.pose[:2]) @ heading) >= 0
+
+
+def exit_drives(m: Measured) -> bool:
+    """Whether the exit drives while the lift rises: while the cube, :data:`EXIT_LOOKAHEAD`
+    further along the exit's way (where the exit aims), stays farther than
+    :data:`~.observed.NEAR_TARGET` from the target; else the platform stands while the lift
+    rises. An exit that drove the cube across that distance handed over to the transport,
+    whose first turn on the spot swung the cube back out and the exit on again, for the rest
+    of the episode (a cube picked up again from a stand near the target)."""
+    _, heading, ahead = _exit_way(m)
+    aim = m.cube[:2] + (1.0 if ahead else -1.0) * EXIT_LOOKAHEAD * heading
+    return math.dist(aim, m.goal[:2]) > NEAR_TARGET
+
+
+def _exit(body: Body, m: Measured) -> Stage:
+    """Along the pick table (:func:`_exit_way`) while the lift rises; where the exit may not
+    drive (:func:`exit_drives`) the platform stands while the lift rises."""
+    lift = Posture(body, carry_lift(body.params), m.arm, None)
+    if not exit_drives(m):
+        return lift
+    theta, heading, ahead = _exit_way(m)
     aim = (*(m.pose[:2] + (1 if ahead else -1) * EXIT_LOOKAHEAD * heading), theta)
     return Together(Regulate(aim, body, 0.0, 0.0, None, reverse=not ahead, carrying=True,
-                             caps=OBSERVED_CAPS),
-                    Posture(body, carry_lift(body.params), m.arm, None))
+                             caps=OBSERVED_CAPS), lift)
 
 
 def _transport(body: Body, m: Measured) -> Stage:

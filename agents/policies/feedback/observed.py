@@ -143,17 +143,26 @@ def placed(m: Measured, params: RobotParameters) -> bool:
             and -0.01 < rise < TUNING.place_drop + 0.005)
 
 
+TILT_MATCH = 0.01
+"""Largest difference (rad) of the arm's elevation from the tilted grasp elevation at which
+it holds a grasp's posture (the descent keeps the elevation the arm arrived with)."""
+
+
 def grasp_posture(m: Measured, params: RobotParameters) -> bool:
     """Whether the arm keeps the posture of a grasp from a table: reaching sideways, the tool
     pointing down, farther out than any place posture (a grasp reaches over the pick table's
     whole spread, :attr:`~purl_gym_agents.policies.planner.PlannerTuning.pick_table_spread`; a
     place posture only :attr:`~purl_gym_agents.policies.planner.PlannerTuning.clearance` past
-    the stand's centre)."""
+    the stand's centre), or at the tilted grasp elevation (the last of
+    :attr:`~purl_gym_agents.policies.planner.PlannerTuning.grasp_elevations`, within
+    :data:`TILT_MATCH`) at any reach: a grasp takes it only where straight down does not
+    reach a low top, and reaches less far there; a place posture points straight down."""
     reach = chassis_half_width(params) + TABLE_SIZE / 2 \
         + (TUNING.clearance + TUNING.pick_table_spread) / 2
+    tilted = abs(m.elevation - TUNING.grasp_elevations[-1]) < TILT_MATCH
     return (abs(abs(float(m.arm[0])) - math.pi / 2) < 0.25
             and abs(m.elevation - TUNING.top_down) < 0.3
-            and math.dist(m.ee[:2], m.pose[:2]) > reach)
+            and (math.dist(m.ee[:2], m.pose[:2]) > reach or tilted))
 
 
 def carry_lift(params: RobotParameters) -> float:
