@@ -234,16 +234,16 @@ CELLS = [(e, d, b) for e, ds in (("PurlReach-v0", ("", "push", "goal-move")),
                                  ("PurlPickAndPlace-v0", ("", "cube-shift", "cube-drop", "goal-move")))
          for d in ds for b in ("kinematic", "wheels")]
 """Every task in both worlds, undisturbed and with each disturbance the targets name."""
-SHORT = {(e, d, b): f"{rate} % measured at f38dd15 against the {target} % target "
+SHORT = {(e, d, b): f"{rate} % measured at {commit} against the {target} % target "
          f"(docs/planner.md, the feedback planner's Carry and PickAndPlace table)"
-         for e, d, b, rate, target in (
-             ("PurlCarry-v0", "cube-drop", "kinematic", 79, 90),
-             ("PurlCarry-v0", "cube-drop", "wheels", 77, 80),
-             ("PurlPickAndPlace-v0", "", "kinematic", 97, 98),
-             ("PurlPickAndPlace-v0", "", "wheels", 83, 95),
-             ("PurlPickAndPlace-v0", "cube-drop", "kinematic", 34, 90),
-             ("PurlPickAndPlace-v0", "cube-drop", "wheels", 14, 80),
-             ("PurlPickAndPlace-v0", "goal-move", "wheels", 79, 80))}
+         for e, d, b, rate, target, commit in (
+             ("PurlCarry-v0", "cube-drop", "kinematic", 87, 90, "337055b"),
+             ("PurlPickAndPlace-v0", "", "kinematic", 97, 98, "337055b"),
+             ("PurlPickAndPlace-v0", "", "wheels", 83, 95, "337055b"),
+             ("PurlPickAndPlace-v0", "cube-shift", "wheels", 78, 80, "337055b"),
+             ("PurlPickAndPlace-v0", "cube-drop", "kinematic", 31, 90, "337055b"),
+             ("PurlPickAndPlace-v0", "cube-drop", "wheels", 12, 80, "337055b"),
+             ("PurlPickAndPlace-v0", "goal-move", "wheels", 79, 80, "337055b"))}
 """The cells measured short of their target, with the measured rate."""
 
 
