@@ -382,13 +382,18 @@ def test_the_exit_stands_while_the_lift_rises_where_its_drive_would_bring_the_cu
     from dataclasses import replace
 
     from purl_gym_agents.policies.feedback.laws import EXIT_LOOKAHEAD, exit_drives, object_law
-    from purl_gym_agents.policies.feedback.observed import NEAR_TARGET, ObjectPhase, object_phase
+    from purl_gym_agents.policies.feedback.observed import (
+        NEAR_TARGET,
+        ObjectPhase,
+        object_phase,
+        quarter_heading,
+    )
     from purl_gym_agents.policies.planner import measure
 
     env, policy, obs = _exit_observation()
     params, body = env.unwrapped.params, policy.body
     m = replace(measure(obs, "pick_and_place"), speed=0.0, yaw_rate=0.0)  # standing, lifting
-    theta = round(m.pose[3] / (math.pi / 2)) * math.pi / 2
+    theta = quarter_heading(float(m.pose[3]))
     ahead, abeam = np.array([math.cos(theta), math.sin(theta)]), np.array([-math.sin(theta), math.cos(theta)])
     for direction, gap, drives in ((ahead, 0.9 * EXIT_LOOKAHEAD, False),
                                    (ahead, 1.1 * EXIT_LOOKAHEAD, True), (abeam, 0.05, True)):

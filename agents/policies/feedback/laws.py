@@ -162,15 +162,23 @@ def _approach(body: Body, m: Measured) -> Stage:
 
 
 def _exit_way(m: Measured) -> tuple[float, np.ndarray, bool]:
-    """The exit's heading (the nearest quarter heading), its unit vector, and whether it
-    drives forwards: when the target lies ahead, or as the platform already drives (the
-    observed speed keeps the direction: a target abeam would otherwise flip it at every
-    step)."""
+    """The exit's heading (the nearest quarter heading), its step of :data:`EXIT_LOOKAHEAD`
+    along it (m, backwards where the exit reverses), and whether it drives forwards: when the
+    target lies ahead, or as the platform already drives (the observed speed keeps the
+    direction: a target abeam would otherwise flip it at every step)."""
     theta = quarter_heading(float(m.pose[3]))
     heading = np.array([math.cos(theta), math.sin(theta)])
     if abs(m.speed) > UNDER_WAY_SPEED:
-        return theta, heading, m.speed > 0
-    return theta, heading, float((m.goal[:2] - m.pose[:2]) @ heading) >= 0
+        ahead = m.speed > 0
+    else:
+        ahead = float((m.goal[:2] - m.pose[:2]) @ heading) >= 0
+    return theta, (1.0 if ahead else -1.0) * EXIT_LOOKAHEAD * heading, ahead
+
+
+def _clears_target(m: Measured, step: np.ndarray) -> bool:
+    """Whether the cube moved by ``step`` stays farther than :data:`~.observed.NEAR_TARGET`
+    from the target."""
+    return math.dist(m.cube[:2] + step, m.goal[:2]) > NEAR_TARGET
 
 
 def exit_drives(m: Measured) -> bool:
@@ -180,19 +188,17 @@ def exit_drives(m: Measured) -> bool:
     rises. An exit that drove the cube across that distance handed over to the transport,
     whose first turn on the spot swung the cube back out and the exit on again, for the rest
     of the episode (a cube picked up again from a stand near the target)."""
-    _, heading, ahead = _exit_way(m)
-    aim = m.cube[:2] + (1.0 if ahead else -1.0) * EXIT_LOOKAHEAD * heading
-    return math.dist(aim, m.goal[:2]) > NEAR_TARGET
+    return _clears_target(m, _exit_way(m)[1])
 
 
 def _exit(body: Body, m: Measured) -> Stage:
     """Along the pick table (:func:`_exit_way`) while the lift rises; where the exit may not
     drive (:func:`exit_drives`) the platform stands while the lift rises."""
     lift = Posture(body, carry_lift(body.params), m.arm, None)
-    if not exit_drives(m):
+    theta, step, ahead = _exit_way(m)
+    if not _clears_target(m, step):
         return lift
-    theta, heading, ahead = _exit_way(m)
-    aim = (*(m.pose[:2] + (1 if ahead else -1) * EXIT_LOOKAHEAD * heading), theta)
+    aim = (*(m.pose[:2] + step), theta)
     return Together(Regulate(aim, body, 0.0, 0.0, None, reverse=not ahead, carrying=True,
                              caps=OBSERVED_CAPS), lift)
 
