@@ -308,6 +308,17 @@ def test_evaluate_prints_and_returns_the_hand_summary(monkeypatch, capsys):
     assert "success_once_rate           0.6" in text
     assert "final_distance              0.8" in text
     assert "steps_to_success            29" in text
+    assert report["max_episode_steps"] == 150  # the id's time limit, stated
+
+
+def test_evaluate_runs_its_episodes_under_the_time_limit_it_is_given(capsys):
+    from purl_gym.cli import main
+
+    assert main(["evaluate", "--policy", "random", "--env", "PurlReach-v0", "--episodes", "2",
+                 "--max-episode-steps", "7", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert report["max_episode_steps"] == 7
+    assert [e["steps"] for e in report["per_episode"]] == [7, 7]  # truncated at 7, not 150
 
 
 def test_the_benchmark_records_the_commit_its_cells_ran_at(monkeypatch, tmp_path):

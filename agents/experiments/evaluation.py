@@ -35,23 +35,30 @@ def model_spec(model: str) -> str:
 def evaluate_policy(spec: str, env_id: str, episodes: int, seed: int,
                     base_model: str | None = None,
                     control_type: str | None = None,
-                    disturbances: Sequence[str] = ()) -> dict[str, Any]:
+                    disturbances: Sequence[str] = (),
+                    max_episode_steps: int | None = None) -> dict[str, Any]:
     """Run the policy of ``spec`` for ``episodes`` episodes (episode ``i`` reset with
     ``seed + i``) in the env a trained model was trained in, or the given world and control
-    type, with the seeded ``disturbances`` (the env keyword); the summary of
-    :func:`~purl_gym_agents.common.rollout.summarize` with the episodes."""
+    type, with the seeded ``disturbances`` (the env keyword) and, where given, a time limit
+    of ``max_episode_steps`` instead of the id's; the summary of
+    :func:`~purl_gym_agents.common.rollout.summarize` with the episodes and the time limit
+    they ran under (``max_episode_steps``)."""
     env_kwargs = {**policy_env_kwargs(spec),
                   **{k: v for k, v in (("base_model", base_model),
                                        ("control_type", control_type),
                                        ("disturbances", tuple(disturbances))) if v}}
-    env = gym.make(env_id, **env_kwargs)
+    make_kwargs = env_kwargs if max_episode_steps is None \
+        else {**env_kwargs, "max_episode_steps": max_episode_steps}
+    env = gym.make(env_id, **make_kwargs)
     try:
         policy = load_policy(spec, env, seed=seed)
+        limit = env.spec.max_episode_steps
     finally:
         env.close()
-    records = run_episodes(policy, env_id, episodes, seed, env_kwargs)
+    records = run_episodes(policy, env_id, episodes, seed, make_kwargs)
     return {"env": env_id, "policy": spec, "seed": seed, **env_kwargs,
-            **summarize(records), "per_episode": [r.as_dict() for r in records]}
+            "max_episode_steps": limit, **summarize(records),
+            "per_episode": [r.as_dict() for r in records]}
 
 
 def evaluation_lines(report: dict[str, Any], episodes: int) -> list[str]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from purl_gym import MAX_EPISODE_STEPS
 from purl_gym.commands.arguments import bounded_int, name_list, purl_env_id, seed
 from purl_gym_agents.experiments.evaluation import evaluate_policy, evaluation_lines, model_spec
 from purl_gym_agents.loading.policies import BUILT_IN
@@ -18,6 +19,8 @@ succeeded.
 Examples:
   purl-gym evaluate --policy planner --env PurlReach-v0 --episodes 100 --seed 0
   purl-gym evaluate --model runs/reach/model.zip --env PurlReach-v0 --episodes 50 --json"""
+
+_LIMITS = ", ".join(f"{task} {steps}" for task, steps in MAX_EPISODE_STEPS.items())
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
@@ -47,12 +50,17 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--control-type", choices=("joints", "twist"),
                         help="override the env's control_type (default: a model's training "
                              "control_type, else the env's)")
+    parser.add_argument("--max-episode-steps", type=bounded_int(1), metavar="N",
+                        help="time limit of every episode in control steps of 0.04 s "
+                             f"(default: the id's, by task {_LIMITS}); a longer one measures "
+                             "what the policy finishes given the time, e.g. how many disturbed "
+                             "episodes it recovers")
 
 
 def run(args: argparse.Namespace) -> dict:
     purl_env_id(args.env, "evaluate")
     spec = args.policy or model_spec(args.model)
     report = evaluate_policy(spec, args.env, args.episodes, args.seed, args.base_model,
-                             args.control_type, args.disturbance)
+                             args.control_type, args.disturbance, args.max_episode_steps)
     print("\n".join(evaluation_lines(report, args.episodes)))
     return report
