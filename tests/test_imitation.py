@@ -367,3 +367,37 @@ def test_a_recipe_name_tells_the_measured_recipes_apart() -> None:
     assert recipe_name({**params, "dagger_beta": 0.5}) \
         == ", feedback-planner, RobotFrameExtractor, l1, beta 0.5^i"
     assert recipe_name({"demonstrations": 20}) == ""  # a section written before the keys
+
+
+def test_the_stall_report_finds_a_learner_that_stands_and_asks_its_expert_there(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """examples/clone_stalls.py: a learner that never moves stalls once, at the 25th step,
+    and the label it reports is the feedback planner's at that step's observation."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    from purl_gym_agents.policies.feedback.policy import FeedbackPlannerPolicy
+
+    path = Path(__file__).resolve().parents[1] / "examples" / "clone_stalls.py"
+    spec = importlib.util.spec_from_file_location("clone_stalls", path)
+    example = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, spec.name, example)  # its dataclass looks itself up there
+    spec.loader.exec_module(example)
+
+    class Standing:
+        def predict(self, obs, deterministic=True):
+            return np.zeros(env.action_space.shape, np.float32), None
+
+    env = gym.make("PurlCarry-v0")
+    stalls, success = example.episode_stalls(Standing(), env, seed=0)
+    assert not success
+    (stall,) = stalls  # one stall: the platform never moves again, and it is reported once
+    assert (stall.seed, stall.step) == (0, example.STILL_STEPS - 1)
+    assert stall.moved_twists.shape == (len(example.TARGET_MOVES), 2)
+    obs, _ = env.reset(seed=0)
+    for _ in range(stall.step):
+        obs, *_ = env.step(np.zeros(env.action_space.shape, np.float32))
+    np.testing.assert_array_equal(stall.label, FeedbackPlannerPolicy(env.unwrapped).predict(obs)[0])
+    assert np.any(stall.label != 0)  # the expert would move where the learner stands
+    env.close()
