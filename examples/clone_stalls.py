@@ -22,11 +22,10 @@ import gymnasium as gym
 import numpy as np
 
 import purl_gym  # noqa: F401  (registers the ids)
-from purl_gym.envs import split_observation
 from purl_gym_agents.learning.registry import training_config
 from purl_gym_agents.loading.policies import load_policy
 from purl_gym_agents.policies.feedback.observed import object_phase
-from purl_gym_agents.policies.feedback.policy import FeedbackPlannerPolicy
+from purl_gym_agents.policies.feedback.policy import FeedbackPlannerPolicy, finger_rate
 from purl_gym_agents.policies.planner import measure
 
 STILL_STEPS = 25
@@ -70,9 +69,9 @@ def episode_stalls(policy: Any, env: gym.Env, seed: int) -> tuple[list[Stall], b
         standing = abs(m.speed) < STILL_SPEED and abs(m.yaw_rate) < STILL_YAW_RATE
         still = still + 1 if standing else 0
         if still == STILL_STEPS:
-            rate = float(split_observation(obs["observation"], expert.task)["gripper_velocity"][0])
             twists = [expert.predict(_moved(obs, dx, dy))[0][:2] for dx, dy in TARGET_MOVES]
-            stalls.append(Stall(seed, step, object_phase(m, expert.params, rate).value,
+            phase = object_phase(m, expert.params, finger_rate(obs, expert.task))
+            stalls.append(Stall(seed, step, phase.value,
                                 np.asarray(action), expert.predict(obs)[0], np.array(twists)))
         obs, _, terminated, truncated, info = env.step(action)
         step, done = step + 1, terminated or truncated

@@ -12,7 +12,13 @@ from purl_gym.parameters import RobotParameters
 from purl_gym_agents.policies.feedback.laws import LAWS
 from purl_gym_agents.policies.planner import Body, Command, measure
 
-__all__ = ["FeedbackPlannerPolicy"]
+__all__ = ["FeedbackPlannerPolicy", "finger_rate"]
+
+
+def finger_rate(observation: Mapping[str, np.ndarray], task: str) -> float:
+    """The observed finger opening rate of one unbatched observation, which the laws read
+    beside the measured state (:data:`~.laws.LAWS`)."""
+    return float(split_observation(observation["observation"], task)["gripper_velocity"][0])
 
 
 class FeedbackPlannerPolicy:
@@ -57,9 +63,8 @@ class FeedbackPlannerPolicy:
 
     def _act(self, one: Mapping[str, np.ndarray]) -> np.ndarray:
         """The action for one unbatched observation."""
-        m = measure(one, self.task)
-        rate = float(split_observation(one["observation"], self.task)["gripper_velocity"][0])
-        return self._to_action(self._law(self.body, m, rate))
+        return self._to_action(self._law(self.body, measure(one, self.task),
+                                         finger_rate(one, self.task)))
 
     def _to_action(self, cmd: Command) -> np.ndarray:
         return self._action(cmd.nu, cmd.omega, cmd.lift_rate, cmd.arm_rates, cmd.opening)
