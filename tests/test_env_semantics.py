@@ -455,17 +455,10 @@ def test_model_based_policy_needs_are_exposed():
 
 # ---------------------------------------------------------------------- a scripted solution
 @pytest.mark.parametrize("base_model", ["kinematic", "wheels"])
-def test_experiment_1_is_solvable_and_success_is_seen(base_model):
+def test_experiment_1_is_solvable_and_success_is_seen(base_model, example):
     """The scripted policy of examples/render_strip.py places the cube on the exp1 stand."""
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "examples" / "render_strip.py"
-    spec = importlib.util.spec_from_file_location("render_strip", path)
-    example = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(example)
     env = gym.make("PurlCarry-v0", base_model=base_model)
-    info, _ = example.run_carry(env, "exp1", max_steps=200)
+    info, _ = example("render_strip").run_carry(env, "exp1", max_steps=200)
     assert info["is_success"] and info["distance"] < 0.05
     assert info["object_released"] == 1.0 and info["object_speed"] < 0.05
     assert not info["physics_failure"]

@@ -370,31 +370,23 @@ def test_a_recipe_name_tells_the_measured_recipes_apart() -> None:
 
 
 def test_the_stall_report_finds_a_learner_that_stands_and_asks_its_expert_there(
-        monkeypatch: pytest.MonkeyPatch) -> None:
+        example) -> None:
     """examples/clone_stalls.py: a learner that never moves stalls once, at the 25th step,
     and the label it reports is the feedback planner's at that step's observation."""
-    import importlib.util
-    import sys
-    from pathlib import Path
-
     from purl_gym_agents.policies.feedback.policy import FeedbackPlannerPolicy
 
-    path = Path(__file__).resolve().parents[1] / "examples" / "clone_stalls.py"
-    spec = importlib.util.spec_from_file_location("clone_stalls", path)
-    example = importlib.util.module_from_spec(spec)
-    monkeypatch.setitem(sys.modules, spec.name, example)  # its dataclass looks itself up there
-    spec.loader.exec_module(example)
+    stall_report = example("clone_stalls")
 
     class Standing:
         def predict(self, obs, deterministic=True):
             return np.zeros(env.action_space.shape, np.float32), None
 
     env = gym.make("PurlCarry-v0")
-    stalls, success = example.episode_stalls(Standing(), env, seed=0)
+    stalls, success = stall_report.episode_stalls(Standing(), env, seed=0)
     assert not success
     (stall,) = stalls  # one stall: the platform never moves again, and it is reported once
-    assert (stall.seed, stall.step) == (0, example.STILL_STEPS - 1)
-    assert stall.moved_twists.shape == (len(example.TARGET_MOVES), 2)
+    assert (stall.seed, stall.step) == (0, stall_report.STILL_STEPS - 1)
+    assert stall.moved_twists.shape == (len(stall_report.TARGET_MOVES), 2)
     obs, _ = env.reset(seed=0)
     for _ in range(stall.step):
         obs, *_ = env.step(np.zeros(env.action_space.shape, np.float32))
