@@ -13,6 +13,7 @@ from recording import Recording
 import purl_gym  # noqa: F401  (registers the ids)
 from purl_gym.cli import main
 from purl_gym_agents.experiments.curves import load_curve
+from purl_gym_agents.learning.checkpoint import read_checkpoint
 from purl_gym_agents.learning.dagger import check_imitation_arguments
 from purl_gym_agents.learning.hyperparams import load_hyperparams
 from purl_gym_agents.learning.imitation import (
@@ -247,9 +248,62 @@ def test_bc_recipe_keys_are_checked() -> None:
                               ("chunk", 0, "chunk must be"),
                               ("near_goal_weight", -1, "near_goal_weight must be"),
                               ("dagger_beta", 1.0, r"dagger_beta must be a number in \[0, 1\)"),
-                              ("dagger_beta", True, "dagger_beta must be")):
+                              ("dagger_beta", True, "dagger_beta must be"),
+                              ("rate_twins", 5, r"rate_twins must be an integer in \[0, 4\]"),
+                              ("rate_twins", 1.0, "rate_twins must be")):
         with pytest.raises(ValueError, match=message):
             check_imitation_arguments({**params, key: bad})
+
+
+def test_rate_twins_need_a_memoryless_expert_and_form() -> None:
+    params = load_hyperparams("PurlNavigate-v0", "bc")
+    check_imitation_arguments({**params, "rate_twins": 2})
+    for key, value in (("expert", "planner"), ("history", 2), ("chunk", 3)):
+        with pytest.raises(ValueError, match="rate_twins needs expert feedback-planner"):
+            check_imitation_arguments({**params, "rate_twins": 1, key: value})
+
+
+def test_a_rate_twin_is_its_step_with_another_steps_rates_and_the_experts_label() -> None:
+    from purl_gym_agents.learning.imitation import RATE_FIELDS, rate_twins
+    from purl_gym_agents.policies.feedback import FeedbackPlannerPolicy
+
+    env = make_navigate()
+    expert = FeedbackPlannerPolicy(env.unwrapped)
+    data, _ = label_episodes(load_policy("random", env, seed=5), expert, make_navigate, 1, 21)
+    data = data.subset(np.arange(0, len(data), 10))  # 25 steps
+    twins = rate_twins(data, expert, 2, np.random.default_rng(4))
+    again = rate_twins(data, expert, 2, np.random.default_rng(4))
+    n, rates = len(data), np.r_[tuple(RATE_FIELDS)]
+    assert len(twins) == 2 * n and twins.starts.all()
+    np.testing.assert_array_equal(twins.actions, again.actions)
+    rng = np.random.default_rng(4)
+    observed = data.observations["observation"]
+    for j in range(2):
+        rows = slice(j * n, (j + 1) * n)
+        twin = {k: v[rows] for k, v in twins.observations.items()}
+        source = rng.permutation(n)
+        # the rates are the source step's, everything else the step's own
+        np.testing.assert_array_equal(twin["observation"][:, rates], observed[source][:, rates])
+        rest = np.setdiff1d(np.arange(observed.shape[1]), rates)
+        np.testing.assert_array_equal(twin["observation"][:, rest], observed[:, rest])
+        for key in ("achieved_goal", "desired_goal"):
+            np.testing.assert_array_equal(twin[key], data.observations[key])
+        # each label is what a fresh expert answers at the twin's observation
+        fresh = FeedbackPlannerPolicy(env.unwrapped)
+        labels = [fresh.predict({k: v[i] for k, v in twin.items()})[0] for i in range(n)]
+        np.testing.assert_array_equal(twins.actions[rows], np.stack(labels))
+    env.close()
+    # the rates were moved: most twins carry rates other than their step's
+    moved = (twins.observations["observation"][:n, rates] != observed[:, rates]).any(axis=1)
+    assert moved.mean() > 0.8
+
+
+def test_dagger_with_rate_twins_fits_on_the_twins_too(tmp_path, capsys) -> None:
+    section = TINY_FEEDBACK.replace("  history: 2\n  chunk: 3\n", "  rate_twins: 1\n")
+    out, result = train_tiny(tmp_path, capsys, "PurlNavigate-v0", section)
+    assert result["timesteps"] == 500  # the twins are labelled, not stepped
+    state = read_checkpoint(out)
+    assert len(state["data"]) == 2 * 500  # every labelled step and its twin
 
 
 TINY_FEEDBACK = (TINY.replace("PurlReach-v0:", "PurlNavigate-v0:\n  expert: feedback-planner\n"

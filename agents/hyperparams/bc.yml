@@ -4,8 +4,8 @@
 # actions (planner: the staged scheme; feedback-planner: closed on the observation, every
 # task) with the `loss` (mse, l1, huber): round 0 on `demonstrations` expert episodes, then
 # `dagger_rounds` rounds of `dagger_episodes` learner episodes labelled by the expert, `epochs`
-# passes after each. Optional keys (docs/learners.md): near_goal_weight, dagger_beta, history, chunk,
-# ensemble_decay, finetune_steps, finetune_algo, finetune_warmup, finetune_std, finetune_demos.
+# passes after each. Optional keys (docs/learners.md): near_goal_weight, dagger_beta, rate_twins,
+# history, chunk, ensemble_decay, finetune_steps, finetune_algo, finetune_warmup, finetune_std, finetune_demos.
 
 PurlReach-v0:
   expert: planner

@@ -49,7 +49,7 @@ from purl_gym_agents.learning.checkpoint import (
 from purl_gym_agents.learning.experts import make_expert
 from purl_gym_agents.learning.finetune import FINETUNE_DEFAULTS, check_finetune, fine_tune
 from purl_gym_agents.learning.hyperparams import yaml_ready
-from purl_gym_agents.learning.imitation import Demonstrations, label_episodes
+from purl_gym_agents.learning.imitation import Demonstrations, label_episodes, rate_twins
 from purl_gym_agents.learning.imitation_forms import RECIPE_DEFAULTS, check_recipe, make_learner
 from purl_gym_agents.learning.registry import IMITATION
 
@@ -69,6 +69,8 @@ IMITATION_KEYS = {
     "expert": "who labels: planner (the staged scheme) or feedback-planner",
     "loss": "the fit's loss per action entry: mse, l1 or huber",
     "near_goal_weight": "extra weight of the steps within 0.15 m of the goal",
+    "rate_twins": "twins of every labelled step whose observed rates are another step's of "
+                  "its round, each labelled by the expert (against the copycat shortcut)",
     "history": "observations the learner sees, the current one and up to 3 before it",
     "chunk": "future actions predicted at once, executed with temporal ensembling",
     "ensemble_decay": "temporal ensembling's weight exp(-decay * i), i = 0 the oldest chunk",
@@ -148,13 +150,20 @@ def _learner(env_id: str, params: dict[str, Any], seed: int) -> tuple[Any, Any]:
 def _round_episodes(round_: int, model: Any, expert: Any,
                     make_env: Callable[[], gym.Env], params: dict[str, Any],
                     seed: int) -> tuple[Demonstrations, list[EpisodeRecord]]:
-    """Round 0: the expert's own episodes; round ``i``: the learner's, labelled by it."""
+    """Round 0: the expert's own episodes; round ``i``: the learner's, labelled by it; then
+    the ``rate_twins`` of the round's steps (:func:`~.imitation.rate_twins`, drawn from a
+    generator of ``(seed, round_)``: a round redone after a resume draws the same)."""
     if round_ == 0:
-        return label_episodes(expert, expert, make_env, params["demonstrations"],
-                              seed + DEMONSTRATION_SEED)
-    first = seed + (round_ - 1) * params["dagger_episodes"]
-    return label_episodes(model, expert, make_env, params["dagger_episodes"], first,
-                          params["dagger_beta"] ** round_)
+        data, records = label_episodes(expert, expert, make_env, params["demonstrations"],
+                                       seed + DEMONSTRATION_SEED)
+    else:
+        first = seed + (round_ - 1) * params["dagger_episodes"]
+        data, records = label_episodes(model, expert, make_env, params["dagger_episodes"], first,
+                                       params["dagger_beta"] ** round_)
+    if params["rate_twins"]:
+        data.merge(rate_twins(data, expert, params["rate_twins"],
+                              np.random.default_rng([seed, round_])))
+    return data, records
 
 
 def imitate(env_id: str, out_dir: str | Path, params: dict[str, Any], seed: int = 0,

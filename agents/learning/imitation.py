@@ -20,6 +20,13 @@ actions. It is saved as an ordinary SAC ``model.zip``, so ``purl-gym evaluate`` 
 The fit's loss is a choice (:data:`LOSSES`): least squares, least absolute deviations (the
 conditional median: near the goal, where most labels are zero and a few are not, it does not
 average them into a small drift), or Huber's, each row weighted (:func:`goal_weights`).
+
+A memoryless expert can label observations nobody met, which :func:`rate_twins` uses against
+the "copycat" shortcut (Wen et al. 2020): where the observation holds the platform's rates,
+which follow the last action from step to step, a clone learns to repeat what it observes the
+platform do, and a clone that stands keeps standing. Each twin of a labelled step carries the
+rates of another step and the expert's label for that, so the rates predict the label only
+where the expert reads them.
 """
 
 from __future__ import annotations
@@ -32,11 +39,12 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from purl_gym.envs import observation_slices
 from purl_gym_agents.common.rollout import run_episodes
 
-__all__ = ["HUBER_DELTA", "LOSSES", "NEAR_GOAL", "Demonstrations", "ExpertLabeller",
-           "ExpertMixture", "action_error", "fit", "fit_actor", "goal_weights", "label_episodes",
-           "mean_action_error"]
+__all__ = ["HUBER_DELTA", "LOSSES", "NEAR_GOAL", "RATE_FIELDS", "Demonstrations",
+           "ExpertLabeller", "ExpertMixture", "action_error", "fit", "fit_actor", "goal_weights",
+           "label_episodes", "mean_action_error", "rate_twins"]
 
 HUBER_DELTA = 0.05
 """Where Huber's loss turns from quadratic to linear (normalised action units)."""
@@ -50,6 +58,14 @@ LOSSES: dict[str, Callable[[torch.Tensor, torch.Tensor], torch.Tensor]] = {
                                                             beta=HUBER_DELTA),
 }
 """The fit's loss per action entry, by the ``loss`` hyperparameter."""
+
+
+RATE_FIELDS = tuple(observation_slices("reach")[name] for name in (
+    "platform_velocity", "wheel_rates", "gripper_velocity"))
+"""Where the observed rates that follow the last command sit in every task's ``observation``
+(the robot's fields lead every task's): the platform's forward speed, lift speed and yaw
+rate, the wheel rates and the finger opening's rate; a twin (:func:`rate_twins`) takes them
+all from one other step."""
 
 
 @dataclass
@@ -164,6 +180,36 @@ def label_episodes(actor: Any, expert: Any, make_env: Callable[[], gym.Env], epi
     data = Demonstrations()
     data.extend(labeller.observations, labeller.actions, labeller.starts)
     return data, records
+
+
+def rate_twins(data: Demonstrations, expert: Any, count: int,
+               rng: np.random.Generator) -> Demonstrations:
+    """``count`` twins of every step of ``data``, labelled by ``expert``.
+
+    Twin ``j`` of step ``i`` is step ``i``'s observation with the fields of
+    :data:`RATE_FIELDS` taken from step ``pi_j(i)``, for a permutation ``pi_j`` of the steps
+    drawn from ``rng``; its label is ``expert``'s action at that observation. Every twin
+    starts an episode of its own (it follows no step). ``expert`` must be memoryless (its
+    action a function of the observation: the feedback planner).
+
+    Returns
+    -------
+    Demonstrations
+        ``count * len(data)`` steps, twin ``j`` of every step before twin ``j + 1``.
+    """
+    twins = Demonstrations()
+    size = len(data)
+    for _ in range(count):
+        source = rng.permutation(size)
+        observations = {k: v.copy() for k, v in data.observations.items()}
+        for part in RATE_FIELDS:
+            observations["observation"][:, part] = data.observations["observation"][source, part]
+        actions = [expert.predict({k: v[i] for k, v in observations.items()},
+                                  episode_start=np.array([True]), deterministic=True)[0]
+                   for i in range(size)]
+        twins.merge(Demonstrations(observations, np.asarray(actions, np.float32).reshape(
+            size, -1), np.ones(size, bool)))
+    return twins
 
 
 def goal_weights(data: Demonstrations, near_goal_weight: float) -> np.ndarray:

@@ -37,9 +37,9 @@ __all__ = ["RECIPE_DEFAULTS", "check_recipe", "load_chunked", "make_learner",
 
 RECIPE_DEFAULTS: dict[str, Any] = {"expert": "planner", "loss": "mse", "near_goal_weight": 0.0,
                                    "history": 1, "chunk": 1, "ensemble_decay": 0.01,
-                                   "dagger_beta": 0.0}
+                                   "dagger_beta": 0.0, "rate_twins": 0}
 """The optional keys of a ``bc.yml`` section and their defaults."""
-MAX_HISTORY, MAX_CHUNK = 4, 16
+MAX_HISTORY, MAX_CHUNK, MAX_RATE_TWINS = 4, 16, 4
 DEFAULT_NET_ARCH = [256, 256]
 """The hidden layers of the history and chunk form where ``policy_kwargs`` names none, and
 the network a recipe name leaves unsaid."""
@@ -67,6 +67,15 @@ def check_recipe(params: dict[str, Any]) -> None:
         value = recipe[key]
         if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
             raise ValueError(f"bc hyperparameter {key} must be a number >= 0, got {value!r}")
+    twins = recipe["rate_twins"]
+    if isinstance(twins, bool) or not isinstance(twins, int) or not 0 <= twins <= MAX_RATE_TWINS:
+        raise ValueError(f"bc hyperparameter rate_twins must be an integer in "
+                         f"[0, {MAX_RATE_TWINS}], got {twins!r}")
+    if twins and (recipe["expert"] != "feedback-planner" or recipe["history"] > 1
+                  or recipe["chunk"] > 1):
+        raise ValueError("bc hyperparameter rate_twins needs expert feedback-planner (a twin's "
+                         "label is the expert's at an observation no episode met) and history "
+                         "and chunk 1 (a twin follows no step)")
     beta = recipe["dagger_beta"]
     if isinstance(beta, bool) or not isinstance(beta, int | float) or not 0 <= beta < 1:
         raise ValueError(f"bc hyperparameter dagger_beta must be a number in [0, 1), "
@@ -92,6 +101,8 @@ def recipe_name(params: dict[str, Any]) -> str:
         parts.append(f"near-goal weight {params['near_goal_weight']:g}")
     if params.get("dagger_beta"):
         parts.append(f"beta {params['dagger_beta']:g}^i")
+    if params.get("rate_twins"):
+        parts.append(f"{params['rate_twins']} rate twins")
     if params.get("finetune_steps"):
         parts.append(f"+{params['finetune_steps']} {params['finetune_algo']} steps")
     return "".join(f", {p}" for p in parts if p)
