@@ -8,7 +8,10 @@ standing (speed below :data:`STILL_SPEED`, yaw rate below :data:`STILL_YAW_RATE`
 that makes one, the script prints the phase the feedback planner reads off the observation,
 the learner's action beside the planner's label, and the label's platform twist with the
 target moved 1 cm along each world axis: a label that keeps its sign there is no tie between
-two ways round a table, so the learner stands where its expert has one clear command.
+two ways round a table, so the learner stands where its expert has one clear command. Last,
+the learner's twist with the observed yaw rate set to each of :data:`YAW_RATE_PROBES`: a
+learner whose yaw command follows the observed yaw rate repeats what the platform did (the
+"copycat" shortcut), and one that stands keeps standing (``rate_twins`` in ``bc.yml``).
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import gymnasium as gym
 import numpy as np
 
 import purl_gym  # noqa: F401  (registers the ids)
+from purl_gym.envs import observation_slices
 from purl_gym_agents.learning.registry import training_config
 from purl_gym_agents.loading.policies import load_policy
 from purl_gym_agents.policies.feedback.observed import object_phase
@@ -36,12 +40,16 @@ STILL_YAW_RATE = 0.05
 """Largest yaw rate (rad/s) of a standing platform."""
 TARGET_MOVES = ((0.01, 0.0), (-0.01, 0.0), (0.0, 0.01), (0.0, -0.01))
 """The target moves (m, world x and y) at which the label is asked again."""
+YAW_RATE_PROBES = (-1.0, 1.0)
+"""The observed yaw rates (rad/s) at which the learner is asked again."""
+_YAW_RATE = observation_slices("carry")["platform_velocity"].start + 2
 
 
 @dataclass
 class Stall:
     """One stall: its episode seed and step, the observed phase, the learner's action, the
-    expert's label, and the label's platform twist at each of :data:`TARGET_MOVES`."""
+    expert's label, the label's platform twist at each of :data:`TARGET_MOVES`, and the
+    learner's at each of :data:`YAW_RATE_PROBES`."""
 
     seed: int
     step: int
@@ -49,6 +57,7 @@ class Stall:
     action: np.ndarray
     label: np.ndarray
     moved_twists: np.ndarray
+    probed_twists: np.ndarray
 
 
 def _moved(obs: dict[str, np.ndarray], dx: float, dy: float) -> dict[str, np.ndarray]:
@@ -56,6 +65,13 @@ def _moved(obs: dict[str, np.ndarray], dx: float, dy: float) -> dict[str, np.nda
     moved = {key: value.copy() for key, value in obs.items()}
     moved["desired_goal"][:2] += (dx, dy)
     return moved
+
+
+def _turning(obs: dict[str, np.ndarray], yaw_rate: float) -> dict[str, np.ndarray]:
+    """``obs`` with its observed yaw rate set to ``yaw_rate``."""
+    turning = {key: value.copy() for key, value in obs.items()}
+    turning["observation"][_YAW_RATE] = yaw_rate
+    return turning
 
 
 def episode_stalls(policy: Any, env: gym.Env, seed: int) -> tuple[list[Stall], bool]:
@@ -70,9 +86,11 @@ def episode_stalls(policy: Any, env: gym.Env, seed: int) -> tuple[list[Stall], b
         still = still + 1 if standing else 0
         if still == STILL_STEPS:
             twists = [expert.predict(_moved(obs, dx, dy))[0][:2] for dx, dy in TARGET_MOVES]
+            probed = [policy.predict(_turning(obs, rate), deterministic=True)[0][:2]
+                      for rate in YAW_RATE_PROBES]
             phase = object_phase(m, expert.params, finger_rate(obs, expert.task))
-            stalls.append(Stall(seed, step, phase.value,
-                                np.asarray(action), expert.predict(obs)[0], np.array(twists)))
+            stalls.append(Stall(seed, step, phase.value, np.asarray(action),
+                                expert.predict(obs)[0], np.array(twists), np.array(probed)))
         obs, _, terminated, truncated, info = env.step(action)
         step, done = step + 1, terminated or truncated
     return stalls, bool(info["is_success"])
@@ -97,7 +115,8 @@ def main() -> None:
               + ("no stall" if first is None else
                  f"first stall at step {first.step} in phase {first.phase}: learner "
                  f"{first.action}, expert {first.label}, expert twist with the target moved "
-                 f"1 cm {first.moved_twists.tolist()}"))
+                 f"1 cm {first.moved_twists.tolist()}, learner twist at an observed yaw "
+                 f"rate of {YAW_RATE_PROBES} rad/s {first.probed_twists.tolist()}"))
     env.close()
 
 

@@ -435,7 +435,7 @@ def test_the_stall_report_finds_a_learner_that_stands_and_asks_its_expert_there(
         def predict(self, obs, deterministic=True):
             return np.zeros(env.action_space.shape, np.float32), None
 
-    env = gym.make("PurlCarry-v0")
+    env = gym.make("PurlCarry-v0", control_type="twist")
     stalls, success = stall_report.episode_stalls(Standing(), env, seed=0)
     assert not success
     (stall,) = stalls  # one stall: the platform never moves again, and it is reported once
@@ -446,4 +446,14 @@ def test_the_stall_report_finds_a_learner_that_stands_and_asks_its_expert_there(
         obs, *_ = env.step(np.zeros(env.action_space.shape, np.float32))
     np.testing.assert_array_equal(stall.label, FeedbackPlannerPolicy(env.unwrapped).predict(obs)[0])
     assert np.any(stall.label != 0)  # the expert would move where the learner stands
+    np.testing.assert_array_equal(stall.probed_twists, np.zeros((2, 2)))
+
+    class Copycat:  # turns as it observes the platform turn (a tenth of it: it stands)
+        def predict(self, obs, deterministic=True):
+            action = np.zeros(env.action_space.shape, np.float32)
+            action[1] = 0.1 * obs["observation"][stall_report._YAW_RATE]
+            return action, None
+
+    (stall,) = stall_report.episode_stalls(Copycat(), env, seed=0)[0]
+    np.testing.assert_allclose(stall.probed_twists, [[0.0, -0.1], [0.0, 0.1]], rtol=1e-6)
     env.close()
