@@ -190,7 +190,7 @@ def rate_twins(data: Demonstrations, expert: Any, count: int,
     :data:`RATE_FIELDS` taken from step ``pi_j(i)``, for a permutation ``pi_j`` of the steps
     drawn from ``rng``; its label is ``expert``'s action at that observation. Every twin
     starts an episode of its own (it follows no step). ``expert`` must be memoryless (its
-    action a function of the observation: the feedback planner).
+    action a function of the observation) and answer a batch: the feedback planner.
 
     Returns
     -------
@@ -204,11 +204,9 @@ def rate_twins(data: Demonstrations, expert: Any, count: int,
         observations = {k: v.copy() for k, v in data.observations.items()}
         for part in RATE_FIELDS:
             observations["observation"][:, part] = data.observations["observation"][source, part]
-        actions = [expert.predict({k: v[i] for k, v in observations.items()},
-                                  episode_start=np.array([True]), deterministic=True)[0]
-                   for i in range(size)]
-        twins.merge(Demonstrations(observations, np.asarray(actions, np.float32).reshape(
-            size, -1), np.ones(size, bool)))
+        actions, _ = expert.predict(observations, deterministic=True)  # the batch at once
+        twins.merge(Demonstrations(observations, np.asarray(actions, np.float32),
+                                   np.ones(size, bool)))
     return twins
 
 

@@ -58,20 +58,17 @@ def check_recipe(params: dict[str, Any]) -> None:
         if recipe[key] not in names:
             raise ValueError(f"bc hyperparameter {key} must be one of {sorted(names)}, "
                              f"got {recipe[key]!r}")
-    for key, high in (("history", MAX_HISTORY), ("chunk", MAX_CHUNK)):
+    for key, low, high in (("history", 1, MAX_HISTORY), ("chunk", 1, MAX_CHUNK),
+                           ("rate_twins", 0, MAX_RATE_TWINS)):
         value = recipe[key]
-        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= high:
-            raise ValueError(f"bc hyperparameter {key} must be an integer in [1, {high}], "
+        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+            raise ValueError(f"bc hyperparameter {key} must be an integer in [{low}, {high}], "
                              f"got {value!r}")
     for key in ("near_goal_weight", "ensemble_decay"):
         value = recipe[key]
         if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
             raise ValueError(f"bc hyperparameter {key} must be a number >= 0, got {value!r}")
-    twins = recipe["rate_twins"]
-    if isinstance(twins, bool) or not isinstance(twins, int) or not 0 <= twins <= MAX_RATE_TWINS:
-        raise ValueError(f"bc hyperparameter rate_twins must be an integer in "
-                         f"[0, {MAX_RATE_TWINS}], got {twins!r}")
-    if twins and (recipe["expert"] != "feedback-planner" or recipe["history"] > 1
+    if recipe["rate_twins"] and (recipe["expert"] != "feedback-planner" or recipe["history"] > 1
                   or recipe["chunk"] > 1):
         raise ValueError("bc hyperparameter rate_twins needs expert feedback-planner (a twin's "
                          "label is the expert's at an observation no episode met) and history "
